@@ -1,0 +1,51 @@
+cmake_minimum_required(VERSION 3.16)
+project(ttc VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Ceres 2.1 REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+option(TTC_BUILD_TESTS "Build the unit tests" ON)
+option(TTC_BUILD_BENCH "Build the benchmarks" ON)
+
+# aero/: TM-4302 model and atmosphere, header-only templates with no Ceres dependency.
+add_library(ttc_aero INTERFACE)
+target_include_directories(ttc_aero INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
+  $<INSTALL_INTERFACE:include/ttc>)
+target_link_libraries(ttc_aero INTERFACE Eigen3::Eigen)
+
+# problems/hl20: the HL-20 vehicle, its attitude conventions and 6DOF equations.
+add_library(ttc_hl20 INTERFACE)
+target_link_libraries(ttc_hl20 INTERFACE ttc_aero)
+
+# src/: everything the command line needs beyond the model.
+add_library(ttc_core STATIC
+  src/trim.cc
+)
+target_include_directories(ttc_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
+target_link_libraries(ttc_core PUBLIC ttc_hl20 Ceres::ceres)
+
+add_executable(ttc
+  src/cli/main.cc
+  src/cli/aero_command.cc
+  src/cli/trim_command.cc
+)
+target_link_libraries(ttc PRIVATE ttc_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(TTC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TTC_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,51 @@
+// Cost of one TM-4302 evaluation and of one 6DOF right-hand side, in double and Jet.
+#include <benchmark/benchmark.h>
+#include <ceres/jet.h>
+
+#include "aero/tm4302.h"
+#include "problems/hl20/dynamics.h"
+
+namespace {
+
+void BM_BodyCoefficientsDouble(benchmark::State& state) {
+  const std::array<double, ttc::aero::kNumSurfaces> d = {-10, -10, 20, 20, 5, -3, 2};
+  double alpha = 12.3;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(alpha);
+    auto c = ttc::aero::BodyCoefficients(alpha, 1.5, d);
+    benchmark::DoNotOptimize(c);
+  }
+}
+BENCHMARK(BM_BodyCoefficientsDouble);
+
+void BM_StateRatesDouble(benchmark::State& state) {
+  const ttc::hl20::Vehicle vehicle;
+  double x[13] = {3000, 0.35, 0.35, 150, -0.1, 0.5, 0.01, 0.02, 0.01, 0.05, 0.1, 0.2, 0.97};
+  double u[7] = {-0.2, -0.2, 0.3, 0.3, 0.05, 0.0, 0.01};
+  double f[13];
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(x);
+    ttc::hl20::StateRates(vehicle, x, u, f);
+    benchmark::DoNotOptimize(f);
+  }
+}
+BENCHMARK(BM_StateRatesDouble);
+
+void BM_StateRatesJet20(benchmark::State& state) {
+  using J = ceres::Jet<double, 20>;
+  const ttc::hl20::Vehicle vehicle;
+  const double x0[13] = {3000, 0.35, 0.35, 150, -0.1, 0.5, 0.01, 0.02, 0.01, 0.05, 0.1, 0.2, 0.97};
+  const double u0[7] = {-0.2, -0.2, 0.3, 0.3, 0.05, 0.0, 0.01};
+  J x[13], u[7], f[13];
+  for (int i = 0; i < 13; ++i) x[i] = J(x0[i], i);
+  for (int i = 0; i < 7; ++i) u[i] = J(u0[i], 13 + i);
+  for (auto _ : state) {
+    ttc::hl20::StateRates(vehicle, x, u, f);
+    benchmark::DoNotOptimize(f);
+  }
+}
+BENCHMARK(BM_StateRatesJet20);
+
+}  // namespace
+
+BENCHMARK_MAIN();

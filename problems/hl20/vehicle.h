@@ -1,0 +1,26 @@
+// HL-20 vehicle and Earth constants (paper section III; model.md section 1).
+#ifndef TTC_PROBLEMS_HL20_VEHICLE_H_
+#define TTC_PROBLEMS_HL20_VEHICLE_H_
+
+#include "aero/tm4302.h"
+
+namespace ttc::hl20 {
+
+constexpr double kEarthMu = 3.986004418e14;    // m^3/s^2
+constexpr double kEarthRadius = 6378137.0;     // m
+constexpr double kEarthRate = 7.2921159e-5;    // rad/s
+
+struct Vehicle {
+  double mass = 8664.0;                 // kg
+  double ixx = 10185.0;                 // kg m^2; products of inertia are zero
+  double iyy = 45547.0;
+  double izz = 48327.0;
+  double reference_area = aero::tm4302::kReferenceArea;
+  double reference_chord = aero::tm4302::kReferenceChord;  // pitch
+  double reference_span = aero::tm4302::kReferenceSpan;    // roll and yaw
+  bool rate_damping = false;  // Table A11 terms; off by default (model.md section 4)
+};
+
+}  // namespace ttc::hl20
+
+#endif  // TTC_PROBLEMS_HL20_VEHICLE_H_

@@ -1,0 +1,19 @@
+// Each subcommand of `ttc` registers itself on the top-level CLI11 app.
+#ifndef TTC_SRC_CLI_COMMANDS_H_
+#define TTC_SRC_CLI_COMMANDS_H_
+
+#include <CLI/CLI.hpp>
+
+namespace ttc::cli {
+
+void RegisterAeroCommand(CLI::App& app);
+void RegisterTrimCommand(CLI::App& app);
+
+// Exit codes shared by all subcommands.
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+constexpr int kExitNotConverged = 3;
+
+}  // namespace ttc::cli
+
+#endif  // TTC_SRC_CLI_COMMANDS_H_

@@ -1,0 +1,24 @@
+find_package(GTest REQUIRED)
+find_package(Boost REQUIRED)  # header-only odeint, for independent propagation in tests
+include(GoogleTest)
+
+set(TTC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# ttc_add_test(NAME [LIBS ...]): tests/NAME.cc is one GoogleTest executable; every TEST in
+# it becomes its own ctest entry.
+function(ttc_add_test name)
+  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  add_executable(${name} ${name}.cc)
+  target_link_libraries(${name} PRIVATE ttc_core GTest::gtest GTest::gtest_main ${ARG_LIBS})
+  target_compile_definitions(${name} PRIVATE TTC_TEST_DATA_DIR="${TTC_TEST_DATA_DIR}")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+ttc_add_test(atmosphere_test)
+ttc_add_test(natural_cubic_spline_test)
+ttc_add_test(tm4302_test)
+ttc_add_test(attitude_test)
+ttc_add_test(dynamics_test LIBS Boost::headers)
+ttc_add_test(trim_test)
+ttc_add_test(cli_test)
+target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
