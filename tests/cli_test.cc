@@ -1,2 +1,70 @@
+// The `ttc` command line, run as a separate process.
 #include <gtest/gtest.h>
-TEST(Placeholder, Builds) { SUCCEED(); }
+
+#include <array>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <sys/wait.h>
+
+#include "aero/tm4302.h"
+#include "src/trim.h"
+
+namespace {
+
+struct ProcessResult {
+  int exit_code;
+  std::string out;
+};
+
+ProcessResult RunTtc(const std::string& args) {
+  const std::string command = std::string(TTC_BINARY) + " " + args + " 2>/dev/null";
+  FILE* pipe = popen(command.c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buffer;
+  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+TEST(Cli, AeroJsonMatchesTheLibrary) {
+  const ProcessResult r = RunTtc("aero --alpha 12.5 --beta -3 --d_bfll 20 --d_wfl 5 --d_r -4 --json");
+  ASSERT_EQ(r.exit_code, 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const auto c = ttc::aero::BodyCoefficients(12.5, -3.0, {0, 0, 20, 0, 5, 0, -4});
+  EXPECT_DOUBLE_EQ(j["CX"].get<double>(), c.cx);
+  EXPECT_DOUBLE_EQ(j["CY"].get<double>(), c.cy);
+  EXPECT_DOUBLE_EQ(j["CZ"].get<double>(), c.cz);
+  EXPECT_DOUBLE_EQ(j["Cl"].get<double>(), c.cl);
+  EXPECT_DOUBLE_EQ(j["Cm"].get<double>(), c.cm);
+  EXPECT_DOUBLE_EQ(j["Cn"].get<double>(), c.cn);
+}
+
+TEST(Cli, TrimJsonMatchesTheLibrary) {
+  const ProcessResult r = RunTtc("trim --alpha 15 --json");
+  ASSERT_EQ(r.exit_code, 0);
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  const ttc::TrimResult t = ttc::MaximumLiftPitchTrim(15.0);
+  EXPECT_DOUBLE_EQ(j["touchdown_floor_mps"].get<double>(), t.touchdown_floor_mps);
+  EXPECT_DOUBLE_EQ(j["CL"].get<double>(), t.cl);
+  EXPECT_TRUE(j["feasible"].get<bool>());
+}
+
+TEST(Cli, HelpOnEverySubcommand) {
+  for (const char* args : {"--help", "aero --help", "trim --help"}) {
+    const ProcessResult r = RunTtc(args);
+    EXPECT_EQ(r.exit_code, 0) << args;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;
+  }
+}
+
+TEST(Cli, BadInputExitsWithTwo) {
+  for (const char* args :
+       {"", "aero --alpha 5", "aero --alpha abc --beta 0", "aero --alpha nan --beta 0",
+        "aero --alpha 5 --beta 0 --d_r inf", "trim", "trim --alpha nan", "trim --alpha 45",
+        "frobnicate"}) {
+    EXPECT_EQ(RunTtc(args).exit_code, 2) << args;
+  }
+}
+
+}  // namespace
