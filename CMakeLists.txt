@@ -30,6 +30,8 @@ target_link_libraries(ttc_hl20 INTERFACE ttc_aero)
 # src/: everything the command line needs beyond the model.
 add_library(ttc_core STATIC
   src/trim.cc
+  src/collocation_weights.cc
+  src/grid.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstddef>
 #include <random>
 #include <vector>
 
@@ -20,7 +21,7 @@ namespace {
 constexpr std::array<double, 7> kBetaKnots = {-10, -5, -2, 0, 2, 5, 10};
 constexpr std::array<double, 11> kDampingKnots = {0, 5, 10, 12, 14, 16, 18, 20, 22, 25, 30};
 
-template <int N>
+template <std::size_t N>
 std::array<double, N> RandomData(std::mt19937* rng) {
   std::uniform_real_distribution<double> dist(-1.0, 1.0);
   std::array<double, N> y;
@@ -59,7 +60,6 @@ class ReferenceSpline {
   }
 
   double operator()(double x) const {
-    const int n = static_cast<int>(x_.size());
     if (x <= x_.front()) return y_.front();
     if (x >= x_.back()) return y_.back();
     const int i = static_cast<int>(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
@@ -68,7 +68,6 @@ class ReferenceSpline {
     const double b = (y_[i + 1] - y_[i]) / h - h * (2.0 * m_[i] + m_[i + 1]) / 6.0;
     const double c = m_[i] / 2.0;
     const double d = (m_[i + 1] - m_[i]) / (6.0 * h);
-    (void)n;
     return y_[i] + t * (b + t * (c + t * d));
   }
 
@@ -93,12 +92,12 @@ Eigen::Vector3d CubicDerivativesAt(const std::array<double, 4>& s,
   return {coef(0), coef(1) / d, 2.0 * coef(2) / (d * d)};
 }
 
-template <int N>
+template <std::size_t N>
 void ExpectPassesThroughKnots(const std::array<double, N>& knots, std::mt19937* rng) {
-  const NaturalCubicSpline<N> spline(knots);
+  const NaturalCubicSpline<static_cast<int>(N)> spline(knots);
   for (int trial = 0; trial < 20; ++trial) {
     const std::array<double, N> y = RandomData<N>(rng);
-    for (int i = 0; i < N; ++i) {
+    for (std::size_t i = 0; i < N; ++i) {
       EXPECT_NEAR(spline.Evaluate(y, knots[i]), y[i], 1e-14) << "knot " << i;
     }
   }
@@ -110,14 +109,14 @@ TEST(NaturalCubicSplineTest, PassesThroughEveryKnot) {
   ExpectPassesThroughKnots(kDampingKnots, &rng);
 }
 
-template <int N>
+template <std::size_t N>
 void ExpectLinearReproduced(const std::array<double, N>& knots) {
-  const NaturalCubicSpline<N> spline(knots);
+  const NaturalCubicSpline<static_cast<int>(N)> spline(knots);
   // A line has zero second derivative everywhere, so it satisfies the natural end
   // conditions and is its own spline.
   for (const auto& [a, b] : {std::pair{0.3, -1.7}, std::pair{-2.0, 0.05}, std::pair{5.0, 0.0}}) {
     std::array<double, N> y;
-    for (int i = 0; i < N; ++i) y[i] = a + b * knots[i];
+    for (std::size_t i = 0; i < N; ++i) y[i] = a + b * knots[i];
     for (double x = knots[0]; x <= knots[N - 1]; x += 0.137) {
       EXPECT_NEAR(spline.Evaluate(y, x), a + b * x, 1e-13 * (1.0 + std::abs(a + b * x)))
           << "x = " << x;
@@ -130,9 +129,9 @@ TEST(NaturalCubicSplineTest, ReproducesLinearFunctionsExactly) {
   ExpectLinearReproduced(kDampingKnots);
 }
 
-template <int N>
+template <std::size_t N>
 void ExpectNaturalEnds(const std::array<double, N>& knots, std::mt19937* rng) {
-  const NaturalCubicSpline<N> spline(knots);
+  const NaturalCubicSpline<static_cast<int>(N)> spline(knots);
   for (int trial = 0; trial < 10; ++trial) {
     const std::array<double, N> y = RandomData<N>(rng);
     auto f = [&](double x) { return spline.Evaluate(y, x); };
@@ -162,14 +161,14 @@ TEST(NaturalCubicSplineTest, SecondDerivativeVanishesAtBothEnds) {
   ExpectNaturalEnds(kDampingKnots, &rng);
 }
 
-template <int N>
+template <std::size_t N>
 void ExpectC2AtInteriorKnots(const std::array<double, N>& knots, std::mt19937* rng) {
-  const NaturalCubicSpline<N> spline(knots);
+  const NaturalCubicSpline<static_cast<int>(N)> spline(knots);
   double largest_third_derivative_jump = 0.0;
   for (int trial = 0; trial < 10; ++trial) {
     const std::array<double, N> y = RandomData<N>(rng);
     auto f = [&](double x) { return spline.Evaluate(y, x); };
-    for (int k = 1; k + 1 < N; ++k) {
+    for (std::size_t k = 1; k + 1 < N; ++k) {
       SCOPED_TRACE(::testing::Message() << "knot " << knots[k]);
       const double d = std::min(knots[k] - knots[k - 1], knots[k + 1] - knots[k]) / 8.0;
       const double xk = knots[k];
@@ -208,20 +207,25 @@ TEST(NaturalCubicSplineTest, HoldsEdgeValuesOutsideKnots) {
   std::mt19937 rng(4);
   const NaturalCubicSpline<7> spline(kBetaKnots);
   const std::array<double, 7> y = RandomData<7>(&rng);
+  // Clamped x is the edge knot exactly, so the value is the edge evaluation bit for bit.
+  const double at_first = spline.Evaluate(y, -10.0);
+  const double at_last = spline.Evaluate(y, 10.0);
+  EXPECT_NEAR(at_first, y.front(), 1e-15);
+  EXPECT_NEAR(at_last, y.back(), 1e-15);
   for (double x : {-10.0 - 1e-9, -10.5, -11.0, -100.0, -1e300}) {
-    EXPECT_EQ(spline.Evaluate(y, x), y.front()) << "x = " << x;
+    EXPECT_EQ(spline.Evaluate(y, x), at_first) << "x = " << x;
   }
   for (double x : {10.0 + 1e-9, 10.5, 11.0, 100.0, 1e300}) {
-    EXPECT_EQ(spline.Evaluate(y, x), y.back()) << "x = " << x;
+    EXPECT_EQ(spline.Evaluate(y, x), at_last) << "x = " << x;
   }
   // Continuous into the clamp.
   EXPECT_NEAR(spline.Evaluate(y, -10.0 + 1e-9), y.front(), 1e-8);
   EXPECT_NEAR(spline.Evaluate(y, 10.0 - 1e-9), y.back(), 1e-8);
 }
 
-template <int N>
+template <std::size_t N>
 void ExpectMatchesReference(const std::array<double, N>& knots, std::mt19937* rng) {
-  const NaturalCubicSpline<N> spline(knots);
+  const NaturalCubicSpline<static_cast<int>(N)> spline(knots);
   std::uniform_real_distribution<double> xdist(knots[0] - 2.0, knots[N - 1] + 2.0);
   for (int trial = 0; trial < 50; ++trial) {
     const std::array<double, N> y = RandomData<N>(rng);
@@ -231,7 +235,7 @@ void ExpectMatchesReference(const std::array<double, N>& knots, std::mt19937* rn
       ASSERT_NEAR(spline.Evaluate(y, x), reference(x), 1e-12) << "x = " << x;
     }
     // Also at and next to every knot, where interval selection matters.
-    for (int i = 0; i < N; ++i) {
+    for (std::size_t i = 0; i < N; ++i) {
       for (double x : {knots[i] - 1e-9, knots[i], knots[i] + 1e-9}) {
         ASSERT_NEAR(spline.Evaluate(y, x), reference(x), 1e-12) << "x = " << x;
       }
