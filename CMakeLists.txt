@@ -33,6 +33,7 @@ add_library(ttc_core STATIC
   src/collocation_weights.cc
   src/grid.cc
   src/problem_size.cc
+  src/variable_layout.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
