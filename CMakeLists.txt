@@ -34,6 +34,8 @@ add_library(ttc_core STATIC
   src/grid.cc
   src/problem_size.cc
   src/variable_layout.cc
+  src/cross_grid_map.cc
+  src/transcription.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

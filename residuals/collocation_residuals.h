@@ -1,0 +1,198 @@
+// Ceres cost functions of the multi-rate Gauss-Lobatto transcription.
+//
+// Scaling: every residual is divided by the characteristic size the problem declares
+// for its quantity (ProblemSpec::scale): a defect of state x_k by x_k's scale, a path or
+// terminal constraint violation by that constraint's scale. The solver then sees
+// residuals of order one, so one tolerance (max scaled defect) means the same thing for
+// altitude in metres and latitude in radians. Parameters are not rescaled: Ceres'
+// Jacobi scaling of the normal equations does that job for the trust region.
+//
+// Each cost function depends on a variable list of parameter blocks (nodes of several
+// grids, control points, T), found by running the same arithmetic in double once
+// (TrajectoryEvaluator), so they are DynamicAutoDiffCostFunctions with a fixed stride.
+#ifndef TTC_RESIDUALS_COLLOCATION_RESIDUALS_H_
+#define TTC_RESIDUALS_COLLOCATION_RESIDUALS_H_
+
+#include <ceres/ceres.h>
+
+#include <vector>
+
+#include "residuals/block_table.h"
+#include "src/collocation_weights.h"
+#include "src/cross_grid_map.h"
+#include "src/problem_spec.h"
+#include "src/trajectory_evaluator.h"
+
+namespace ttc {
+
+// Derivatives per autodiff pass; a block of N parameters takes ceil(N / kJetStride).
+constexpr int kJetStride = 16;
+
+// Violation of lower <= g <= upper: g - lower below, g - upper above, zero inside.
+template <typename T>
+T Hinge(const T& g, const ScalarBounds& b) {
+  if (g < T(b.lower)) return g - b.lower;
+  if (g > T(b.upper)) return g - b.upper;
+  return T(0.0);
+}
+
+// The constraint residual: its violation, or (for sparsity probes) the function itself,
+// so that the structure of inactive constraints shows too.
+template <typename T>
+T ConstraintResidual(const T& g, const NamedQuantity& q, bool function_itself) {
+  return (function_itself ? g : Hinge(g, q.bounds)) / q.scale;
+}
+
+// --- What each residual computes, on any evaluator --------------------------------
+
+// Defects of eqs. (9)-(10) on segment i of group g, 2 x (group size) residuals:
+//   C_c = sum_j w_x[j] x_j + h (sum_j w_f[j] f_j + 98/360 f_c),  c = a, b;  h = T / n_g
+// (collocation_weights.h), each divided by its state's scale.
+template <typename T, class Problem>
+void ComputeDefects(TrajectoryEvaluator<T, Problem>& ev, const CrossGridMap& map, int g,
+                    int i, const std::vector<double>& inverse_scale, T* residuals) {
+  const int first = ev.first_state(g), n = ev.group_size(g);
+  const T h = ev.FinalTime() / double(map.grid(g).segments);
+  const T* x[3];
+  const T* f[3];
+  for (int j = 0; j < 3; ++j) {
+    const int lattice = map.LatticeOfNode(g, 2 * i + j);
+    x[j] = ev.GroupStateAtLattice(g, lattice);
+    f[j] = ev.RatesAtLattice(lattice) + first;
+  }
+  const DefectWeights* weights[2] = {&kDefectA, &kDefectB};
+  for (int c = 0; c < 2; ++c) {
+    const DefectWeights& w = *weights[c];
+    const T* fc = ev.RatesAtCollocation(g, 2 * i + c) + first;
+    for (int s = 0; s < n; ++s) {
+      T rate_sum = w.collocation_rate * fc[s];
+      T state_sum = T(0.0);
+      for (int j = 0; j < 3; ++j) {
+        state_sum += w.state[j] * x[j][s];
+        rate_sum += w.node_rate[j] * f[j][s];
+      }
+      residuals[c * n + s] = (state_sum + h * rate_sum) * inverse_scale[first + s];
+    }
+  }
+}
+
+// A path point of the finest grid: a lattice point (kind node) or a collocation point.
+struct PathPoint {
+  bool at_node;
+  int index;  // lattice point, or collocation point of the finest group
+};
+
+template <typename T, class Problem>
+void ComputePathViolations(TrajectoryEvaluator<T, Problem>& ev, const Problem& problem,
+                           const CrossGridMap& map, const PathPoint& point, T* residuals,
+                           bool function_itself = false) {
+  const auto& spec = problem.spec();
+  const int fine = map.num_groups() - 1;
+  const T* x = point.at_node ? ev.StateAtLattice(point.index)
+                             : ev.StateAtCollocation(fine, point.index);
+  const T* u = point.at_node ? ev.ControlAtLattice(point.index)
+                             : ev.ControlAtCollocation(fine, point.index);
+  const double tau = point.at_node ? map.LatticeTau(point.index)
+                                   : map.CollocationTau(fine, point.index);
+  std::vector<T> g(spec.path_constraints.size());
+  problem.PathConstraints(x, u, T(tau * ev.FinalTime()), g.data());
+  for (size_t k = 0; k < g.size(); ++k) {
+    residuals[k] = ConstraintResidual(g[k], spec.path_constraints[k], function_itself);
+  }
+}
+
+template <typename T, class Problem>
+void ComputeTerminalViolations(TrajectoryEvaluator<T, Problem>& ev, const Problem& problem,
+                               const CrossGridMap& map, T* residuals,
+                               bool function_itself = false) {
+  const auto& spec = problem.spec();
+  const T* x = ev.StateAtLattice(map.num_lattice_points() - 1);
+  std::vector<T> g(spec.terminal_constraints.size());
+  problem.TerminalConstraints(x, g.data());
+  for (size_t k = 0; k < g.size(); ++k) {
+    residuals[k] = ConstraintResidual(g[k], spec.terminal_constraints[k], function_itself);
+  }
+}
+
+// --- The Ceres side: one functor holding which blocks it reads -------------------
+
+// Compute(ev, residuals) is one of the three computations above, bound to its indices.
+template <class Problem, class Computation>
+class CollocationFunctor {
+ public:
+  CollocationFunctor(const Problem& problem, const CrossGridMap& map, BlockTable table,
+                     Computation compute)
+      : problem_(problem), map_(map), table_(std::move(table)), compute_(compute) {}
+
+  template <typename T>
+  bool operator()(T const* const* parameters, T* residuals) const {
+    TrajectoryEvaluator<T, Problem> ev(
+        problem_, map_, [&](const BlockRef& b) { return parameters[table_.Position(b)]; });
+    compute_(ev, residuals);
+    return true;
+  }
+
+ private:
+  const Problem& problem_;
+  const CrossGridMap& map_;
+  BlockTable table_;
+  Computation compute_;
+};
+
+// Finds the blocks `compute` reads by running it in double over `values`, then wraps it
+// as a cost function with `num_residuals` residuals. Returns the blocks in order.
+template <class Problem, class Computation>
+ceres::CostFunction* CreateCollocationCost(
+    const Problem& problem, const CrossGridMap& map, int num_residuals, Computation compute,
+    const std::function<double*(const BlockRef&)>& values, const std::function<int(const BlockRef&)>& size,
+    std::vector<BlockRef>* blocks) {
+  BlockTable table;
+  {
+    TrajectoryEvaluator<double, Problem> planner(problem, map, [&](const BlockRef& b) {
+      table.Add(b);
+      return static_cast<const double*>(values(b));
+    });
+    std::vector<double> scratch(num_residuals);
+    compute(planner, scratch.data());
+  }
+  *blocks = table.blocks();
+  using Functor = CollocationFunctor<Problem, Computation>;
+  auto* cost = new ceres::DynamicAutoDiffCostFunction<Functor, kJetStride>(
+      new Functor(problem, map, table, compute));
+  for (const BlockRef& b : *blocks) cost->AddParameterBlock(size(b));
+  cost->SetNumResiduals(num_residuals);
+  return cost;
+}
+
+// Box bounds of one parameter block as hinge residuals, r_k = violation_k / scale_k, with
+// its exact (piecewise constant) Jacobian.
+class BoundViolationCost : public ceres::CostFunction {
+ public:
+  BoundViolationCost(std::vector<ScalarBounds> bounds, std::vector<double> scales)
+      : bounds_(std::move(bounds)), scales_(std::move(scales)) {
+    set_num_residuals(static_cast<int>(bounds_.size()));
+    mutable_parameter_block_sizes()->push_back(static_cast<int>(bounds_.size()));
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const int n = num_residuals();
+    for (int k = 0; k < n; ++k) {
+      const double x = parameters[0][k];
+      residuals[k] = Hinge(x, bounds_[k]) / scales_[k];
+      if (jacobians != nullptr && jacobians[0] != nullptr) {
+        for (int j = 0; j < n; ++j) jacobians[0][k * n + j] = 0.0;
+        if (residuals[k] != 0.0) jacobians[0][k * n + k] = 1.0 / scales_[k];
+      }
+    }
+    return true;
+  }
+
+ private:
+  std::vector<ScalarBounds> bounds_;
+  std::vector<double> scales_;
+};
+
+}  // namespace ttc
+
+#endif  // TTC_RESIDUALS_COLLOCATION_RESIDUALS_H_

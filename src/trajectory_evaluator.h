@@ -1,0 +1,161 @@
+// Evaluates states, controls and rates of a multi-rate transcription at any lattice or
+// collocation point, from parameter blocks fetched through a callback, with the
+// cross-grid rules of model.md section 6. Results are memoized for one evaluation.
+//
+// The same code runs in two modes: with T = double over the layout's own values to find
+// which parameter blocks a residual depends on (each fetch is recorded), and with Jets
+// inside Ceres' autodiff. So the dependency list can never disagree with the arithmetic.
+#ifndef TTC_SRC_TRAJECTORY_EVALUATOR_H_
+#define TTC_SRC_TRAJECTORY_EVALUATOR_H_
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <vector>
+
+#include "src/cross_grid_map.h"
+
+namespace ttc {
+
+// A parameter block of the layout, by role.
+struct BlockRef {
+  enum Kind { kState = 0, kControl = 1, kFinalTime = 2 };
+  Kind kind;
+  int group;  // kState only
+  int index;  // node (kState) or control point (kControl)
+
+  int64_t key() const { return (int64_t{kind} << 48) | (int64_t(group) << 32) | index; }
+};
+
+template <typename T, class Problem>
+class TrajectoryEvaluator {
+ public:
+  using Fetch = std::function<const T*(const BlockRef&)>;
+
+  TrajectoryEvaluator(const Problem& problem, const CrossGridMap& map, Fetch fetch)
+      : problem_(problem), map_(map), fetch_(std::move(fetch)) {
+    const auto& spec = problem_.spec();
+    num_states_ = spec.num_states();
+    num_controls_ = static_cast<int>(spec.controls.size());
+    for (int k = 0; k < map_.num_groups(); ++k) {
+      first_state_.push_back(spec.first_state_of_group(k));
+      group_size_.push_back(static_cast<int>(spec.groups[k].states.size()));
+    }
+  }
+
+  int first_state(int k) const { return first_state_[k]; }
+  int group_size(int k) const { return group_size_[k]; }
+
+  const T& FinalTime() { return *fetch_({BlockRef::kFinalTime, 0, 0}); }
+
+  // Group k's states at lattice point m.
+  const T* GroupStateAtLattice(int k, int m) {
+    if (map_.IsNodeOf(k, m)) return fetch_({BlockRef::kState, k, map_.NodeOf(k, m)});
+    const int64_t key = int64_t(k) * 1000003 + m;
+    auto it = group_state_lattice_.find(key);
+    if (it != group_state_lattice_.end()) return it->second.data();
+    std::vector<T> x = Interpolate(k, map_.StateAtLattice(k, m));
+    return group_state_lattice_.emplace(key, std::move(x)).first->second.data();
+  }
+
+  // Full state, controls and rates at lattice point m.
+  const T* StateAtLattice(int m) { return Memo(&state_lattice_, m, [&] { return GatherLattice(m); }); }
+  const T* ControlAtLattice(int m) {
+    if (map_.IsNodeOf(0, m)) {
+      return fetch_({BlockRef::kControl, 0, map_.ControlPointOfLattice(m)});
+    }
+    return Memo(&control_lattice_, m, [&] { return InterpolateControl(map_.ControlAtLattice(m)); });
+  }
+  const T* RatesAtLattice(int m) {
+    return Memo(&rates_lattice_, m, [&] {
+      return Rates(StateAtLattice(m), ControlAtLattice(m), map_.LatticeTau(m));
+    });
+  }
+
+  // Full state, controls and rates at collocation point p of group g.
+  const T* StateAtCollocation(int g, int p) {
+    return Memo(&state_collocation_, Key(g, p), [&] {
+      std::vector<T> x(num_states_);
+      for (int k = 0; k < map_.num_groups(); ++k) {
+        const std::vector<T> xk = Interpolate(k, map_.StateAtCollocation(k, g, p));
+        for (int j = 0; j < group_size_[k]; ++j) x[first_state_[k] + j] = xk[j];
+      }
+      return x;
+    });
+  }
+  const T* ControlAtCollocation(int g, int p) {
+    if (g == 0) return fetch_({BlockRef::kControl, 0, CrossGridMap::ControlPointOfCollocation(p)});
+    return Memo(&control_collocation_, Key(g, p),
+                [&] { return InterpolateControl(map_.ControlAtCollocation(g, p)); });
+  }
+  const T* RatesAtCollocation(int g, int p) {
+    return Memo(&rates_collocation_, Key(g, p), [&] {
+      return Rates(StateAtCollocation(g, p), ControlAtCollocation(g, p), map_.CollocationTau(g, p));
+    });
+  }
+
+ private:
+  static int64_t Key(int g, int p) { return int64_t(g) * 1000003 + p; }
+
+  template <typename Make>
+  const T* Memo(std::map<int64_t, std::vector<T>>* memo, int64_t key, Make make) {
+    auto it = memo->find(key);
+    if (it != memo->end()) return it->second.data();
+    std::vector<T> value = make();
+    return memo->emplace(key, std::move(value)).first->second.data();
+  }
+
+  std::vector<T> GatherLattice(int m) {
+    std::vector<T> x(num_states_);
+    for (int k = 0; k < map_.num_groups(); ++k) {
+      const T* xk = GroupStateAtLattice(k, m);
+      for (int j = 0; j < group_size_[k]; ++j) x[first_state_[k] + j] = xk[j];
+    }
+    return x;
+  }
+
+  // Group k's quintic on segment loc.segment:
+  //   x(s) = sum_j V_j(s) x_j + h_k sum_j S_j(s) f_j,  h_k = T / n_k.
+  std::vector<T> Interpolate(int k, const GridLocation& loc) {
+    const T h = FinalTime() / double(map_.grid(k).segments);
+    std::vector<T> x(group_size_[k], T(0.0));
+    for (int j = 0; j < 3; ++j) {
+      const int node = 2 * loc.segment + j;
+      const T* xj = fetch_({BlockRef::kState, k, node});
+      const T* fj = RatesAtLattice(map_.LatticeOfNode(k, node)) + first_state_[k];
+      for (int i = 0; i < group_size_[k]; ++i) {
+        x[i] += loc.hermite.value[j] * xj[i] + h * (loc.hermite.slope[j] * fj[i]);
+      }
+    }
+    return x;
+  }
+
+  // Quartic through the five control points of coarsest segment loc.segment.
+  std::vector<T> InterpolateControl(const GridLocation& loc) {
+    std::vector<T> u(num_controls_, T(0.0));
+    for (int j = 0; j < 5; ++j) {
+      const T* uj = fetch_({BlockRef::kControl, 0, 4 * loc.segment + j});
+      for (int i = 0; i < num_controls_; ++i) u[i] += loc.quartic[j] * uj[i];
+    }
+    return u;
+  }
+
+  std::vector<T> Rates(const T* x, const T* u, double tau) {
+    std::vector<T> f(num_states_);
+    const T t = tau * FinalTime();
+    problem_.Rates(x, u, t, f.data());
+    return f;
+  }
+
+  const Problem& problem_;
+  const CrossGridMap& map_;
+  Fetch fetch_;
+  int num_states_ = 0, num_controls_ = 0;
+  std::vector<int> first_state_, group_size_;
+  std::map<int64_t, std::vector<T>> group_state_lattice_, state_lattice_, control_lattice_,
+      rates_lattice_, state_collocation_, control_collocation_, rates_collocation_;
+};
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_TRAJECTORY_EVALUATOR_H_

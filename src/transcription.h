@@ -1,0 +1,61 @@
+// Builds the Ceres problem of a multi-rate Gauss-Lobatto transcription: one residual
+// block per defect segment of each group, per path point of the finest grid, one for the
+// terminal constraints, and (by default) one per parameter block for its bounds.
+// Boundary conditions are constant components of node blocks (SubsetManifold).
+#ifndef TTC_SRC_TRANSCRIPTION_H_
+#define TTC_SRC_TRANSCRIPTION_H_
+
+#include <ceres/ceres.h>
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "residuals/collocation_residuals.h"
+#include "src/cross_grid_map.h"
+#include "src/problem_spec.h"
+#include "src/variable_layout.h"
+
+namespace ttc {
+
+enum class BoundsMode {
+  kHingeResiduals,  // r = violation / scale, no Ceres bounds (ceres-notes.md)
+  kCeresBounds,     // Problem::SetParameterLower/UpperBound
+};
+
+struct TranscriptionOptions {
+  BoundsMode bounds = BoundsMode::kHingeResiduals;
+  // For sparsity probes: residuals are the scaled constraint functions themselves, not
+  // their violations, so that inactive constraints still show their structure.
+  bool constraint_functions = false;
+};
+
+// What one residual block is, for reports and Jacobian row labels.
+struct ResidualLabel {
+  std::string kind;   // defect, path, terminal, bound
+  std::string group;  // state group (defect, bound of states), "controls", "T" or ""
+  int index = 0;      // segment, path point or node/control point
+  std::vector<std::string> rows;  // one name per residual
+  ceres::ResidualBlockId id = nullptr;
+  std::string Name() const;
+};
+
+struct Transcription {
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<ResidualLabel> residuals;
+  std::vector<double*> parameter_blocks;     // layout order
+  std::vector<std::string> parameter_names;  // one per free (tangent) column, layout order
+  std::vector<std::vector<int>> constant_components;  // per parameter block
+};
+
+// Path points of the finest grid in time order: nodes and collocation points.
+std::vector<PathPoint> FinestPathPoints(const CrossGridMap& map);
+
+// Sets the boundary-condition components of the layout to their values.
+void ApplyBoundaryConditions(const ProblemSpec& spec, VariableLayout* layout);
+
+}  // namespace ttc
+
+#include "src/transcription_impl.h"
+
+#endif  // TTC_SRC_TRANSCRIPTION_H_

@@ -1,0 +1,153 @@
+// Template part of transcription.h: BuildTranscription<Problem>.
+#ifndef TTC_SRC_TRANSCRIPTION_IMPL_H_
+#define TTC_SRC_TRANSCRIPTION_IMPL_H_
+
+#include <set>
+
+namespace ttc {
+
+namespace internal {
+
+// Bounds and scales of the components of one parameter block.
+void BlockBounds(const ProblemSpec& spec, const VariableLayout& layout, const BlockRef& b,
+                 std::vector<ScalarBounds>* bounds, std::vector<double>* scales,
+                 std::vector<std::string>* names);
+std::vector<int> ConstantComponents(const ProblemSpec& spec, const VariableLayout& layout,
+                                    const BlockRef& b);
+std::vector<BlockRef> AllBlocks(const VariableLayout& layout);
+double* BlockValues(VariableLayout* layout, const BlockRef& b);
+int BlockSize(const VariableLayout& layout, const BlockRef& b);
+std::string BlockGroupName(const VariableLayout& layout, const BlockRef& b);
+
+// Identity "hinge" for sparsity probes.
+inline ScalarBounds ProbeBounds(const ScalarBounds& b) {
+  return {b.lower > -kUnbounded ? b.lower : 0.0, kUnbounded};
+}
+
+}  // namespace internal
+
+// `problem` and `map` must outlive the returned Transcription (its cost functions keep
+// references to them); the layout holds the parameter values Ceres works on.
+template <class Problem>
+Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map,
+                                 VariableLayout* layout, const TranscriptionOptions& options) {
+  using internal::BlockSize;
+  using internal::BlockValues;
+  const ProblemSpec& spec = problem.spec();
+  Transcription t;
+  ceres::Problem::Options problem_options;
+  t.problem = std::make_unique<ceres::Problem>(problem_options);
+  ceres::Problem& p = *t.problem;
+
+  // Parameter blocks in layout order, boundary conditions as constant components.
+  for (const BlockRef& b : internal::AllBlocks(*layout)) {
+    double* values = BlockValues(layout, b);
+    const int size = BlockSize(*layout, b);
+    p.AddParameterBlock(values, size);
+    t.parameter_blocks.push_back(values);
+    std::vector<int> constant = internal::ConstantComponents(spec, *layout, b);
+    std::vector<ScalarBounds> bounds;
+    std::vector<double> scales;
+    std::vector<std::string> names;
+    internal::BlockBounds(spec, *layout, b, &bounds, &scales, &names);
+    if (static_cast<int>(constant.size()) == size) {
+      p.SetParameterBlockConstant(values);
+    } else if (!constant.empty()) {
+      p.SetManifold(values, new ceres::SubsetManifold(size, constant));
+    }
+    for (int k = 0; k < size; ++k) {
+      if (std::find(constant.begin(), constant.end(), k) == constant.end()) {
+        t.parameter_names.push_back(names[k]);
+      }
+    }
+    t.constant_components.push_back(constant);
+    if (static_cast<int>(constant.size()) == size) continue;
+    if (options.bounds == BoundsMode::kCeresBounds) {
+      for (int k = 0; k < size; ++k) {
+        if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
+        if (bounds[k].lower > -kUnbounded) p.SetParameterLowerBound(values, k, bounds[k].lower);
+        if (bounds[k].upper < kUnbounded) p.SetParameterUpperBound(values, k, bounds[k].upper);
+      }
+    } else {
+      if (options.constraint_functions) {
+        for (ScalarBounds& sb : bounds) sb = internal::ProbeBounds(sb);
+      }
+      ResidualLabel label;
+      label.kind = "bound";
+      label.group = internal::BlockGroupName(*layout, b);
+      label.index = b.index;
+      label.rows = names;
+      label.id = p.AddResidualBlock(new BoundViolationCost(bounds, scales), nullptr, values);
+      t.residuals.push_back(label);
+    }
+  }
+
+  auto values = [layout](const BlockRef& b) { return BlockValues(layout, b); };
+  auto size = [layout](const BlockRef& b) { return BlockSize(*layout, b); };
+  auto add = [&](ceres::CostFunction* cost, const std::vector<BlockRef>& blocks,
+                 ResidualLabel label) {
+    std::vector<double*> pointers;
+    for (const BlockRef& b : blocks) pointers.push_back(BlockValues(layout, b));
+    label.id = p.AddResidualBlock(cost, nullptr, pointers);
+    t.residuals.push_back(std::move(label));
+  };
+
+  // Defects: 2 x states per segment of each group.
+  std::vector<double> inverse_scale;
+  for (int k = 0; k < spec.num_states(); ++k) inverse_scale.push_back(1.0 / spec.state(k).scale);
+  for (int g = 0; g < map.num_groups(); ++g) {
+    const int n = static_cast<int>(spec.groups[g].states.size());
+    for (int i = 0; i < map.grid(g).segments; ++i) {
+      auto compute = [&map, g, i, inverse_scale](auto& ev, auto* r) {
+        ComputeDefects(ev, map, g, i, inverse_scale, r);
+      };
+      std::vector<BlockRef> blocks;
+      ceres::CostFunction* cost =
+          CreateCollocationCost(problem, map, 2 * n, compute, values, size, &blocks);
+      ResidualLabel label{"defect", spec.groups[g].name, i, {}, nullptr};
+      for (const char* c : {"a", "b"}) {
+        for (const NamedQuantity& s : spec.groups[g].states) label.rows.push_back(s.name + "@" + c);
+      }
+      add(cost, blocks, label);
+    }
+  }
+
+  // Path constraints at the finest grid's control points.
+  const Problem* problem_ptr = &problem;
+  const bool probe = options.constraint_functions;
+  const std::vector<PathPoint> points = FinestPathPoints(map);
+  const int num_path = static_cast<int>(spec.path_constraints.size());
+  if (num_path > 0) {
+    for (int k = 0; k < static_cast<int>(points.size()); ++k) {
+      const PathPoint point = points[k];
+      auto compute = [&map, problem_ptr, point, probe](auto& ev, auto* r) {
+        ComputePathViolations(ev, *problem_ptr, map, point, r, probe);
+      };
+      std::vector<BlockRef> blocks;
+      ceres::CostFunction* cost =
+          CreateCollocationCost(problem, map, num_path, compute, values, size, &blocks);
+      ResidualLabel label{"path", "", k, {}, nullptr};
+      for (const NamedQuantity& q : spec.path_constraints) label.rows.push_back(q.name);
+      add(cost, blocks, label);
+    }
+  }
+
+  // Terminal constraints, once.
+  const int num_terminal = static_cast<int>(spec.terminal_constraints.size());
+  if (num_terminal > 0) {
+    auto compute = [&map, problem_ptr, probe](auto& ev, auto* r) {
+      ComputeTerminalViolations(ev, *problem_ptr, map, r, probe);
+    };
+    std::vector<BlockRef> blocks;
+    ceres::CostFunction* cost =
+        CreateCollocationCost(problem, map, num_terminal, compute, values, size, &blocks);
+    ResidualLabel label{"terminal", "", 0, {}, nullptr};
+    for (const NamedQuantity& q : spec.terminal_constraints) label.rows.push_back(q.name);
+    add(cost, blocks, label);
+  }
+  return t;
+}
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_TRANSCRIPTION_IMPL_H_

@@ -1,0 +1,137 @@
+// The multi-rate transcription on the closed-form two-rate oscillator.
+#include "src/transcription.h"
+
+#include <gtest/gtest.h>
+
+#include "problems/two_rate_oscillator/two_rate_oscillator.h"
+
+namespace ttc {
+namespace {
+
+struct Built {
+  TwoRateOscillator problem;
+  std::unique_ptr<VariableLayout> layout;
+  std::unique_ptr<CrossGridMap> map;
+  Transcription transcription;
+};
+
+std::unique_ptr<Built> Build(int slow, int fast, TranscriptionOptions options = {}) {
+  auto b = std::make_unique<Built>();
+  const ProblemSpec& spec = b->problem.spec();
+  std::vector<StateGroupSpec> groups;
+  const int segments[2] = {slow, fast};
+  for (int g = 0; g < 2; ++g) {
+    StateGroupSpec s{spec.groups[g].name, {}, segments[g]};
+    for (const NamedQuantity& q : spec.groups[g].states) s.states.push_back(q.name);
+    groups.push_back(s);
+  }
+  b->layout = std::make_unique<VariableLayout>(groups, std::vector<std::string>{"u"});
+  std::vector<GroupGrid> grids = {b->layout->grid(0), b->layout->grid(1)};
+  b->map = std::make_unique<CrossGridMap>(grids);
+  *b->layout->final_time() = b->problem.final_time;
+  ApplyBoundaryConditions(spec, b->layout.get());
+  b->transcription = BuildTranscription(b->problem, *b->map, b->layout.get(), options);
+  return b;
+}
+
+// Puts the exact solution on every node.
+void SetExact(Built* b) {
+  for (int g = 0; g < 2; ++g) {
+    const int first = b->problem.spec().first_state_of_group(g);
+    for (int n = 0; n < b->layout->grid(g).num_nodes(); ++n) {
+      double state[4];
+      b->problem.Exact(b->layout->grid(g).node_tau[n] * b->problem.final_time, state);
+      for (int k = 0; k < b->layout->num_states(g); ++k) b->layout->state(g, n)[k] = state[first + k];
+    }
+  }
+}
+
+double MaxAbsResidual(Built* b, const std::string& kind) {
+  ceres::Problem::EvaluateOptions eval;
+  for (const ResidualLabel& l : b->transcription.residuals) {
+    if (l.kind == kind) eval.residual_blocks.push_back(l.id);
+  }
+  std::vector<double> r;
+  b->transcription.problem->Evaluate(eval, nullptr, &r, nullptr, nullptr);
+  double worst = 0;
+  for (double v : r) worst = std::max(worst, std::abs(v));
+  return worst;
+}
+
+TEST(Transcription, ResidualCountsFollowThePaper) {
+  auto b = Build(3, 12);
+  int defects = 0, path = 0, terminal = 0;
+  for (const ResidualLabel& l : b->transcription.residuals) {
+    const int n = static_cast<int>(l.rows.size());
+    if (l.kind == "defect") defects += n;
+    if (l.kind == "path") path += n;
+    if (l.kind == "terminal") terminal += n;
+  }
+  EXPECT_EQ(defects, 2 * 1 * 3 + 2 * 3 * 12);
+  EXPECT_EQ(path, 4 * 12 + 1);
+  EXPECT_EQ(terminal, 1);
+}
+
+// The exact solution satisfies the discrete equations to the scheme's truncation error,
+// which falls like h^6 per segment (collocation_weights_test).
+TEST(Transcription, ExactSolutionDefectsShrinkWithTheMesh) {
+  double previous = 0;
+  for (int k = 0; k < 3; ++k) {
+    const int slow = 8 << k;
+    auto b = Build(slow, 4 * slow);
+    SetExact(b.get());
+    const double defect = MaxAbsResidual(b.get(), "defect");
+    std::cout << slow << "/" << 4 * slow << ": max defect " << defect << "\n";
+    if (k > 0) {
+      EXPECT_GT(previous / defect, 40.0) << "slow segments " << slow;  // 2^6 = 64 ideal
+    }
+    previous = defect;
+  }
+  EXPECT_LT(previous, 1e-6);
+}
+
+double SolveAndCompare(int slow, int fast, std::string* report) {
+  auto b = Build(slow, fast);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.max_num_iterations = 100;
+  options.function_tolerance = 1e-16;
+  options.gradient_tolerance = 1e-16;
+  options.parameter_tolerance = 1e-16;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, b->transcription.problem.get(), &summary);
+  *report = summary.BriefReport();
+  EXPECT_LT(MaxAbsResidual(b.get(), "defect"), 1e-10) << summary.BriefReport();
+  double worst = 0;
+  for (int g = 0; g < 2; ++g) {
+    const int first = b->problem.spec().first_state_of_group(g);
+    for (int n = 0; n < b->layout->grid(g).num_nodes(); ++n) {
+      double state[4];
+      b->problem.Exact(b->layout->grid(g).node_tau[n] * b->problem.final_time, state);
+      for (int k = 0; k < b->layout->num_states(g); ++k) {
+        worst = std::max(worst, std::abs(b->layout->state(g, n)[k] - state[first + k]));
+      }
+    }
+  }
+  return worst;
+}
+
+// Solving from a crude guess recovers the closed form at every node, with the error
+// falling at the scheme's order as the mesh is refined.
+TEST(Transcription, SolvesToTheClosedForm) {
+  double previous = 0;
+  for (int k = 0; k < 4; ++k) {
+    std::string report;
+    const int slow = 4 << k;
+    const double error = SolveAndCompare(slow, 4 * slow, &report);
+    std::cout << slow << "/" << 4 * slow << ": max node error " << error << "\n";
+    // Measured 5.2, 5.8, 5.9: the node error converges like h^6 once the fast
+    // oscillation is resolved.
+    if (k >= 2) EXPECT_GT(std::log2(previous / error), 5.5) << slow;
+    previous = error;
+  }
+  EXPECT_LT(previous, 1e-6);
+}
+
+}  // namespace
+}  // namespace ttc
