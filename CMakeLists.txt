@@ -36,6 +36,10 @@ add_library(ttc_core STATIC
   src/variable_layout.cc
   src/cross_grid_map.cc
   src/transcription.cc
+  src/scheme.cc
+  src/jacobian_structure.cc
+  src/atomic_file.cc
+  problems/hl20/hl20_guess.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
@@ -45,6 +49,7 @@ add_executable(ttc
   src/cli/main.cc
   src/cli/aero_command.cc
   src/cli/trim_command.cc
+  src/cli/size_command.cc
 )
 target_link_libraries(ttc PRIVATE ttc_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 

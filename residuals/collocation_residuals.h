@@ -164,33 +164,44 @@ ceres::CostFunction* CreateCollocationCost(
   return cost;
 }
 
-// Box bounds of one parameter block as hinge residuals, r_k = violation_k / scale_k, with
-// its exact (piecewise constant) Jacobian.
+// Box bounds of the free components of one parameter block as hinge residuals,
+// r_k = violation_k / scale_k, with the exact (piecewise constant) Jacobian. With
+// `function_itself` (sparsity probes) r_k = (x_k - reference) / scale_k everywhere.
 class BoundViolationCost : public ceres::CostFunction {
  public:
-  BoundViolationCost(std::vector<ScalarBounds> bounds, std::vector<double> scales)
-      : bounds_(std::move(bounds)), scales_(std::move(scales)) {
-    set_num_residuals(static_cast<int>(bounds_.size()));
-    mutable_parameter_block_sizes()->push_back(static_cast<int>(bounds_.size()));
+  struct Component {
+    int index;  // within the parameter block
+    ScalarBounds bounds;
+    double scale;
+  };
+
+  BoundViolationCost(int block_size, std::vector<Component> components,
+                     bool function_itself = false)
+      : block_size_(block_size), components_(std::move(components)),
+        function_itself_(function_itself) {
+    set_num_residuals(static_cast<int>(components_.size()));
+    mutable_parameter_block_sizes()->push_back(block_size_);
   }
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
-    const int n = num_residuals();
-    for (int k = 0; k < n; ++k) {
-      const double x = parameters[0][k];
-      residuals[k] = Hinge(x, bounds_[k]) / scales_[k];
-      if (jacobians != nullptr && jacobians[0] != nullptr) {
-        for (int j = 0; j < n; ++j) jacobians[0][k * n + j] = 0.0;
-        if (residuals[k] != 0.0) jacobians[0][k * n + k] = 1.0 / scales_[k];
-      }
+    const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
+    if (want_jacobian) std::fill(jacobians[0], jacobians[0] + num_residuals() * block_size_, 0.0);
+    for (int r = 0; r < num_residuals(); ++r) {
+      const Component& c = components_[r];
+      const double x = parameters[0][c.index];
+      const double reference = c.bounds.lower > -kUnbounded ? c.bounds.lower : 0.0;
+      const bool active = function_itself_ || x < c.bounds.lower || x > c.bounds.upper;
+      residuals[r] = (function_itself_ ? x - reference : Hinge(x, c.bounds)) / c.scale;
+      if (want_jacobian && active) jacobians[0][r * block_size_ + c.index] = 1.0 / c.scale;
     }
     return true;
   }
 
  private:
-  std::vector<ScalarBounds> bounds_;
-  std::vector<double> scales_;
+  int block_size_;
+  std::vector<Component> components_;
+  bool function_itself_;
 };
 
 }  // namespace ttc

@@ -46,6 +46,18 @@ void ApplyBoundaryConditions(const ProblemSpec& spec, VariableLayout* layout) {
   }
 }
 
+std::vector<double> ParameterScales(const ProblemSpec& spec, const VariableLayout& layout) {
+  std::vector<double> all;
+  for (const BlockRef& b : internal::AllBlocks(layout)) {
+    std::vector<ScalarBounds> bounds;
+    std::vector<double> scales;
+    std::vector<std::string> names;
+    internal::BlockBounds(spec, layout, b, &bounds, &scales, &names);
+    all.insert(all.end(), scales.begin(), scales.end());
+  }
+  return all;
+}
+
 namespace internal {
 
 std::vector<BlockRef> AllBlocks(const VariableLayout& layout) {

@@ -51,6 +51,9 @@ struct Transcription {
 // Path points of the finest grid in time order: nodes and collocation points.
 std::vector<PathPoint> FinestPathPoints(const CrossGridMap& map);
 
+// Characteristic scale of every flat parameter of the layout, in layout order.
+std::vector<double> ParameterScales(const ProblemSpec& spec, const VariableLayout& layout);
+
 // Sets the boundary-condition components of the layout to their values.
 void ApplyBoundaryConditions(const ProblemSpec& spec, VariableLayout* layout);
 

@@ -19,11 +19,6 @@ double* BlockValues(VariableLayout* layout, const BlockRef& b);
 int BlockSize(const VariableLayout& layout, const BlockRef& b);
 std::string BlockGroupName(const VariableLayout& layout, const BlockRef& b);
 
-// Identity "hinge" for sparsity probes.
-inline ScalarBounds ProbeBounds(const ScalarBounds& b) {
-  return {b.lower > -kUnbounded ? b.lower : 0.0, kUnbounded};
-}
-
 }  // namespace internal
 
 // `problem` and `map` must outlive the returned Transcription (its cost functions keep
@@ -69,15 +64,18 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
         if (bounds[k].upper < kUnbounded) p.SetParameterUpperBound(values, k, bounds[k].upper);
       }
     } else {
-      if (options.constraint_functions) {
-        for (ScalarBounds& sb : bounds) sb = internal::ProbeBounds(sb);
-      }
+      std::vector<BoundViolationCost::Component> components;
       ResidualLabel label;
       label.kind = "bound";
       label.group = internal::BlockGroupName(*layout, b);
       label.index = b.index;
-      label.rows = names;
-      label.id = p.AddResidualBlock(new BoundViolationCost(bounds, scales), nullptr, values);
+      for (int k = 0; k < size; ++k) {
+        if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
+        components.push_back({k, bounds[k], scales[k]});
+        label.rows.push_back(names[k]);
+      }
+      label.id = p.AddResidualBlock(
+          new BoundViolationCost(size, components, options.constraint_functions), nullptr, values);
       t.residuals.push_back(label);
     }
   }

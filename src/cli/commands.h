@@ -8,6 +8,7 @@ namespace ttc::cli {
 
 void RegisterAeroCommand(CLI::App& app);
 void RegisterTrimCommand(CLI::App& app);
+void RegisterSizeCommand(CLI::App& app);
 
 // Exit codes shared by all subcommands.
 constexpr int kExitOk = 0;

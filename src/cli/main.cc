@@ -8,6 +8,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   ttc::cli::RegisterAeroCommand(app);
   ttc::cli::RegisterTrimCommand(app);
+  ttc::cli::RegisterSizeCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

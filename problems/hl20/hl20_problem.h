@@ -1,0 +1,108 @@
+// The paper's HL-20 approach-and-landing problem (section III; model.md section 5) as a
+// transcription problem: state groups, controls, bounds, boundary conditions, path and
+// terminal constraints, and the templated equations of motion.
+#ifndef TTC_PROBLEMS_HL20_HL20_PROBLEM_H_
+#define TTC_PROBLEMS_HL20_HL20_PROBLEM_H_
+
+#include <cmath>
+
+#include "problems/hl20/dynamics.h"
+#include "src/problem_spec.h"
+
+namespace ttc::hl20 {
+
+// Characteristic sizes (Betts, ch. 4): each quantity divided by its scale is of order
+// one over the trajectory, and residuals are divided by the scale of their quantity
+// (residuals/collocation_residuals.h). A scaled defect of 1e-6 is then 1 mm of altitude,
+// 1e-9 rad (6 mm) of latitude, 0.1 mm/s of speed.
+struct Hl20Scales {
+  double altitude = 1000.0;      // m
+  double angle_position = 1e-3;  // rad of latitude or longitude (the span is 1.7e-3)
+  double speed = 100.0;          // m/s
+  double flight_path_angle = 0.1;  // rad
+  double azimuth = 1.0;          // rad
+  double body_rate = 0.1;        // rad/s (bounds +-0.087)
+  double quaternion = 1.0;
+  double control = 1.0;          // rad
+  double alpha = 0.1;            // rad, path: alpha bounds
+  double gamma_rate = 0.01;      // rad/s, path: d(gamma)/dt >= 0
+  double quaternion_norm = 0.01;
+  double sink_rate = 1.0;        // m/s, terminal
+  double final_time = 100.0;     // s
+};
+
+class Hl20Problem {
+ public:
+  static constexpr int kPathAlpha = 0, kPathGammaRate = 1, kPathQuaternionNorm = 2;
+
+  explicit Hl20Problem(const Vehicle& vehicle = {}, const Hl20Scales& scales = {})
+      : vehicle_(vehicle) {
+    const double d = kRadPerDeg;
+    const Hl20Scales& s = scales;
+    spec_.name = "hl20-approach-landing";
+    spec_.groups = {
+        {"translational",
+         {{"h", {0.0, 10000.0}, s.altitude},
+          {"phi", {0.0, 50 * d}, s.angle_position},
+          {"lambda", {0.0, 50 * d}, s.angle_position},
+          {"V", {0.1, 500.0}, s.speed},
+          {"gamma", {-90 * d, 0.0}, s.flight_path_angle},
+          {"psi", {0.0, 180 * d}, s.azimuth}}},
+        {"rotational",
+         {{"wx", {-5 * d, 5 * d}, s.body_rate},
+          {"wy", {-5 * d, 5 * d}, s.body_rate},
+          {"wz", {-5 * d, 5 * d}, s.body_rate},
+          {"e1", {-1.0, 1.0}, s.quaternion},
+          {"e2", {-1.0, 1.0}, s.quaternion},
+          {"e3", {-1.0, 1.0}, s.quaternion},
+          {"e4", {-1.0, 1.0}, s.quaternion}}}};
+    spec_.controls = {{"d_bful", {-60 * d, 0.0}, s.control}, {"d_bfur", {-60 * d, 0.0}, s.control},
+                      {"d_bfll", {0.0, 60 * d}, s.control},  {"d_bflr", {0.0, 60 * d}, s.control},
+                      {"d_wfl", {-30 * d, 30 * d}, s.control}, {"d_wfr", {-30 * d, 30 * d}, s.control},
+                      {"d_r", {-30 * d, 30 * d}, s.control}};
+    spec_.path_constraints = {{"alpha", {0.0, 15 * d}, s.alpha},
+                              {"gamma_rate", {0.0, kUnbounded}, s.gamma_rate},
+                              {"quaternion_norm", {0.98, 1.02}, s.quaternion_norm}};
+    spec_.terminal_constraints = {{"sink_rate", {-1.0, 0.0}, s.sink_rate}};
+    spec_.initial_conditions = {{kPhi, 20 * d}, {kLambda, 20 * d}, {kPsi, 0.0}};
+    spec_.final_conditions = {{kPhi, 20.1 * d}, {kLambda, 20.1 * d}, {kPsi, 90 * d}, {kH, 0.0}};
+    spec_.final_time = {"T", {1.0, 1000.0}, s.final_time};
+  }
+
+  const ProblemSpec& spec() const { return spec_; }
+  ProblemSpec& mutable_spec() { return spec_; }
+  const Vehicle& vehicle() const { return vehicle_; }
+
+  template <typename T>
+  void Rates(const T* x, const T* u, const T& /*t*/, T* xdot) const {
+    StateRates(vehicle_, x, u, xdot);
+  }
+
+  // alpha, d(gamma)/dt (eq. 5) and |e|.
+  template <typename T>
+  void PathConstraints(const T* x, const T* u, const T& /*t*/, T* g) const {
+    using std::sqrt;
+    const FlightCondition<T> fc = EvaluateFlightCondition(vehicle_, x, u);
+    T xdot[kNumTranslationalStates];
+    TranslationalRates(vehicle_, x, fc, xdot);
+    g[kPathAlpha] = fc.alpha;
+    g[kPathGammaRate] = xdot[kGamma];
+    g[kPathQuaternionNorm] =
+        sqrt(x[kE1] * x[kE1] + x[kE2] * x[kE2] + x[kE3] * x[kE3] + x[kE4] * x[kE4]);
+  }
+
+  // Sink rate V(tf) sin(gamma(tf)).
+  template <typename T>
+  void TerminalConstraints(const T* x, T* g) const {
+    using std::sin;
+    g[0] = x[kV] * sin(x[kGamma]);
+  }
+
+ private:
+  Vehicle vehicle_;
+  ProblemSpec spec_;
+};
+
+}  // namespace ttc::hl20
+
+#endif  // TTC_PROBLEMS_HL20_HL20_PROBLEM_H_
