@@ -1,0 +1,100 @@
+// Every residual type's autodiff Jacobian against numeric differentiation
+// (ceres::GradientChecker), for the HL-20 problem in both schemes, at random points.
+#include "residuals/collocation_residuals.h"
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "problems/hl20/hl20_guess.h"
+#include "problems/hl20/hl20_problem.h"
+#include "src/scheme.h"
+#include "src/transcription.h"
+
+namespace ttc {
+namespace {
+
+struct Setup {
+  hl20::Hl20Problem problem;
+  std::unique_ptr<VariableLayout> layout;
+  std::unique_ptr<CrossGridMap> map;
+  Transcription transcription;
+};
+
+// The guess, perturbed so that no point sits on a symmetry (beta = 0, zero deflection
+// combinations) where the smoothed |x| kinks would defeat central differences.
+std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed) {
+  auto s = std::make_unique<Setup>();
+  s->layout = MakeLayout(s->problem.spec(), scheme);
+  s->map = MakeCrossGridMap(*s->layout);
+  hl20::Hl20Guess guess;
+  guess.control_initial = {-0.2, -0.15, 0.3, 0.25, -0.1, 0.05, 0.04};
+  guess.control_final = {-0.3, -0.25, 0.5, 0.4, -0.2, 0.1, -0.03};
+  hl20::FillGuess(guess, s->layout.get());
+  ApplyBoundaryConditions(s->problem.spec(), s->layout.get());
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> normal(0, 1);
+  const std::vector<double> scales = ParameterScales(s->problem.spec(), *s->layout);
+  double* v = s->layout->state(0, 0);
+  for (int k = 0; k < s->layout->num_parameters(); ++k) v[k] += 0.01 * scales[k] * normal(rng);
+  s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), {});
+  return s;
+}
+
+void CheckAllKinds(const Scheme& scheme) {
+  for (unsigned seed : {1u, 2u}) {
+    auto s = MakeSetup(scheme, seed);
+    // GradientChecker differentiates with Ridders' method, whose first step is 1e-2 of
+    // each parameter by default: wide enough to straddle the smoothed |beta| and |ddf|
+    // kinks somewhere along a trajectory. Start it at 1e-6 instead.
+    ceres::NumericDiffOptions numeric;
+    numeric.ridders_relative_initial_step_size = 1e-6;
+    std::map<std::string, int> checked;
+    for (const ResidualLabel& label : s->transcription.residuals) {
+      // Every defect and path block would take long; check a spread of them.
+      if (label.kind != "terminal" && label.index % 5 != seed % 5) continue;
+      const ceres::CostFunction* cost =
+          s->transcription.problem->GetCostFunctionForResidualBlock(label.id);
+      std::vector<double*> blocks;
+      s->transcription.problem->GetParameterBlocksForResidualBlock(label.id, &blocks);
+      // Jacobians are compared in the ambient space (no manifolds), as Ceres computes them.
+      const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
+      ceres::GradientChecker checker(cost, no_manifolds, numeric);
+      ceres::GradientChecker::ProbeResults results;
+      checker.Probe(blocks.data(), 1e-5, &results);
+      // GradientChecker's own verdict is per entry, relative to that entry; entries 1e-9
+      // of their row's size then fail on rounding alone (central differences carry
+      // ~1e-16 |r| / h absolute error). Judge each entry against its row's largest entry.
+      const int rows = cost->num_residuals();
+      double worst = 0;
+      for (int r = 0; r < rows; ++r) {
+        double row_scale = 1e-12;
+        for (const auto& j : results.jacobians) row_scale = std::max(row_scale, j.row(r).cwiseAbs().maxCoeff());
+        for (size_t b = 0; b < results.jacobians.size(); ++b) {
+          const double diff =
+              (results.jacobians[b].row(r) - results.numeric_jacobians[b].row(r)).cwiseAbs().maxCoeff();
+          worst = std::max(worst, diff / row_scale);
+        }
+      }
+      EXPECT_LT(worst, 1e-6) << scheme.Describe() << " " << label.Name() << "\n" << results.error_log;
+      ++checked[label.kind];
+    }
+    for (const char* kind : {"defect", "path", "terminal", "bound"}) {
+      EXPECT_GT(checked[kind], 0) << kind;
+    }
+  }
+}
+
+TEST(CollocationResiduals, GradientsTwoTimescale) { CheckAllKinds(TwoTimescaleScheme(2, 3, 4)); }
+TEST(CollocationResiduals, GradientsStandard) { CheckAllKinds(StandardScheme(2, 6)); }
+
+TEST(CollocationResiduals, HingeIsZeroInsideAndSignedOutside) {
+  const ScalarBounds b{-1.0, 2.0};
+  EXPECT_EQ(Hinge(0.5, b), 0.0);
+  EXPECT_EQ(Hinge(-3.0, b), -2.0);
+  EXPECT_EQ(Hinge(5.0, b), 3.0);
+  EXPECT_EQ(Hinge(5.0, ScalarBounds{}), 0.0);
+}
+
+}  // namespace
+}  // namespace ttc

@@ -1,0 +1,105 @@
+// Cross-grid interpolation reproduces quintic states and quartic controls exactly.
+#include "src/cross_grid_map.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "src/scheme.h"
+#include "src/trajectory_evaluator.h"
+
+namespace ttc {
+namespace {
+
+// A problem whose rates are the derivative of a known quintic in time, so that nodes set
+// to that quintic make every group's Hermite quintic equal to it.
+struct PolynomialProblem {
+  ProblemSpec spec_;
+  std::array<double, 6> c = {0.3, -1.2, 0.7, 0.25, -0.4, 0.15};
+  PolynomialProblem() {
+    spec_.groups = {{"slow", {{"a", {}, 1.0}, {"b", {}, 1.0}}}, {"fast", {{"c", {}, 1.0}}}};
+    spec_.controls = {{"u", {}, 1.0}};
+  }
+  const ProblemSpec& spec() const { return spec_; }
+  double P(double t, int k) const {  // k-th state: scaled copies of one quintic
+    double v = 0;
+    for (int i = 5; i >= 0; --i) v = v * t + c[i] * (1 + k);
+    return v;
+  }
+  template <typename T>
+  void Rates(const T* /*x*/, const T* /*u*/, const T& t, T* xdot) const {
+    for (int k = 0; k < 3; ++k) {
+      T d = T(0.0);
+      for (int i = 5; i >= 1; --i) d = d * t + double(i) * c[i] * (1 + k);
+      xdot[k] = d;
+    }
+  }
+};
+
+double Quartic(double t) { return 1.0 - 0.5 * t + 0.3 * t * t - 0.2 * t * t * t + 0.05 * t * t * t * t; }
+
+TEST(CrossGridMap, QuinticStatesAndQuarticControlsAreExact) {
+  const PolynomialProblem problem;
+  for (const Scheme& scheme : {TwoTimescaleScheme(2, 3, 4), TwoTimescaleScheme(2, 2, 3),
+                               StandardScheme(2, 5)}) {
+    auto layout = MakeLayout(problem.spec(), scheme);
+    auto map = MakeCrossGridMap(*layout);
+    const double T = 1.7;
+    *layout->final_time() = T;
+    for (int g = 0; g < 2; ++g) {
+      const int first = problem.spec().first_state_of_group(g);
+      for (int n = 0; n < layout->grid(g).num_nodes(); ++n) {
+        for (int k = 0; k < layout->num_states(g); ++k) {
+          layout->state(g, n)[k] = problem.P(layout->grid(g).node_tau[n] * T, first + k);
+        }
+      }
+    }
+    for (int p = 0; p < layout->num_control_points(); ++p) {
+      layout->control(p)[0] = Quartic(layout->control_grid().control_tau[p] * T);
+    }
+    TrajectoryEvaluator<double, PolynomialProblem> ev(problem, *map, [&](const BlockRef& b) -> const double* {
+      switch (b.kind) {
+        case BlockRef::kState: return layout->state(b.group, b.index);
+        case BlockRef::kControl: return layout->control(b.index);
+        default: return layout->final_time();
+      }
+    });
+    double worst_state = 0, worst_control = 0;
+    for (int m = 0; m < map->num_lattice_points(); ++m) {
+      const double t = map->LatticeTau(m) * T;
+      for (int k = 0; k < 3; ++k) worst_state = std::max(worst_state, std::abs(ev.StateAtLattice(m)[k] - problem.P(t, k)));
+      worst_control = std::max(worst_control, std::abs(ev.ControlAtLattice(m)[0] - Quartic(t)));
+    }
+    for (int g = 0; g < 2; ++g) {
+      for (int p = 0; p < 2 * layout->grid(g).segments; ++p) {
+        const double t = map->CollocationTau(g, p) * T;
+        for (int k = 0; k < 3; ++k) {
+          worst_state = std::max(worst_state, std::abs(ev.StateAtCollocation(g, p)[k] - problem.P(t, k)));
+        }
+        worst_control = std::max(worst_control, std::abs(ev.ControlAtCollocation(g, p)[0] - Quartic(t)));
+      }
+    }
+    EXPECT_LT(worst_state, 1e-12) << scheme.Describe();
+    EXPECT_LT(worst_control, 1e-12) << scheme.Describe();
+  }
+}
+
+TEST(CrossGridMap, CoarseNodesAreLatticePoints) {
+  const CrossGridMap map({MakeGroupGrid("slow", 12), MakeGroupGrid("fast", 48)});
+  EXPECT_EQ(map.ratio(0), 4);
+  EXPECT_EQ(map.ratio(1), 1);
+  EXPECT_EQ(map.num_lattice_points(), 97);
+  for (int j = 0; j < 25; ++j) {
+    EXPECT_TRUE(map.IsNodeOf(0, map.LatticeOfNode(0, j)));
+    EXPECT_NEAR(map.LatticeTau(map.LatticeOfNode(0, j)), map.grid(0).node_tau[j], 1e-15);
+  }
+  EXPECT_FALSE(map.IsNodeOf(0, 2));
+}
+
+TEST(CrossGridMap, RejectsNonNestedGrids) {
+  EXPECT_THROW(CrossGridMap({MakeGroupGrid("slow", 12), MakeGroupGrid("fast", 30)}),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ttc
