@@ -10,6 +10,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
   libboost-dev
+  python3 python3-scipy  # independent Matrix Market reader in the tests
 )
 
 SUDO=""

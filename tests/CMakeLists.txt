@@ -29,3 +29,8 @@ ttc_add_test(cross_grid_map_test)
 ttc_add_test(collocation_residuals_test)
 ttc_add_test(cli_test)
 target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
+
+# Matrix Market export read back by SciPy (installed by scripts/install-deps.sh).
+add_test(NAME MatrixMarket.ReadBySciPy
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mtx_roundtrip.sh $<TARGET_FILE:ttc>
+                 ${CMAKE_CURRENT_BINARY_DIR})

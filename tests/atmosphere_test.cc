@@ -9,8 +9,8 @@
 // rho(Z = 5 km) = 0.73643 against rho(H = 5 km) = 0.73612), which is the model's
 // geometric-vs-geopotential approximation, not an error of the code; one test pins that.
 //
-// Tolerances: the table prints 5-6 significant digits, so each entry is compared to half a
-// unit of its last printed digit.
+// Tolerances: the table prints 5-6 significant digits, so each entry is compared to half
+// a unit of its last printed digit.
 #include "aero/atmosphere.h"
 
 #include <gtest/gtest.h>

@@ -42,8 +42,8 @@ Mat3<double> SpecAttitudeMatrix(const Eigen::Vector4d& e_in) {
   const double e4 = e(3);
   Mat3<double> cross;
   cross << 0, -ev(2), ev(1), ev(2), 0, -ev(0), -ev(1), ev(0), 0;
-  return (e4 * e4 - ev.squaredNorm()) * Mat3<double>::Identity() + 2.0 * ev * ev.transpose() -
-         2.0 * e4 * cross;
+  return (e4 * e4 - ev.squaredNorm()) * Mat3<double>::Identity() +
+         2.0 * ev * ev.transpose() - 2.0 * e4 * cross;
 }
 
 Eigen::Vector4d QuaternionOf(const Angles& a) {
@@ -53,7 +53,8 @@ Eigen::Vector4d QuaternionOf(const Angles& a) {
 }
 
 Eigen::Vector3d VelocityNed(double gamma, double psi) {
-  return {std::cos(gamma) * std::cos(psi), std::cos(gamma) * std::sin(psi), -std::sin(gamma)};
+  return {std::cos(gamma) * std::cos(psi), std::cos(gamma) * std::sin(psi),
+          -std::sin(gamma)};
 }
 
 TEST(AttitudeTest, ElementaryRotationsAreTheSpecMatrices) {
@@ -83,7 +84,8 @@ TEST(AttitudeTest, AttitudeMatrixIsProperOrthonormal) {
   for (int trial = 0; trial < 1000; ++trial) {
     const Eigen::Vector4d e = RandomUnitQuaternion(&rng) * (trial % 2 ? 1.02 : 0.98);
     const Mat3<double> a = AttitudeMatrix(e.data());
-    ASSERT_LT((a * a.transpose() - Mat3<double>::Identity()).cwiseAbs().maxCoeff(), 1e-14);
+    ASSERT_LT((a * a.transpose() - Mat3<double>::Identity()).cwiseAbs().maxCoeff(),
+              1e-14);
     ASSERT_NEAR(a.determinant(), 1.0, 1e-14);
   }
 }
@@ -117,7 +119,8 @@ TEST(AttitudeTest, BodyVelocityHasAlphaBetaComponents) {
     const Angles in = RandomAngles(&rng);
     const Eigen::Vector4d e = QuaternionOf(in);
     const double v = 150.0;
-    const Eigen::Vector3d uvw = AttitudeMatrix(e.data()) * (v * VelocityNed(in.gamma, in.psi));
+    const Eigen::Vector3d uvw =
+        AttitudeMatrix(e.data()) * (v * VelocityNed(in.gamma, in.psi));
     const Eigen::Vector3d expected =
         v * Eigen::Vector3d(std::cos(in.alpha) * std::cos(in.beta), std::sin(in.beta),
                             std::sin(in.alpha) * std::cos(in.beta));
@@ -197,7 +200,8 @@ TEST(AttitudeTest, HeadingEastIsQuarterTurnAboutDown) {
   Eigen::Vector4d e;
   QuaternionFromAngles(0, 90 * kDeg, 0, 0, 0, e.data());
   const double h = std::sqrt(0.5);
-  EXPECT_LT((e - Eigen::Vector4d(0, 0, h, h)).cwiseAbs().maxCoeff(), 1e-15) << e.transpose();
+  EXPECT_LT((e - Eigen::Vector4d(0, 0, h, h)).cwiseAbs().maxCoeff(), 1e-15)
+      << e.transpose();
   const Mat3<double> a = AttitudeMatrix(e.data());
   // NED east is body x (nose), NED north is body -y (left wing), down stays down.
   EXPECT_LT((a * Eigen::Vector3d(0, 1, 0) - Eigen::Vector3d(1, 0, 0)).norm(), 1e-15);
@@ -214,7 +218,8 @@ TEST(AttitudeTest, PositiveAlphaIsNoseUp) {
   // Level flight north with alpha = 10 deg: the body x axis points above the horizon.
   Eigen::Vector4d e;
   QuaternionFromAngles(0, 0, 10 * kDeg, 0, 0, e.data());
-  const Eigen::Vector3d nose_ned = AttitudeMatrix(e.data()).transpose() * Eigen::Vector3d(1, 0, 0);
+  const Eigen::Vector3d nose_ned =
+      AttitudeMatrix(e.data()).transpose() * Eigen::Vector3d(1, 0, 0);
   EXPECT_NEAR(nose_ned(2), -std::sin(10 * kDeg), 1e-15);  // negative down = up
   EXPECT_NEAR(nose_ned(0), std::cos(10 * kDeg), 1e-15);
 }

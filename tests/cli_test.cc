@@ -50,8 +50,43 @@ TEST(Cli, TrimJsonMatchesTheLibrary) {
   EXPECT_TRUE(j["feasible"].get<bool>());
 }
 
+// The paper's Table 1, exactly, beside this program's own counts.
+TEST(Cli, SizePrintsThePaperTable1) {
+  const ProcessResult standard = RunTtc("size --scheme standard --segments 48");
+  ASSERT_EQ(standard.exit_code, 0);
+  for (const char* n : {"2,613", "1,828", "4,776,564"}) {
+    EXPECT_NE(standard.out.find(n), std::string::npos) << n << "\n" << standard.out;
+  }
+  const ProcessResult two = RunTtc("size --scheme two-timescale --segments 12 --ratio 4");
+  ASSERT_EQ(two.exit_code, 0);
+  for (const char* n : {"1,173", "1,396", "1,637,508"}) {
+    EXPECT_NE(two.out.find(n), std::string::npos) << n << "\n" << two.out;
+  }
+}
+
+TEST(Cli, SizeJsonAndRatioOneEqualsStandard) {
+  const nlohmann::json two = nlohmann::json::parse(RunTtc("size --segments 12 --ratio 4 --json").out);
+  EXPECT_EQ(two["paper"]["nlp_parameters"].get<int>(), 1173);
+  EXPECT_EQ(two["paper"]["nlp_constraints"].get<int>(), 1396);
+  EXPECT_EQ(two["paper"]["jacobian_dense_elements"].get<int64_t>(), 1637508);
+  EXPECT_EQ(two["ceres"]["parameters"].get<int>(), 1173);
+  const nlohmann::json standard =
+      nlohmann::json::parse(RunTtc("size --scheme standard --segments 24 --json").out);
+  const nlohmann::json ratio_one =
+      nlohmann::json::parse(RunTtc("size --scheme two-timescale --segments 24 --ratio 1 --json").out);
+  EXPECT_EQ(standard["ceres"], ratio_one["ceres"]);
+  EXPECT_EQ(standard["paper"], ratio_one["paper"]);
+}
+
+TEST(Cli, SizeRejectsImpossibleGrids) {
+  for (const char* args : {"size --segments 0", "size --segments -3", "size --ratio 0",
+                           "size --scheme diagonal", "size --segments abc"}) {
+    EXPECT_EQ(RunTtc(args).exit_code, 2) << args;
+  }
+}
+
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* args : {"--help", "aero --help", "trim --help"}) {
+  for (const char* args : {"--help", "aero --help", "trim --help", "size --help"}) {
     const ProcessResult r = RunTtc(args);
     EXPECT_EQ(r.exit_code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;

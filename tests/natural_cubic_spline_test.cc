@@ -19,7 +19,8 @@ namespace {
 
 // The uneven knot sets the model uses: Cn,o beta breakpoints and Table A11 alpha.
 constexpr std::array<double, 7> kBetaKnots = {-10, -5, -2, 0, 2, 5, 10};
-constexpr std::array<double, 11> kDampingKnots = {0, 5, 10, 12, 14, 16, 18, 20, 22, 25, 30};
+constexpr std::array<double, 11> kDampingKnots = {0,  5,  10, 12, 14, 16,
+                                                  18, 20, 22, 25, 30};
 
 template <std::size_t N>
 std::array<double, N> RandomData(std::mt19937* rng) {
@@ -62,7 +63,8 @@ class ReferenceSpline {
   double operator()(double x) const {
     if (x <= x_.front()) return y_.front();
     if (x >= x_.back()) return y_.back();
-    const int i = static_cast<int>(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
+    const int i =
+        static_cast<int>(std::upper_bound(x_.begin(), x_.end(), x) - x_.begin()) - 1;
     const double h = x_[i + 1] - x_[i];
     const double t = x - x_[i];
     const double b = (y_[i + 1] - y_[i]) / h - h * (2.0 * m_[i] + m_[i + 1]) / 6.0;
@@ -92,6 +94,16 @@ Eigen::Vector3d CubicDerivativesAt(const std::array<double, 4>& s,
   return {coef(0), coef(1) / d, 2.0 * coef(2) / (d * d)};
 }
 
+// Value, slope and curvature at x0 of the spline piece on one side of x0 (side = -1 or
+// +1), from samples at x0 + side * {1, 2, 3, 4} d only.
+template <typename F>
+Eigen::Vector3d OneSided(const F& f, double x0, double side, double d) {
+  return CubicDerivativesAt({side, 2 * side, 3 * side, 4 * side},
+                            {f(x0 + side * d), f(x0 + 2 * side * d), f(x0 + 3 * side * d),
+                             f(x0 + 4 * side * d)},
+                            d);
+}
+
 template <std::size_t N>
 void ExpectPassesThroughKnots(const std::array<double, N>& knots, std::mt19937* rng) {
   const NaturalCubicSpline<static_cast<int>(N)> spline(knots);
@@ -114,7 +126,8 @@ void ExpectLinearReproduced(const std::array<double, N>& knots) {
   const NaturalCubicSpline<static_cast<int>(N)> spline(knots);
   // A line has zero second derivative everywhere, so it satisfies the natural end
   // conditions and is its own spline.
-  for (const auto& [a, b] : {std::pair{0.3, -1.7}, std::pair{-2.0, 0.05}, std::pair{5.0, 0.0}}) {
+  for (const auto& [a, b] :
+       {std::pair{0.3, -1.7}, std::pair{-2.0, 0.05}, std::pair{5.0, 0.0}}) {
     std::array<double, N> y;
     for (std::size_t i = 0; i < N; ++i) y[i] = a + b * knots[i];
     for (double x = knots[0]; x <= knots[N - 1]; x += 0.137) {
@@ -136,16 +149,9 @@ void ExpectNaturalEnds(const std::array<double, N>& knots, std::mt19937* rng) {
     const std::array<double, N> y = RandomData<N>(rng);
     auto f = [&](double x) { return spline.Evaluate(y, x); };
     // Samples strictly inside the end pieces, so the one-sided cubic fit is exact.
-    const double d0 = (knots[1] - knots[0]) / 8.0;
-    const Eigen::Vector3d left = CubicDerivativesAt(
-        {1, 2, 3, 4}, {f(knots[0] + d0), f(knots[0] + 2 * d0), f(knots[0] + 3 * d0),
-                       f(knots[0] + 4 * d0)},
-        d0);
-    const double d1 = (knots[N - 1] - knots[N - 2]) / 8.0;
-    const double xe = knots[N - 1];
-    const Eigen::Vector3d right = CubicDerivativesAt(
-        {-1, -2, -3, -4}, {f(xe - d1), f(xe - 2 * d1), f(xe - 3 * d1), f(xe - 4 * d1)},
-        d1);
+    const Eigen::Vector3d left = OneSided(f, knots[0], 1.0, (knots[1] - knots[0]) / 8.0);
+    const Eigen::Vector3d right =
+        OneSided(f, knots[N - 1], -1.0, (knots[N - 1] - knots[N - 2]) / 8.0);
     // Scale of a second derivative of O(1) data on these knot spacings is O(1e-1).
     EXPECT_NEAR(left(2), 0.0, 1e-10);
     EXPECT_NEAR(right(2), 0.0, 1e-10);
@@ -170,26 +176,19 @@ void ExpectC2AtInteriorKnots(const std::array<double, N>& knots, std::mt19937* r
     auto f = [&](double x) { return spline.Evaluate(y, x); };
     for (std::size_t k = 1; k + 1 < N; ++k) {
       SCOPED_TRACE(::testing::Message() << "knot " << knots[k]);
+      // Five samples of d fit inside the shorter neighbouring piece.
       const double d = std::min(knots[k] - knots[k - 1], knots[k + 1] - knots[k]) / 8.0;
       const double xk = knots[k];
-      const Eigen::Vector3d left = CubicDerivativesAt(
-          {-1, -2, -3, -4}, {f(xk - d), f(xk - 2 * d), f(xk - 3 * d), f(xk - 4 * d)}, d);
-      const Eigen::Vector3d right = CubicDerivativesAt(
-          {1, 2, 3, 4}, {f(xk + d), f(xk + 2 * d), f(xk + 3 * d), f(xk + 4 * d)}, d);
+      const Eigen::Vector3d left = OneSided(f, xk, -1.0, d);
+      const Eigen::Vector3d right = OneSided(f, xk, 1.0, d);
       EXPECT_NEAR(left(0), right(0), 1e-12);
       EXPECT_NEAR(left(0), y[k], 1e-12);
       EXPECT_NEAR(left(1), right(1), 1e-11);
       EXPECT_NEAR(left(2), right(2), 1e-9);
       // The third derivative is what a cubic spline may break; seeing it jump shows the
-      // one-sided fits really look at different pieces.
-      const double third_left = (left(2) - CubicDerivativesAt({-1, -2, -3, -4},
-                                                              {f(xk - 2 * d), f(xk - 3 * d),
-                                                               f(xk - 4 * d), f(xk - 5 * d)},
-                                                              d)(2)) / d;
-      const double third_right = (CubicDerivativesAt({1, 2, 3, 4},
-                                                     {f(xk + 2 * d), f(xk + 3 * d),
-                                                      f(xk + 4 * d), f(xk + 5 * d)},
-                                                     d)(2) - right(2)) / d;
+      // one-sided fits really look at different pieces. S'' is linear on a piece.
+      const double third_left = (left(2) - OneSided(f, xk - d, -1.0, d)(2)) / d;
+      const double third_right = (OneSided(f, xk + d, 1.0, d)(2) - right(2)) / d;
       largest_third_derivative_jump =
           std::max(largest_third_derivative_jump, std::abs(third_left - third_right));
     }

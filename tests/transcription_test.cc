@@ -135,3 +135,80 @@ TEST(Transcription, SolvesToTheClosedForm) {
 
 }  // namespace
 }  // namespace ttc
+
+namespace ttc {
+namespace {
+
+// The same problem with all its states in one group.
+template <class Problem>
+class SingleGroup {
+ public:
+  explicit SingleGroup(const Problem& p) : problem_(p), spec_(p.spec()) {
+    StateGroupDecl merged{"all", {}};
+    for (const StateGroupDecl& g : spec_.groups) {
+      merged.states.insert(merged.states.end(), g.states.begin(), g.states.end());
+    }
+    spec_.groups = {merged};
+  }
+  const ProblemSpec& spec() const { return spec_; }
+  template <typename T>
+  void Rates(const T* x, const T* u, const T& t, T* f) const { problem_.Rates(x, u, t, f); }
+  template <typename T>
+  void PathConstraints(const T* x, const T* u, const T& t, T* g) const {
+    problem_.PathConstraints(x, u, t, g);
+  }
+  template <typename T>
+  void TerminalConstraints(const T* x, T* g) const { problem_.TerminalConstraints(x, g); }
+
+ private:
+  const Problem& problem_;
+  ProblemSpec spec_;
+};
+
+std::vector<double> SortedResiduals(Transcription* t, const std::string& kind) {
+  ceres::Problem::EvaluateOptions eval;
+  for (const ResidualLabel& l : t->residuals) {
+    if (l.kind == kind) eval.residual_blocks.push_back(l.id);
+  }
+  std::vector<double> r;
+  t->problem->Evaluate(eval, nullptr, &r, nullptr, nullptr);
+  std::sort(r.begin(), r.end());
+  return r;
+}
+
+// Ratio 1 puts both groups on one grid: the same discrete equations as one group holding
+// every state (the standard scheme), up to the order of the rows.
+TEST(Transcription, RatioOneIsTheStandardScheme) {
+  const TwoRateOscillator problem;
+  const SingleGroup<TwoRateOscillator> single(problem);
+  auto two = std::make_unique<Built>();
+  {
+    auto b = Build(6, 6);
+    SetExact(b.get());
+    // Nudge the nodes off the exact solution so that the defects are far from zero.
+    double* v = b->layout->state(0, 0);
+    for (int k = 0; k < b->layout->num_parameters() - 1; ++k) v[k] += 1e-3 * std::sin(7.0 * k);
+    two = std::move(b);
+  }
+  // One-group layout with the same node values.
+  std::vector<StateGroupSpec> groups = {{"all", {"x", "y1", "y2", "w"}, 6}};
+  VariableLayout layout(groups, {"u"});
+  CrossGridMap map({layout.grid(0)});
+  for (int n = 0; n < layout.grid(0).num_nodes(); ++n) {
+    layout.state(0, n)[0] = two->layout->state(0, n)[0];
+    for (int k = 0; k < 3; ++k) layout.state(0, n)[1 + k] = two->layout->state(1, n)[k];
+  }
+  for (int p = 0; p < layout.num_control_points(); ++p) layout.control(p)[0] = two->layout->control(p)[0];
+  *layout.final_time() = *two->layout->final_time();
+  Transcription one = BuildTranscription(single, map, &layout, {});
+  for (const char* kind : {"defect", "path", "terminal"}) {
+    const std::vector<double> a = SortedResiduals(&two->transcription, kind);
+    const std::vector<double> b = SortedResiduals(&one, kind);
+    ASSERT_EQ(a.size(), b.size()) << kind;
+    for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-15) << kind << " " << i;
+  }
+  EXPECT_GT(SortedResiduals(&one, "defect").back(), 1e-4);  // not trivially zero
+}
+
+}  // namespace
+}  // namespace ttc
