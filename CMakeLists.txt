@@ -45,6 +45,11 @@ target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(ttc_core PUBLIC ttc_hl20 Ceres::ceres)
 
+set_target_properties(ttc_aero PROPERTIES EXPORT_NAME aero)
+set_target_properties(ttc_hl20 PROPERTIES EXPORT_NAME hl20)
+set_target_properties(ttc_core PROPERTIES EXPORT_NAME core)
+target_include_directories(ttc_core PUBLIC $<INSTALL_INTERFACE:include/ttc>)
+
 add_executable(ttc
   src/cli/main.cc
   src/cli/aero_command.cc
@@ -52,6 +57,27 @@ add_executable(ttc
   src/cli/size_command.cc
 )
 target_link_libraries(ttc PRIVATE ttc_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+# Installation: the libraries, their headers (same relative paths as in the source tree,
+# under include/ttc) and a package config, so that `find_package(ttc)` works.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS ttc_aero ttc_hl20 ttc_core EXPORT ttcTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION include/ttc)
+install(TARGETS ttc RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+foreach(dir aero residuals src problems)
+  install(DIRECTORY ${dir}/ DESTINATION include/ttc/${dir} FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(EXPORT ttcTargets NAMESPACE ttc:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ttc)
+configure_package_config_file(cmake/ttcConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/ttcConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ttc)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/ttcConfigVersion.cmake
+                                 COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/ttcConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/ttcConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ttc)
 
 if(TTC_BUILD_TESTS)
   enable_testing()

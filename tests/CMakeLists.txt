@@ -34,3 +34,9 @@ target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
 add_test(NAME MatrixMarket.ReadBySciPy
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mtx_roundtrip.sh $<TARGET_FILE:ttc>
                  ${CMAKE_CURRENT_BINARY_DIR})
+
+# The library consumed from outside: install, find_package(ttc), build, run.
+add_test(NAME Install.ConsumerProject
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)

@@ -1,0 +1,11 @@
+#!/usr/bin/env bash
+# Installs the build tree into a scratch prefix and builds and runs tests/consumer there.
+set -euo pipefail
+build=$1
+work=$2/consumer
+rm -rf "$work"
+cmake --install "$build" --prefix "$work/prefix" > /dev/null
+cmake -S "$(dirname "$0")" -B "$work/build" -DCMAKE_PREFIX_PATH="$work/prefix" \
+      -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$work/build" -j2 > /dev/null
+"$work/build/consumer"
