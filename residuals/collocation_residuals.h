@@ -26,7 +26,7 @@
 namespace ttc {
 
 // Derivatives per autodiff pass; a block of N parameters takes ceil(N / kJetStride).
-constexpr int kJetStride = 16;
+constexpr int kJetStride = 104;
 
 // Violation of lower <= g <= upper: g - lower below, g - upper above, zero inside.
 template <typename T>
@@ -47,7 +47,11 @@ T ConstraintResidual(const T& g, const NamedQuantity& q, bool function_itself) {
 
 // Defects of eqs. (9)-(10) on segment i of group g, 2 x (group size) residuals:
 //   C_c = sum_j w_x[j] x_j + h (sum_j w_f[j] f_j + 98/360 f_c),  c = a, b;  h = T / n_g
-// (collocation_weights.h), each divided by its state's scale.
+// (collocation_weights.h). The residual is C_c / h times T_ref / scale_x: a rate error
+// made dimensionless with the state's scale and the problem's characteristic time
+// T_ref (the final time's scale). Dividing by h matters: C_c itself shrinks with h, and
+// a least-squares solver would then lower a free final time to shrink the defects
+// instead of satisfying them. inverse_scale[k] = T_ref / scale_k.
 template <typename T, class Problem>
 void ComputeDefects(TrajectoryEvaluator<T, Problem>& ev, const CrossGridMap& map, int g,
                     int i, const std::vector<double>& inverse_scale, T* residuals) {
@@ -71,7 +75,7 @@ void ComputeDefects(TrajectoryEvaluator<T, Problem>& ev, const CrossGridMap& map
         state_sum += w.state[j] * x[j][s];
         rate_sum += w.node_rate[j] * f[j][s];
       }
-      residuals[c * n + s] = (state_sum + h * rate_sum) * inverse_scale[first + s];
+      residuals[c * n + s] = (state_sum / h + rate_sum) * inverse_scale[first + s];
     }
   }
 }
@@ -94,8 +98,14 @@ void ComputePathViolations(TrajectoryEvaluator<T, Problem>& ev, const Problem& p
                              : ev.ControlAtCollocation(fine, point.index);
   const double tau = point.at_node ? map.LatticeTau(point.index)
                                    : map.CollocationTau(fine, point.index);
+  const int ns = spec.num_states(), nu = static_cast<int>(spec.controls.size());
+  std::vector<T> in(x, x + ns);
+  in.insert(in.end(), u, u + nu);
+  in.push_back(tau * ev.FinalTime());
   std::vector<T> g(spec.path_constraints.size());
-  problem.PathConstraints(x, u, T(tau * ev.FinalTime()), g.data());
+  LocalChainRule(
+      [&problem, ns, nu](const auto* v, auto* out) { problem.PathConstraints(v, v + ns, v[ns + nu], out); },
+      in.data(), static_cast<int>(in.size()), g.data(), static_cast<int>(g.size()));
   for (size_t k = 0; k < g.size(); ++k) {
     residuals[k] = ConstraintResidual(g[k], spec.path_constraints[k], function_itself);
   }

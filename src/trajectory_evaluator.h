@@ -8,14 +8,48 @@
 #ifndef TTC_SRC_TRAJECTORY_EVALUATOR_H_
 #define TTC_SRC_TRAJECTORY_EVALUATOR_H_
 
+#include <ceres/jet.h>
+
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <stdexcept>
 #include <vector>
 
 #include "src/cross_grid_map.h"
 
 namespace ttc {
+
+// Derivative width of the local Jets used by LocalChainRule: enough for the full state,
+// the controls and time of every problem here (HL-20: 13 + 7 + 1).
+constexpr int kLocalJetWidth = 24;
+
+// y = f(x) for n_in inputs and n_out outputs. With Jets of any width N, f runs once on
+// local Jets of width kLocalJetWidth seeded with the identity, and the chain rule
+// y.v = sum_k (dy/dx_k) x_k.v carries the outer derivatives. A residual block with ~90
+// parameters then pays one 21-wide evaluation of the dynamics per point instead of six
+// 16-wide ones (DynamicAutoDiffCostFunction's passes), with identical derivatives.
+template <class F>
+void LocalChainRule(const F& f, const double* in, int n_in, double* out, int /*n_out*/) {
+  f(in, out);
+}
+template <class F, int N>
+void LocalChainRule(const F& f, const ceres::Jet<double, N>* in, int n_in,
+                    ceres::Jet<double, N>* out, int n_out) {
+  using Local = ceres::Jet<double, kLocalJetWidth>;
+  if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
+  Local local_in[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k) local_in[k] = Local(in[k].a, k);
+  std::vector<Local> local_out(n_out);
+  f(local_in, local_out.data());
+  for (int i = 0; i < n_out; ++i) {
+    out[i].a = local_out[i].a;
+    out[i].v.setZero();
+    for (int k = 0; k < n_in; ++k) {
+      if (local_out[i].v[k] != 0.0) out[i].v += local_out[i].v[k] * in[k].v;
+    }
+  }
+}
 
 // A parameter block of the layout, by role.
 struct BlockRef {
@@ -141,9 +175,15 @@ class TrajectoryEvaluator {
   }
 
   std::vector<T> Rates(const T* x, const T* u, double tau) {
+    // Inputs packed as (x, u, t) for the local chain rule.
+    std::vector<T> in(x, x + num_states_);
+    in.insert(in.end(), u, u + num_controls_);
+    in.push_back(tau * FinalTime());
     std::vector<T> f(num_states_);
-    const T t = tau * FinalTime();
-    problem_.Rates(x, u, t, f.data());
+    const int ns = num_states_, nu = num_controls_;
+    LocalChainRule(
+        [this, ns, nu](const auto* v, auto* out) { problem_.Rates(v, v + ns, v[ns + nu], out); },
+        in.data(), static_cast<int>(in.size()), f.data(), num_states_);
     return f;
   }
 

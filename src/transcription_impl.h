@@ -92,7 +92,9 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
 
   // Defects: 2 x states per segment of each group.
   std::vector<double> inverse_scale;
-  for (int k = 0; k < spec.num_states(); ++k) inverse_scale.push_back(1.0 / spec.state(k).scale);
+  for (int k = 0; k < spec.num_states(); ++k) {
+    inverse_scale.push_back(spec.final_time.scale / spec.state(k).scale);
+  }
   for (int g = 0; g < map.num_groups(); ++g) {
     const int n = static_cast<int>(spec.groups[g].states.size());
     for (int i = 0; i < map.grid(g).segments; ++i) {

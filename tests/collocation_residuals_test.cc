@@ -27,10 +27,7 @@ std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed) {
   auto s = std::make_unique<Setup>();
   s->layout = MakeLayout(s->problem.spec(), scheme);
   s->map = MakeCrossGridMap(*s->layout);
-  hl20::Hl20Guess guess;
-  guess.control_initial = {-0.2, -0.15, 0.3, 0.25, -0.1, 0.05, 0.04};
-  guess.control_final = {-0.3, -0.25, 0.5, 0.4, -0.2, 0.1, -0.03};
-  hl20::FillGuess(guess, s->layout.get());
+  hl20::FillGuess(hl20::Hl20Guess{}, s->layout.get());
   ApplyBoundaryConditions(s->problem.spec(), s->layout.get());
   std::mt19937 rng(seed);
   std::normal_distribution<double> normal(0, 1);

@@ -72,8 +72,9 @@ TEST(Transcription, ResidualCountsFollowThePaper) {
   EXPECT_EQ(terminal, 1);
 }
 
-// The exact solution satisfies the discrete equations to the scheme's truncation error,
-// which falls like h^6 per segment (collocation_weights_test).
+// The exact solution satisfies the discrete equations to the scheme's truncation error.
+// Eq. (9)'s C falls like h^6 (collocation_weights_test); the residual is C / h (a rate
+// error, residuals/collocation_residuals.h), so it falls like h^5: 32x per halving.
 TEST(Transcription, ExactSolutionDefectsShrinkWithTheMesh) {
   double previous = 0;
   for (int k = 0; k < 3; ++k) {
@@ -83,11 +84,11 @@ TEST(Transcription, ExactSolutionDefectsShrinkWithTheMesh) {
     const double defect = MaxAbsResidual(b.get(), "defect");
     std::cout << slow << "/" << 4 * slow << ": max defect " << defect << "\n";
     if (k > 0) {
-      EXPECT_GT(previous / defect, 40.0) << "slow segments " << slow;  // 2^6 = 64 ideal
+      EXPECT_GT(previous / defect, 25.0) << "slow segments " << slow;  // 2^5 = 32 ideal
     }
     previous = defect;
   }
-  EXPECT_LT(previous, 1e-6);
+  EXPECT_LT(previous, 1e-5);
 }
 
 double SolveAndCompare(int slow, int fast, std::string* report) {
@@ -205,7 +206,9 @@ TEST(Transcription, RatioOneIsTheStandardScheme) {
     const std::vector<double> a = SortedResiduals(&two->transcription, kind);
     const std::vector<double> b = SortedResiduals(&one, kind);
     ASSERT_EQ(a.size(), b.size()) << kind;
-    for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-15) << kind << " " << i;
+    for (size_t i = 0; i < a.size(); ++i) {
+      EXPECT_NEAR(a[i], b[i], 1e-13 * std::max(1.0, std::abs(a[i]))) << kind << " " << i;
+    }
   }
   EXPECT_GT(SortedResiduals(&one, "defect").back(), 1e-4);  // not trivially zero
 }

@@ -13,8 +13,9 @@ namespace ttc::hl20 {
 
 // Characteristic sizes (Betts, ch. 4): each quantity divided by its scale is of order
 // one over the trajectory, and residuals are divided by the scale of their quantity
-// (residuals/collocation_residuals.h). A scaled defect of 1e-6 is then 1 mm of altitude,
-// 1e-9 rad (6 mm) of latitude, 0.1 mm/s of speed.
+// (residuals/collocation_residuals.h). Defects are rate errors made dimensionless with
+// the state's scale and final_time's scale (100 s): a scaled defect of 1e-6 is an error
+// of 1e-5 m/s in dh/dt, 1e-11 rad/s in dphi/dt, 1e-6 m/s^2 in dV/dt.
 struct Hl20Scales {
   double altitude = 1000.0;      // m
   double angle_position = 1e-3;  // rad of latitude or longitude (the span is 1.7e-3)
