@@ -1,3 +1,5 @@
 find_package(benchmark REQUIRED)
 add_executable(aero_bench aero_bench.cc)
 target_link_libraries(aero_bench PRIVATE ttc_core benchmark::benchmark)
+add_executable(transcription_bench transcription_bench.cc)
+target_link_libraries(transcription_bench PRIVATE ttc_core benchmark::benchmark)

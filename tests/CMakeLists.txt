@@ -27,6 +27,7 @@ ttc_add_test(variable_layout_test)
 ttc_add_test(transcription_test)
 ttc_add_test(cross_grid_map_test)
 ttc_add_test(collocation_residuals_test)
+ttc_add_test(hl20_point_mass_test)
 ttc_add_test(cli_test)
 target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
 

@@ -61,6 +61,7 @@ class Hl20PointMassProblem {
   }
 
   const ProblemSpec& spec() const { return spec_; }
+  ProblemSpec& mutable_spec() { return spec_; }
 
   // Eqs. (1)-(6) with beta = 0: Y = 0, L and D from the trimmed polar.
   template <typename T>
