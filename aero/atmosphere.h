@@ -10,9 +10,9 @@ constexpr double kSeaLevelTemperature = 288.15;  // K
 constexpr double kSeaLevelPressure = 101325.0;   // Pa
 constexpr double kLapseRate = 0.0065;            // K/m
 constexpr double kPressureExponent = 5.25588;
-constexpr double kGasConstantAir = 287.053;      // J/(kg K)
+constexpr double kGasConstantAir = 287.053;  // J/(kg K)
 constexpr double kHeatCapacityRatio = 1.4;
-constexpr double kTroposphereTop = 11000.0;      // m
+constexpr double kTroposphereTop = 11000.0;  // m
 
 template <typename T>
 struct AtmosphereState {
@@ -27,7 +27,8 @@ AtmosphereState<T> Ussa76Troposphere(const T& altitude_m) {
   using std::pow;
   AtmosphereState<T> s;
   s.temperature = kSeaLevelTemperature - kLapseRate * altitude_m;
-  s.pressure = kSeaLevelPressure * pow(s.temperature / kSeaLevelTemperature, kPressureExponent);
+  s.pressure =
+      kSeaLevelPressure * pow(s.temperature / kSeaLevelTemperature, kPressureExponent);
   s.density = s.pressure / (kGasConstantAir * s.temperature);
   return s;
 }
@@ -41,7 +42,8 @@ T Ussa76Density(const T& altitude_m) {
 template <typename T>
 T Ussa76SpeedOfSound(const T& altitude_m) {
   using std::sqrt;
-  return sqrt(kHeatCapacityRatio * kGasConstantAir * Ussa76Troposphere(altitude_m).temperature);
+  return sqrt(kHeatCapacityRatio * kGasConstantAir *
+              Ussa76Troposphere(altitude_m).temperature);
 }
 
 }  // namespace ttc::aero

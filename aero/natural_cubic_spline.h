@@ -2,7 +2,8 @@
 //
 // On knot interval [x_i, x_i+1] of width h_i the spline is
 //   S(x) = M_i (x_i+1 - x)^3 / (6 h_i) + M_i+1 (x - x_i)^3 / (6 h_i)
-//        + (y_i / h_i - M_i h_i / 6) (x_i+1 - x) + (y_i+1 / h_i - M_i+1 h_i / 6) (x - x_i)
+//        + (y_i / h_i - M_i h_i / 6) (x_i+1 - x) + (y_i+1 / h_i - M_i+1 h_i / 6) (x -
+//        x_i)
 // with second derivatives M solving the tridiagonal system and M_0 = M_n-1 = 0.
 // M is linear in the data y, so the map y -> M is precomputed once per knot set; that
 // lets the same spline interpolate data that are themselves Jets (the second stage of
@@ -63,8 +64,9 @@ class NaturalCubicSpline {
     const double h = knots_[i + 1] - knots_[i];
     const T left = knots_[i + 1] - x;
     const T right = x - knots_[i];
-    return m0 * (left * left * left) / (6.0 * h) + m1 * (right * right * right) / (6.0 * h) +
-           (y[i] / h - m0 * h / 6.0) * left + (y[i + 1] / h - m1 * h / 6.0) * right;
+    return m0 * (left * left * left) / (6.0 * h) +
+           m1 * (right * right * right) / (6.0 * h) + (y[i] / h - m0 * h / 6.0) * left +
+           (y[i + 1] / h - m1 * h / 6.0) * right;
   }
 
  private:

@@ -4,12 +4,11 @@
 // Inputs in degrees (alpha, beta, deflections), coefficients per degree where the TM
 // says so, outputs in body axes: CX (forward), CY (right), CZ (down), Cl, Cm, Cn.
 // Build-up, TM-4302 eqs. (1)-(6), landing gear and ground effect off:
-//   CX = CX,o(a,b) + CXde de + CX|da| |da| + CXdf+ df+ + CXdf- df- + CX|ddf| |ddf| + CX|dr| |dr|
-//   CY = CYb b + CYda da + CYddf ddf + CYdr dr
-//   CZ = CZ,o(a,b) + CZde de + CZdf+ df+ + CZdf- df-
-//   Cl = Clb b + Clda da + Clddf ddf + Cldr dr + Clp pb/2V + Clr rb/2V
-//   Cm = Cm,o(a,b) + Cmde de + Cm|da| |da| + Cmdf+ df+ + Cmdf- df- + Cmq qc/2V
-//   Cn = Cn,o(a,b) + Cnda da + Cnddf ddf + Cndr dr + Cnp pb/2V + Cnr rb/2V
+//   CX = CX,o(a,b) + CXde de + CX|da| |da| + CXdf+ df+ + CXdf- df- + CX|ddf| |ddf| +
+//   CX|dr| |dr| CY = CYb b + CYda da + CYddf ddf + CYdr dr CZ = CZ,o(a,b) + CZde de +
+//   CZdf+ df+ + CZdf- df- Cl = Clb b + Clda da + Clddf ddf + Cldr dr + Clp pb/2V + Clr
+//   rb/2V Cm = Cm,o(a,b) + Cmde de + Cm|da| |da| + Cmdf+ df+ + Cmdf- df- + Cmq qc/2V Cn =
+//   Cn,o(a,b) + Cnda da + Cnddf ddf + Cndr dr + Cnp pb/2V + Cnr rb/2V
 // The polynomial fits (eqs. 13-28) are in the N, A, Y measurement axes; CX = -CA and
 // CZ = -CN, except CX|ddf|, which follows Table A9's sign (model.md section 4).
 #ifndef TTC_AERO_TM4302_H_
@@ -143,25 +142,30 @@ constexpr std::array<double, 9> kCnAlphaDeg = {-10, -5, 0, 5, 10, 15, 20, 25, 30
 constexpr std::array<double, 7> kCnBetaDeg = {-10, -5, -2, 0, 2, 5, 10};
 // Values at beta = 2, 5, 10 deg, per alpha row; beta < 0 is the negative mirror.
 constexpr double kCnPositiveBeta[9][3] = {
-    {0.46e-2, 1.15e-2, 2.30e-2},  {0.56e-2, 1.40e-2, 2.80e-2},   {1.00e-2, 2.00e-2, 4.00e-2},
-    {0.50e-2, 1.40e-2, 3.00e-2},  {0.80e-2, 1.80e-2, 3.00e-2},   {0.60e-2, 1.50e-2, 3.00e-2},
-    {0.70e-2, 1.00e-2, 1.20e-2},  {0.17e-2, 0.53e-2, 0.99e-2},   {-0.29e-2, -0.24e-2, 0.02e-2}};
+    {0.46e-2, 1.15e-2, 2.30e-2},  {0.56e-2, 1.40e-2, 2.80e-2},
+    {1.00e-2, 2.00e-2, 4.00e-2},  {0.50e-2, 1.40e-2, 3.00e-2},
+    {0.80e-2, 1.80e-2, 3.00e-2},  {0.60e-2, 1.50e-2, 3.00e-2},
+    {0.70e-2, 1.00e-2, 1.20e-2},  {0.17e-2, 0.53e-2, 0.99e-2},
+    {-0.29e-2, -0.24e-2, 0.02e-2}};
 
 // Table A11, dynamic derivatives per rad of nondimensional rate.
-constexpr std::array<double, 11> kDampingAlphaDeg = {0, 5, 10, 12, 14, 16, 18, 20, 22, 25, 30};
+constexpr std::array<double, 11> kDampingAlphaDeg = {0,  5,  10, 12, 14, 16,
+                                                     18, 20, 22, 25, 30};
 constexpr std::array<double, 11> kCmq = {-2.03e-1, -1.58e-1, -1.16e-1, -1.76e-1,
                                          -1.76e-1, -1.75e-1, -1.74e-1, -2.52e-1,
                                          -2.99e-1, -5.71e-1, -8.00e-1};
-constexpr std::array<double, 11> kCnp = {3.81e-1, 3.53e-1, 2.19e-1, 2.44e-1, 1.79e-1, 1.67e-1,
-                                         2.01e-1, 2.22e-1, 3.07e-1, 3.79e-1, 8.50e-1};
+constexpr std::array<double, 11> kCnp = {3.81e-1, 3.53e-1, 2.19e-1, 2.44e-1,
+                                         1.79e-1, 1.67e-1, 2.01e-1, 2.22e-1,
+                                         3.07e-1, 3.79e-1, 8.50e-1};
 constexpr std::array<double, 11> kClp = {-4.98e-1, -6.00e-1, -3.98e-1, -5.79e-1,
                                          -4.25e-1, -4.99e-1, -6.49e-1, -6.19e-1,
                                          -8.10e-1, -8.72e-1, -24.10e-1};
-constexpr std::array<double, 11> kCnr = {-7.94e-1, -8.37e-1, -9.21e-1, -9.22e-1,
-                                         -8.67e-1, -9.22e-1, -9.46e-1, -10.07e-1,
+constexpr std::array<double, 11> kCnr = {-7.94e-1,  -8.37e-1,  -9.21e-1, -9.22e-1,
+                                         -8.67e-1,  -9.22e-1,  -9.46e-1, -10.07e-1,
                                          -10.90e-1, -12.86e-1, -20.41e-1};
-constexpr std::array<double, 11> kClr = {4.96e-1, 5.98e-1, 8.40e-1, 8.06e-1,  6.86e-1, 5.72e-1,
-                                         6.03e-1, 8.99e-1, 9.57e-1, 13.57e-1, 44.90e-1};
+constexpr std::array<double, 11> kClr = {4.96e-1, 5.98e-1,  8.40e-1, 8.06e-1,
+                                         6.86e-1, 5.72e-1,  6.03e-1, 8.99e-1,
+                                         9.57e-1, 13.57e-1, 44.90e-1};
 
 // |d| smoothed as sqrt(d^2 + eps^2) with eps = 1e-5 deg, so that the Jacobian is
 // continuous at d = 0; for |d| >= 1e-3 deg its error, eps^2 / (2 |d|) <= 5e-8 deg, times
@@ -203,10 +207,9 @@ T YawingMomentBasic(const T& alpha_deg, const T& beta_deg) {
   static const NaturalCubicSpline<9> alpha_spline(kCnAlphaDeg);
   std::array<T, 9> along_beta;
   for (int i = 0; i < 9; ++i) {
-    const std::array<double, 7> row = {-kCnPositiveBeta[i][2], -kCnPositiveBeta[i][1],
-                                       -kCnPositiveBeta[i][0], 0.0,
-                                       kCnPositiveBeta[i][0],  kCnPositiveBeta[i][1],
-                                       kCnPositiveBeta[i][2]};
+    const std::array<double, 7> row = {
+        -kCnPositiveBeta[i][2], -kCnPositiveBeta[i][1], -kCnPositiveBeta[i][0], 0.0,
+        kCnPositiveBeta[i][0],  kCnPositiveBeta[i][1],  kCnPositiveBeta[i][2]};
     along_beta[i] = beta_spline.Evaluate(row, beta_deg);
   }
   return alpha_spline.Evaluate(along_beta, alpha_deg);
@@ -309,8 +312,8 @@ LateralDerivatives<T> RudderEffect(const T& alpha_deg) {
   using namespace tm4302;
   T basis[5];
   QuarticBasis(Clamp(alpha_deg, kLowAlphaHoldDeg, kAlphaMaxDeg), basis);
-  return {-Fit(basis, kRudderFit, 2), Fit(basis, kRudderFit, 3), Fit(basis, kRudderFit, 5),
-          Fit(basis, kRudderFit, 4)};
+  return {-Fit(basis, kRudderFit, 2), Fit(basis, kRudderFit, 3),
+          Fit(basis, kRudderFit, 5), Fit(basis, kRudderFit, 4)};
 }
 
 // Table A11: dynamic derivatives, natural cubic spline in alpha per column.
@@ -352,7 +355,8 @@ AeroCoefficients<T> BodyCoefficients(const T& alpha_deg, const T& beta_deg,
          fm.cx * d.negative_flap + df.cx_abs * abs_ddf + r.cx_abs * abs_dr;
   c.cy = tm4302::kCYbeta * beta + a.cy * d.aileron + df.cy * d.differential_flap +
          r.cy * d.rudder;
-  c.cz = basic.cz_o + e.cz * d.elevator + fp.cz * d.positive_flap + fm.cz * d.negative_flap;
+  c.cz =
+      basic.cz_o + e.cz * d.elevator + fp.cz * d.positive_flap + fm.cz * d.negative_flap;
   c.cl = tm4302::kClbeta * beta + a.cl * d.aileron + df.cl * d.differential_flap +
          r.cl * d.rudder;
   c.cm = basic.cm_o + e.cm * d.elevator + a.cm_abs * abs_da + fp.cm * d.positive_flap +

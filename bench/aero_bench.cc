@@ -20,7 +20,8 @@ BENCHMARK(BM_BodyCoefficientsDouble);
 
 void BM_StateRatesDouble(benchmark::State& state) {
   const ttc::hl20::Vehicle vehicle;
-  double x[13] = {3000, 0.35, 0.35, 150, -0.1, 0.5, 0.01, 0.02, 0.01, 0.05, 0.1, 0.2, 0.97};
+  double x[13] = {3000, 0.35, 0.35, 150, -0.1, 0.5, 0.01,
+                  0.02, 0.01, 0.05, 0.1, 0.2,  0.97};
   double u[7] = {-0.2, -0.2, 0.3, 0.3, 0.05, 0.0, 0.01};
   double f[13];
   for (auto _ : state) {
@@ -34,7 +35,8 @@ BENCHMARK(BM_StateRatesDouble);
 void BM_StateRatesJet20(benchmark::State& state) {
   using J = ceres::Jet<double, 20>;
   const ttc::hl20::Vehicle vehicle;
-  const double x0[13] = {3000, 0.35, 0.35, 150, -0.1, 0.5, 0.01, 0.02, 0.01, 0.05, 0.1, 0.2, 0.97};
+  const double x0[13] = {3000, 0.35, 0.35, 150, -0.1, 0.5, 0.01,
+                         0.02, 0.01, 0.05, 0.1, 0.2,  0.97};
   const double u0[7] = {-0.2, -0.2, 0.3, 0.3, 0.05, 0.0, 0.01};
   J x[13], u[7], f[13];
   for (int i = 0; i < 13; ++i) x[i] = J(x0[i], i);

@@ -1,6 +1,7 @@
 // Cost of evaluating the HL-20 transcription at its initial guess: residuals alone and
 // residuals with the Jacobian, per scheme. Run with
-//   ./build/bench/transcription_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only
+//   ./build/bench/transcription_bench --benchmark_repetitions=5
+//   --benchmark_report_aggregates_only
 // and read the medians; the residual-only line is the baseline of the same run.
 #include <benchmark/benchmark.h>
 
@@ -26,7 +27,8 @@ struct Setup {
 };
 
 ttc::Scheme SchemeOf(const benchmark::State& state) {
-  const int slow = static_cast<int>(state.range(0)), ratio = static_cast<int>(state.range(1));
+  const int slow = static_cast<int>(state.range(0)),
+            ratio = static_cast<int>(state.range(1));
   return ttc::TwoTimescaleScheme(2, slow, ratio);
 }
 
@@ -52,7 +54,8 @@ void BM_Jacobian(benchmark::State& state) {
 }
 
 // (segments of the translational grid, ratio): standard 48, the paper's 12/48, 24/96.
-#define TTC_SCHEMES ->Args({48, 1})->Args({12, 4})->Args({24, 4})->Unit(benchmark::kMillisecond)
+#define TTC_SCHEMES \
+  ->Args({48, 1})->Args({12, 4})->Args({24, 4})->Unit(benchmark::kMillisecond)
 BENCHMARK(BM_Residuals) TTC_SCHEMES;
 BENCHMARK(BM_Jacobian) TTC_SCHEMES;
 

@@ -13,7 +13,8 @@ class BlockTable {
  public:
   // Adds b if new; returns its position.
   int Add(const BlockRef& b) {
-    const auto [it, inserted] = position_.emplace(b.key(), static_cast<int>(blocks_.size()));
+    const auto [it, inserted] =
+        position_.emplace(b.key(), static_cast<int>(blocks_.size()));
     if (inserted) blocks_.push_back(b);
     return it->second;
   }

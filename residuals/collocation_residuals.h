@@ -96,15 +96,17 @@ void ComputePathViolations(TrajectoryEvaluator<T, Problem>& ev, const Problem& p
                              : ev.StateAtCollocation(fine, point.index);
   const T* u = point.at_node ? ev.ControlAtLattice(point.index)
                              : ev.ControlAtCollocation(fine, point.index);
-  const double tau = point.at_node ? map.LatticeTau(point.index)
-                                   : map.CollocationTau(fine, point.index);
+  const double tau =
+      point.at_node ? map.LatticeTau(point.index) : map.CollocationTau(fine, point.index);
   const int ns = spec.num_states(), nu = static_cast<int>(spec.controls.size());
   std::vector<T> in(x, x + ns);
   in.insert(in.end(), u, u + nu);
   in.push_back(tau * ev.FinalTime());
   std::vector<T> g(spec.path_constraints.size());
   LocalChainRule(
-      [&problem, ns, nu](const auto* v, auto* out) { problem.PathConstraints(v, v + ns, v[ns + nu], out); },
+      [&problem, ns, nu](const auto* v, auto* out) {
+        problem.PathConstraints(v, v + ns, v[ns + nu], out);
+      },
       in.data(), static_cast<int>(in.size()), g.data(), static_cast<int>(g.size()));
   for (size_t k = 0; k < g.size(); ++k) {
     residuals[k] = ConstraintResidual(g[k], spec.path_constraints[k], function_itself);
@@ -112,15 +114,16 @@ void ComputePathViolations(TrajectoryEvaluator<T, Problem>& ev, const Problem& p
 }
 
 template <typename T, class Problem>
-void ComputeTerminalViolations(TrajectoryEvaluator<T, Problem>& ev, const Problem& problem,
-                               const CrossGridMap& map, T* residuals,
-                               bool function_itself = false) {
+void ComputeTerminalViolations(TrajectoryEvaluator<T, Problem>& ev,
+                               const Problem& problem, const CrossGridMap& map,
+                               T* residuals, bool function_itself = false) {
   const auto& spec = problem.spec();
   const T* x = ev.StateAtLattice(map.num_lattice_points() - 1);
   std::vector<T> g(spec.terminal_constraints.size());
   problem.TerminalConstraints(x, g.data());
   for (size_t k = 0; k < g.size(); ++k) {
-    residuals[k] = ConstraintResidual(g[k], spec.terminal_constraints[k], function_itself);
+    residuals[k] =
+        ConstraintResidual(g[k], spec.terminal_constraints[k], function_itself);
   }
 }
 
@@ -136,8 +139,9 @@ class CollocationFunctor {
 
   template <typename T>
   bool operator()(T const* const* parameters, T* residuals) const {
-    TrajectoryEvaluator<T, Problem> ev(
-        problem_, map_, [&](const BlockRef& b) { return parameters[table_.Position(b)]; });
+    TrajectoryEvaluator<T, Problem> ev(problem_, map_, [&](const BlockRef& b) {
+      return parameters[table_.Position(b)];
+    });
     compute_(ev, residuals);
     return true;
   }
@@ -153,9 +157,9 @@ class CollocationFunctor {
 // as a cost function with `num_residuals` residuals. Returns the blocks in order.
 template <class Problem, class Computation>
 ceres::CostFunction* CreateCollocationCost(
-    const Problem& problem, const CrossGridMap& map, int num_residuals, Computation compute,
-    const std::function<double*(const BlockRef&)>& values, const std::function<int(const BlockRef&)>& size,
-    std::vector<BlockRef>* blocks) {
+    const Problem& problem, const CrossGridMap& map, int num_residuals,
+    Computation compute, const std::function<double*(const BlockRef&)>& values,
+    const std::function<int(const BlockRef&)>& size, std::vector<BlockRef>* blocks) {
   BlockTable table;
   {
     TrajectoryEvaluator<double, Problem> planner(problem, map, [&](const BlockRef& b) {
@@ -187,7 +191,8 @@ class BoundViolationCost : public ceres::CostFunction {
 
   BoundViolationCost(int block_size, std::vector<Component> components,
                      bool function_itself = false)
-      : block_size_(block_size), components_(std::move(components)),
+      : block_size_(block_size),
+        components_(std::move(components)),
         function_itself_(function_itself) {
     set_num_residuals(static_cast<int>(components_.size()));
     mutable_parameter_block_sizes()->push_back(block_size_);
@@ -196,14 +201,16 @@ class BoundViolationCost : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const bool want_jacobian = jacobians != nullptr && jacobians[0] != nullptr;
-    if (want_jacobian) std::fill(jacobians[0], jacobians[0] + num_residuals() * block_size_, 0.0);
+    if (want_jacobian)
+      std::fill(jacobians[0], jacobians[0] + num_residuals() * block_size_, 0.0);
     for (int r = 0; r < num_residuals(); ++r) {
       const Component& c = components_[r];
       const double x = parameters[0][c.index];
       const double reference = c.bounds.lower > -kUnbounded ? c.bounds.lower : 0.0;
       const bool active = function_itself_ || x < c.bounds.lower || x > c.bounds.upper;
       residuals[r] = (function_itself_ ? x - reference : Hinge(x, c.bounds)) / c.scale;
-      if (want_jacobian && active) jacobians[0][r * block_size_ + c.index] = 1.0 / c.scale;
+      if (want_jacobian && active)
+        jacobians[0][r * block_size_ + c.index] = 1.0 / c.scale;
     }
     return true;
   }

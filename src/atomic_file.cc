@@ -11,7 +11,9 @@ AtomicFile::AtomicFile(std::string path)
     : path_(std::move(path)),
       temporary_(path_ + ".tmp." + std::to_string(::getpid())),
       stream_(temporary_, std::ios::out | std::ios::trunc) {
-  if (!stream_) throw std::runtime_error("cannot write " + path_ + " (cannot create " + temporary_ + ")");
+  if (!stream_)
+    throw std::runtime_error("cannot write " + path_ + " (cannot create " + temporary_ +
+                             ")");
 }
 
 AtomicFile::~AtomicFile() {

@@ -18,7 +18,8 @@ constexpr double kCollocationA = 0.5 - kSqrt21 / 14.0;
 constexpr double kCollocationB = 0.5 + kSqrt21 / 14.0;
 // Local positions of a segment's nodes, and of its control points (nodes + collocation).
 constexpr std::array<double, 3> kNodeS = {0.0, 0.5, 1.0};
-constexpr std::array<double, 5> kControlPointS = {0.0, kCollocationA, 0.5, kCollocationB, 1.0};
+constexpr std::array<double, 5> kControlPointS = {0.0, kCollocationA, 0.5, kCollocationB,
+                                                  1.0};
 
 // Weights of the Hermite quintic at one local position s.
 struct HermiteWeights {

@@ -21,9 +21,9 @@ namespace ttc {
 // Where a time sits in one group's grid, with the weights to interpolate there.
 struct GridLocation {
   int segment = 0;
-  double s = 0;                    // local position in [0, 1]
-  HermiteWeights hermite{};        // state quintic of that group's segment
-  std::array<double, 5> quartic{}; // control quartic (coarsest grid only)
+  double s = 0;                     // local position in [0, 1]
+  HermiteWeights hermite{};         // state quintic of that group's segment
+  std::array<double, 5> quartic{};  // control quartic (coarsest grid only)
 };
 
 class CrossGridMap {
@@ -44,10 +44,14 @@ class CrossGridMap {
   static int ControlPointOfCollocation(int point) { return 2 * point + 1; }
 
   double LatticeTau(int lattice) const { return grids_.back().node_tau[lattice]; }
-  double CollocationTau(int g, int point) const { return grids_[g].collocation_tau[point]; }
+  double CollocationTau(int g, int point) const {
+    return grids_[g].collocation_tau[point];
+  }
 
   // Group k at lattice point m (m not a node of k).
-  const GridLocation& StateAtLattice(int k, int lattice) const { return lattice_[k][lattice]; }
+  const GridLocation& StateAtLattice(int k, int lattice) const {
+    return lattice_[k][lattice];
+  }
   // Group k at collocation point p of group g (k == g included).
   const GridLocation& StateAtCollocation(int k, int g, int point) const {
     return collocation_[k][g][point];

@@ -37,7 +37,8 @@ int GroupGrid::SegmentOf(double tau, double* local_s) const {
   return i;
 }
 
-int FineNodeOfCoarseNode(const GroupGrid& coarse, const GroupGrid& fine, int coarse_node) {
+int FineNodeOfCoarseNode(const GroupGrid& coarse, const GroupGrid& fine,
+                         int coarse_node) {
   const int ratio = fine.segments / coarse.segments;
   return coarse_node * ratio;  // node k of the coarse grid sits at tau = k / (2 n_coarse)
 }

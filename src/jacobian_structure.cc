@@ -69,7 +69,8 @@ JacobianStructure ProbeJacobianStructure(Transcription* probe, VariableLayout* l
   for (int r = 0; r < s.rows; ++r) {
     s.columns[r].assign(pattern[r].begin(), pattern[r].end());
     for (int c : s.columns[r]) {
-      const auto begin = crs.cols.begin() + crs.rows[r], end = crs.cols.begin() + crs.rows[r + 1];
+      const auto begin = crs.cols.begin() + crs.rows[r],
+                 end = crs.cols.begin() + crs.rows[r + 1];
       const auto it = std::find(begin, end, c);
       s.values[r].push_back(it == end ? 0.0 : crs.values[it - crs.cols.begin()]);
     }
@@ -118,7 +119,8 @@ std::string CsvField(const std::string& s) {
 
 }  // namespace
 
-void WriteMatrixMarket(const JacobianStructure& s, const std::vector<std::string>& header_comments,
+void WriteMatrixMarket(const JacobianStructure& s,
+                       const std::vector<std::string>& header_comments,
                        const std::string& mtx_path, const std::string& labels_path) {
   AtomicFile mtx(mtx_path);
   mtx.stream() << "%%MatrixMarket matrix coordinate real general\n";
@@ -127,13 +129,16 @@ void WriteMatrixMarket(const JacobianStructure& s, const std::vector<std::string
   mtx.stream() << std::setprecision(17);
   for (int r = 0; r < s.rows; ++r) {
     for (size_t k = 0; k < s.columns[r].size(); ++k) {
-      mtx.stream() << r + 1 << " " << s.columns[r][k] + 1 << " " << s.values[r][k] << "\n";
+      mtx.stream() << r + 1 << " " << s.columns[r][k] + 1 << " " << s.values[r][k]
+                   << "\n";
     }
   }
   AtomicFile labels(labels_path);
   labels.stream() << "axis,index,label\n";
-  for (int r = 0; r < s.rows; ++r) labels.stream() << "row," << r + 1 << "," << CsvField(s.row_labels[r]) << "\n";
-  for (int c = 0; c < s.cols; ++c) labels.stream() << "column," << c + 1 << "," << CsvField(s.col_labels[c]) << "\n";
+  for (int r = 0; r < s.rows; ++r)
+    labels.stream() << "row," << r + 1 << "," << CsvField(s.row_labels[r]) << "\n";
+  for (int c = 0; c < s.cols; ++c)
+    labels.stream() << "column," << c + 1 << "," << CsvField(s.col_labels[c]) << "\n";
   mtx.Commit();
   labels.Commit();
 }

@@ -18,7 +18,7 @@ namespace ttc {
 
 struct JacobianStructure {
   int rows = 0, cols = 0;
-  std::vector<std::vector<int>> columns;  // per row, sorted
+  std::vector<std::vector<int>> columns;    // per row, sorted
   std::vector<std::vector<double>> values;  // per row, at the unperturbed point
   std::vector<std::string> row_labels, col_labels;
   int64_t nonzeros() const;
@@ -46,7 +46,8 @@ SparsitySummary Summarize(const Transcription& t, const JacobianStructure& s);
 // Matrix Market coordinate real general, 1-based, with `header_comments` as '%' lines;
 // row and column labels go to `labels_path` (CSV: axis,index,label). Both files are
 // written to temporaries in their folders and renamed, so no half file is left.
-void WriteMatrixMarket(const JacobianStructure& s, const std::vector<std::string>& header_comments,
+void WriteMatrixMarket(const JacobianStructure& s,
+                       const std::vector<std::string>& header_comments,
                        const std::string& mtx_path, const std::string& labels_path);
 
 }  // namespace ttc

@@ -3,8 +3,8 @@
 // that make residuals of order one. Plain data; a problem type P provides
 //   const ProblemSpec& spec() const;
 //   template <typename T> void Rates(const T* x, const T* u, const T& t, T* xdot) const;
-//   template <typename T> void PathConstraints(const T* x, const T* u, const T& t, T* g) const;
-//   template <typename T> void TerminalConstraints(const T* x_final, T* g) const;
+//   template <typename T> void PathConstraints(const T* x, const T* u, const T& t, T* g)
+//   const; template <typename T> void TerminalConstraints(const T* x_final, T* g) const;
 // with x the full state (all groups, in group order) and u the controls.
 #ifndef TTC_SRC_PROBLEM_SPEC_H_
 #define TTC_SRC_PROBLEM_SPEC_H_

@@ -23,11 +23,12 @@ Scheme TwoTimescaleScheme(int num_groups, int segments, int ratio) {
   return s;
 }
 
-std::unique_ptr<VariableLayout> MakeLayout(const ProblemSpec& spec, const Scheme& scheme) {
+std::unique_ptr<VariableLayout> MakeLayout(const ProblemSpec& spec,
+                                           const Scheme& scheme) {
   if (scheme.segments.size() != spec.groups.size()) {
     throw std::invalid_argument("scheme has " + std::to_string(scheme.segments.size()) +
-                                " segment counts for " + std::to_string(spec.groups.size()) +
-                                " state groups");
+                                " segment counts for " +
+                                std::to_string(spec.groups.size()) + " state groups");
   }
   std::vector<StateGroupSpec> groups;
   for (size_t g = 0; g < spec.groups.size(); ++g) {
@@ -49,7 +50,8 @@ std::unique_ptr<CrossGridMap> MakeCrossGridMap(const VariableLayout& layout) {
 PaperSize CountPaperSize(const ProblemSpec& spec, const Scheme& scheme) {
   std::vector<GroupSize> groups;
   for (size_t g = 0; g < spec.groups.size(); ++g) {
-    groups.push_back({static_cast<int>(spec.groups[g].states.size()), scheme.segments.at(g)});
+    groups.push_back(
+        {static_cast<int>(spec.groups[g].states.size()), scheme.segments.at(g)});
   }
   return CountPaperSize(groups, static_cast<int>(spec.controls.size()),
                         static_cast<int>(spec.path_constraints.size()),

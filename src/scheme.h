@@ -14,8 +14,8 @@
 namespace ttc {
 
 struct Scheme {
-  std::string name;           // "standard" or "two-timescale" (or "multi-rate")
-  std::vector<int> segments;  // one per state group, coarse to fine
+  std::string name;              // "standard" or "two-timescale" (or "multi-rate")
+  std::vector<int> segments;     // one per state group, coarse to fine
   std::string Describe() const;  // e.g. "two-timescale 12/48"
 };
 

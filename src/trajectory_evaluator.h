@@ -93,12 +93,15 @@ class TrajectoryEvaluator {
   }
 
   // Full state, controls and rates at lattice point m.
-  const T* StateAtLattice(int m) { return Memo(&state_lattice_, m, [&] { return GatherLattice(m); }); }
+  const T* StateAtLattice(int m) {
+    return Memo(&state_lattice_, m, [&] { return GatherLattice(m); });
+  }
   const T* ControlAtLattice(int m) {
     if (map_.IsNodeOf(0, m)) {
       return fetch_({BlockRef::kControl, 0, map_.ControlPointOfLattice(m)});
     }
-    return Memo(&control_lattice_, m, [&] { return InterpolateControl(map_.ControlAtLattice(m)); });
+    return Memo(&control_lattice_, m,
+                [&] { return InterpolateControl(map_.ControlAtLattice(m)); });
   }
   const T* RatesAtLattice(int m) {
     return Memo(&rates_lattice_, m, [&] {
@@ -118,13 +121,15 @@ class TrajectoryEvaluator {
     });
   }
   const T* ControlAtCollocation(int g, int p) {
-    if (g == 0) return fetch_({BlockRef::kControl, 0, CrossGridMap::ControlPointOfCollocation(p)});
+    if (g == 0)
+      return fetch_({BlockRef::kControl, 0, CrossGridMap::ControlPointOfCollocation(p)});
     return Memo(&control_collocation_, Key(g, p),
                 [&] { return InterpolateControl(map_.ControlAtCollocation(g, p)); });
   }
   const T* RatesAtCollocation(int g, int p) {
     return Memo(&rates_collocation_, Key(g, p), [&] {
-      return Rates(StateAtCollocation(g, p), ControlAtCollocation(g, p), map_.CollocationTau(g, p));
+      return Rates(StateAtCollocation(g, p), ControlAtCollocation(g, p),
+                   map_.CollocationTau(g, p));
     });
   }
 
@@ -182,7 +187,9 @@ class TrajectoryEvaluator {
     std::vector<T> f(num_states_);
     const int ns = num_states_, nu = num_controls_;
     LocalChainRule(
-        [this, ns, nu](const auto* v, auto* out) { problem_.Rates(v, v + ns, v[ns + nu], out); },
+        [this, ns, nu](const auto* v, auto* out) {
+          problem_.Rates(v, v + ns, v[ns + nu], out);
+        },
         in.data(), static_cast<int>(in.size()), f.data(), num_states_);
     return f;
   }
@@ -192,8 +199,9 @@ class TrajectoryEvaluator {
   Fetch fetch_;
   int num_states_ = 0, num_controls_ = 0;
   std::vector<int> first_state_, group_size_;
-  std::map<int64_t, std::vector<T>> group_state_lattice_, state_lattice_, control_lattice_,
-      rates_lattice_, state_collocation_, control_collocation_, rates_collocation_;
+  std::map<int64_t, std::vector<T>> group_state_lattice_, state_lattice_,
+      control_lattice_, rates_lattice_, state_collocation_, control_collocation_,
+      rates_collocation_;
 };
 
 }  // namespace ttc

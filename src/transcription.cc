@@ -35,18 +35,20 @@ void ApplyBoundaryConditions(const ProblemSpec& spec, VariableLayout* layout) {
       if (bounds[k].lower == bounds[k].upper) values[k] = bounds[k].lower;
     }
   }
-  for (const auto& [conditions, at_end] :
-       {std::pair{&spec.initial_conditions, false}, std::pair{&spec.final_conditions, true}}) {
+  for (const auto& [conditions, at_end] : {std::pair{&spec.initial_conditions, false},
+                                           std::pair{&spec.final_conditions, true}}) {
     for (const FixedState& c : *conditions) {
       int group = 0, component = c.state;
-      while (component >= layout->num_states(group)) component -= layout->num_states(group++);
+      while (component >= layout->num_states(group))
+        component -= layout->num_states(group++);
       const int node = at_end ? layout->grid(group).num_nodes() - 1 : 0;
       layout->state(group, node)[component] = c.value;
     }
   }
 }
 
-std::vector<double> ParameterScales(const ProblemSpec& spec, const VariableLayout& layout) {
+std::vector<double> ParameterScales(const ProblemSpec& spec,
+                                    const VariableLayout& layout) {
   std::vector<double> all;
   for (const BlockRef& b : internal::AllBlocks(layout)) {
     std::vector<ScalarBounds> bounds;
@@ -63,34 +65,45 @@ namespace internal {
 std::vector<BlockRef> AllBlocks(const VariableLayout& layout) {
   std::vector<BlockRef> blocks;
   for (int g = 0; g < layout.num_groups(); ++g) {
-    for (int n = 0; n < layout.grid(g).num_nodes(); ++n) blocks.push_back({BlockRef::kState, g, n});
+    for (int n = 0; n < layout.grid(g).num_nodes(); ++n)
+      blocks.push_back({BlockRef::kState, g, n});
   }
-  for (int c = 0; c < layout.num_control_points(); ++c) blocks.push_back({BlockRef::kControl, 0, c});
+  for (int c = 0; c < layout.num_control_points(); ++c)
+    blocks.push_back({BlockRef::kControl, 0, c});
   blocks.push_back({BlockRef::kFinalTime, 0, 0});
   return blocks;
 }
 
 double* BlockValues(VariableLayout* layout, const BlockRef& b) {
   switch (b.kind) {
-    case BlockRef::kState: return layout->state(b.group, b.index);
-    case BlockRef::kControl: return layout->control(b.index);
-    default: return layout->final_time();
+    case BlockRef::kState:
+      return layout->state(b.group, b.index);
+    case BlockRef::kControl:
+      return layout->control(b.index);
+    default:
+      return layout->final_time();
   }
 }
 
 int BlockSize(const VariableLayout& layout, const BlockRef& b) {
   switch (b.kind) {
-    case BlockRef::kState: return layout.num_states(b.group);
-    case BlockRef::kControl: return layout.num_controls();
-    default: return 1;
+    case BlockRef::kState:
+      return layout.num_states(b.group);
+    case BlockRef::kControl:
+      return layout.num_controls();
+    default:
+      return 1;
   }
 }
 
 std::string BlockGroupName(const VariableLayout& layout, const BlockRef& b) {
   switch (b.kind) {
-    case BlockRef::kState: return layout.group(b.group).name;
-    case BlockRef::kControl: return "controls";
-    default: return "T";
+    case BlockRef::kState:
+      return layout.group(b.group).name;
+    case BlockRef::kControl:
+      return "controls";
+    default:
+      return "T";
   }
 }
 
@@ -105,7 +118,8 @@ void BlockBounds(const ProblemSpec& spec, const VariableLayout& layout, const Bl
   switch (b.kind) {
     case BlockRef::kState:
       for (const NamedQuantity& q : spec.groups[b.group].states) {
-        add(q, "[" + layout.group(b.group).name + " node " + std::to_string(b.index) + "]");
+        add(q,
+            "[" + layout.group(b.group).name + " node " + std::to_string(b.index) + "]");
       }
       break;
     case BlockRef::kControl:

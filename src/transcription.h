@@ -43,8 +43,9 @@ struct ResidualLabel {
 struct Transcription {
   std::unique_ptr<ceres::Problem> problem;
   std::vector<ResidualLabel> residuals;
-  std::vector<double*> parameter_blocks;     // layout order
-  std::vector<std::string> parameter_names;  // one per free (tangent) column, layout order
+  std::vector<double*> parameter_blocks;  // layout order
+  std::vector<std::string>
+      parameter_names;  // one per free (tangent) column, layout order
   std::vector<std::vector<int>> constant_components;  // per parameter block
 };
 
@@ -52,7 +53,8 @@ struct Transcription {
 std::vector<PathPoint> FinestPathPoints(const CrossGridMap& map);
 
 // Characteristic scale of every flat parameter of the layout, in layout order.
-std::vector<double> ParameterScales(const ProblemSpec& spec, const VariableLayout& layout);
+std::vector<double> ParameterScales(const ProblemSpec& spec,
+                                    const VariableLayout& layout);
 
 // Sets the boundary-condition components of the layout to their values.
 void ApplyBoundaryConditions(const ProblemSpec& spec, VariableLayout* layout);

@@ -25,7 +25,8 @@ std::string BlockGroupName(const VariableLayout& layout, const BlockRef& b);
 // references to them); the layout holds the parameter values Ceres works on.
 template <class Problem>
 Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map,
-                                 VariableLayout* layout, const TranscriptionOptions& options) {
+                                 VariableLayout* layout,
+                                 const TranscriptionOptions& options) {
   using internal::BlockSize;
   using internal::BlockValues;
   const ProblemSpec& spec = problem.spec();
@@ -60,8 +61,10 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
     if (options.bounds == BoundsMode::kCeresBounds) {
       for (int k = 0; k < size; ++k) {
         if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
-        if (bounds[k].lower > -kUnbounded) p.SetParameterLowerBound(values, k, bounds[k].lower);
-        if (bounds[k].upper < kUnbounded) p.SetParameterUpperBound(values, k, bounds[k].upper);
+        if (bounds[k].lower > -kUnbounded)
+          p.SetParameterLowerBound(values, k, bounds[k].lower);
+        if (bounds[k].upper < kUnbounded)
+          p.SetParameterUpperBound(values, k, bounds[k].upper);
       }
     } else {
       std::vector<BoundViolationCost::Component> components;
@@ -75,7 +78,8 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
         label.rows.push_back(names[k]);
       }
       label.id = p.AddResidualBlock(
-          new BoundViolationCost(size, components, options.constraint_functions), nullptr, values);
+          new BoundViolationCost(size, components, options.constraint_functions), nullptr,
+          values);
       t.residuals.push_back(label);
     }
   }
@@ -106,7 +110,8 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
           CreateCollocationCost(problem, map, 2 * n, compute, values, size, &blocks);
       ResidualLabel label{"defect", spec.groups[g].name, i, {}, nullptr};
       for (const char* c : {"a", "b"}) {
-        for (const NamedQuantity& s : spec.groups[g].states) label.rows.push_back(s.name + "@" + c);
+        for (const NamedQuantity& s : spec.groups[g].states)
+          label.rows.push_back(s.name + "@" + c);
       }
       add(cost, blocks, label);
     }

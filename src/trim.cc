@@ -45,7 +45,8 @@ TrimResult MaximumLiftPitchTrim(double alpha_deg, const hl20::Vehicle& vehicle,
        std::min(bounds.upper[aero::kBfUl], bounds.upper[aero::kBfUr])}};
 
   auto evaluate = [&](const std::array<double, 3>& v) {
-    return aero::BodyCoefficients(alpha_deg, 0.0, SurfacesFromCombinations(v[0], v[1], v[2]));
+    return aero::BodyCoefficients(alpha_deg, 0.0,
+                                  SurfacesFromCombinations(v[0], v[1], v[2]));
   };
   // CL and Cm are affine in (de, df+, df-): recover base values and slopes exactly.
   const std::array<double, 3> zero = {0, 0, 0};

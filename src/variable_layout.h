@@ -34,7 +34,9 @@ class VariableLayout {
 
   // Parameter blocks: one per group node, one per control point, one for T.
   double* state(int group, int node) { return &values_[StateOffset(group, node)]; }
-  const double* state(int group, int node) const { return &values_[StateOffset(group, node)]; }
+  const double* state(int group, int node) const {
+    return &values_[StateOffset(group, node)];
+  }
   double* control(int point) { return &values_[ControlOffset(point)]; }
   const double* control(int point) const { return &values_[ControlOffset(point)]; }
   double* final_time() { return &values_.back(); }

@@ -1,11 +1,11 @@
 // The `ttc` command line, run as a separate process.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 
 #include <array>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <string>
-#include <sys/wait.h>
 
 #include "aero/tm4302.h"
 #include "src/trim.h"
@@ -22,13 +22,15 @@ ProcessResult RunTtc(const std::string& args) {
   FILE* pipe = popen(command.c_str(), "r");
   std::string out;
   std::array<char, 4096> buffer;
-  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe)) out.append(buffer.data(), n);
+  while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
+    out.append(buffer.data(), n);
   const int status = pclose(pipe);
   return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
 }
 
 TEST(Cli, AeroJsonMatchesTheLibrary) {
-  const ProcessResult r = RunTtc("aero --alpha 12.5 --beta -3 --d_bfll 20 --d_wfl 5 --d_r -4 --json");
+  const ProcessResult r =
+      RunTtc("aero --alpha 12.5 --beta -3 --d_bfll 20 --d_wfl 5 --d_r -4 --json");
   ASSERT_EQ(r.exit_code, 0);
   const nlohmann::json j = nlohmann::json::parse(r.out);
   const auto c = ttc::aero::BodyCoefficients(12.5, -3.0, {0, 0, 20, 0, 5, 0, -4});
@@ -65,15 +67,16 @@ TEST(Cli, SizePrintsThePaperTable1) {
 }
 
 TEST(Cli, SizeJsonAndRatioOneEqualsStandard) {
-  const nlohmann::json two = nlohmann::json::parse(RunTtc("size --segments 12 --ratio 4 --json").out);
+  const nlohmann::json two =
+      nlohmann::json::parse(RunTtc("size --segments 12 --ratio 4 --json").out);
   EXPECT_EQ(two["paper"]["nlp_parameters"].get<int>(), 1173);
   EXPECT_EQ(two["paper"]["nlp_constraints"].get<int>(), 1396);
   EXPECT_EQ(two["paper"]["jacobian_dense_elements"].get<int64_t>(), 1637508);
   EXPECT_EQ(two["ceres"]["parameters"].get<int>(), 1173);
   const nlohmann::json standard =
       nlohmann::json::parse(RunTtc("size --scheme standard --segments 24 --json").out);
-  const nlohmann::json ratio_one =
-      nlohmann::json::parse(RunTtc("size --scheme two-timescale --segments 24 --ratio 1 --json").out);
+  const nlohmann::json ratio_one = nlohmann::json::parse(
+      RunTtc("size --scheme two-timescale --segments 24 --ratio 1 --json").out);
   EXPECT_EQ(standard["ceres"], ratio_one["ceres"]);
   EXPECT_EQ(standard["paper"], ratio_one["paper"]);
 }
@@ -96,8 +99,8 @@ TEST(Cli, HelpOnEverySubcommand) {
 TEST(Cli, BadInputExitsWithTwo) {
   for (const char* args :
        {"", "aero --alpha 5", "aero --alpha abc --beta 0", "aero --alpha nan --beta 0",
-        "aero --alpha 5 --beta 0 --d_r inf", "trim", "trim --alpha nan", "trim --alpha 45",
-        "frobnicate"}) {
+        "aero --alpha 5 --beta 0 --d_r inf", "trim", "trim --alpha nan",
+        "trim --alpha 45", "frobnicate"}) {
     EXPECT_EQ(RunTtc(args).exit_code, 2) << args;
   }
 }

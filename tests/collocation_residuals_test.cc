@@ -33,7 +33,8 @@ std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed) {
   std::normal_distribution<double> normal(0, 1);
   const std::vector<double> scales = ParameterScales(s->problem.spec(), *s->layout);
   double* v = s->layout->state(0, 0);
-  for (int k = 0; k < s->layout->num_parameters(); ++k) v[k] += 0.01 * scales[k] * normal(rng);
+  for (int k = 0; k < s->layout->num_parameters(); ++k)
+    v[k] += 0.01 * scales[k] * normal(rng);
   s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), {});
   return s;
 }
@@ -54,7 +55,8 @@ void CheckAllKinds(const Scheme& scheme) {
           s->transcription.problem->GetCostFunctionForResidualBlock(label.id);
       std::vector<double*> blocks;
       s->transcription.problem->GetParameterBlocksForResidualBlock(label.id, &blocks);
-      // Jacobians are compared in the ambient space (no manifolds), as Ceres computes them.
+      // Jacobians are compared in the ambient space (no manifolds), as Ceres computes
+      // them.
       const std::vector<const ceres::Manifold*>* no_manifolds = nullptr;
       ceres::GradientChecker checker(cost, no_manifolds, numeric);
       ceres::GradientChecker::ProbeResults results;
@@ -66,14 +68,18 @@ void CheckAllKinds(const Scheme& scheme) {
       double worst = 0;
       for (int r = 0; r < rows; ++r) {
         double row_scale = 1e-12;
-        for (const auto& j : results.jacobians) row_scale = std::max(row_scale, j.row(r).cwiseAbs().maxCoeff());
+        for (const auto& j : results.jacobians)
+          row_scale = std::max(row_scale, j.row(r).cwiseAbs().maxCoeff());
         for (size_t b = 0; b < results.jacobians.size(); ++b) {
           const double diff =
-              (results.jacobians[b].row(r) - results.numeric_jacobians[b].row(r)).cwiseAbs().maxCoeff();
+              (results.jacobians[b].row(r) - results.numeric_jacobians[b].row(r))
+                  .cwiseAbs()
+                  .maxCoeff();
           worst = std::max(worst, diff / row_scale);
         }
       }
-      EXPECT_LT(worst, 1e-6) << scheme.Describe() << " " << label.Name() << "\n" << results.error_log;
+      EXPECT_LT(worst, 1e-6) << scheme.Describe() << " " << label.Name() << "\n"
+                             << results.error_log;
       ++checked[label.kind];
     }
     for (const char* kind : {"defect", "path", "terminal", "bound"}) {
@@ -82,7 +88,9 @@ void CheckAllKinds(const Scheme& scheme) {
   }
 }
 
-TEST(CollocationResiduals, GradientsTwoTimescale) { CheckAllKinds(TwoTimescaleScheme(2, 3, 4)); }
+TEST(CollocationResiduals, GradientsTwoTimescale) {
+  CheckAllKinds(TwoTimescaleScheme(2, 3, 4));
+}
 TEST(CollocationResiduals, GradientsStandard) { CheckAllKinds(StandardScheme(2, 6)); }
 
 TEST(CollocationResiduals, HingeIsZeroInsideAndSignedOutside) {

@@ -82,8 +82,8 @@ TEST(CollocationWeights, PaperDefectsVanishForQuinticsOnly) {
       };
       // f depends on time only here: f(t, x) = x'(t), the exact rate.
       auto rate = [&](double t, double) { return xdot(t); };
-      for (const auto& [w, s] : {std::pair{kDefectA, kCollocationA},
-                                 std::pair{kDefectB, kCollocationB}}) {
+      for (const auto& [w, s] :
+           {std::pair{kDefectA, kCollocationA}, std::pair{kDefectB, kCollocationB}}) {
         const double d = Defect(w, s, x, xdot, rate, t0, h);
         if (degree <= 5) {
           EXPECT_NEAR(d, 0.0, 1e-12 * (1 + std::abs(c1))) << "degree " << degree;
@@ -100,7 +100,9 @@ TEST(CollocationWeights, PaperDefectsVanishForQuinticsOnly) {
 // O(h^6) and its slope error O(h^5) at t_a (t_a is not where the error's derivative
 // vanishes, s = 1/2 +- 1/sqrt(12)), so the defect is h O(h^5) = O(h^6).
 TEST(CollocationWeights, DefectOrderOnASmoothOde) {
-  auto x = [](double t) { return 0.5 * (std::sin(t) - std::cos(t)) + 2.0 * std::exp(-t); };
+  auto x = [](double t) {
+    return 0.5 * (std::sin(t) - std::cos(t)) + 2.0 * std::exp(-t);
+  };
   auto rate = [](double t, double xv) { return -xv + std::sin(t); };
   auto xdot = [&](double t) { return rate(t, x(t)); };
   double previous = 0;

@@ -17,7 +17,8 @@ struct PolynomialProblem {
   ProblemSpec spec_;
   std::array<double, 6> c = {0.3, -1.2, 0.7, 0.25, -0.4, 0.15};
   PolynomialProblem() {
-    spec_.groups = {{"slow", {{"a", {}, 1.0}, {"b", {}, 1.0}}}, {"fast", {{"c", {}, 1.0}}}};
+    spec_.groups = {{"slow", {{"a", {}, 1.0}, {"b", {}, 1.0}}},
+                    {"fast", {{"c", {}, 1.0}}}};
     spec_.controls = {{"u", {}, 1.0}};
   }
   const ProblemSpec& spec() const { return spec_; }
@@ -36,12 +37,14 @@ struct PolynomialProblem {
   }
 };
 
-double Quartic(double t) { return 1.0 - 0.5 * t + 0.3 * t * t - 0.2 * t * t * t + 0.05 * t * t * t * t; }
+double Quartic(double t) {
+  return 1.0 - 0.5 * t + 0.3 * t * t - 0.2 * t * t * t + 0.05 * t * t * t * t;
+}
 
 TEST(CrossGridMap, QuinticStatesAndQuarticControlsAreExact) {
   const PolynomialProblem problem;
-  for (const Scheme& scheme : {TwoTimescaleScheme(2, 3, 4), TwoTimescaleScheme(2, 2, 3),
-                               StandardScheme(2, 5)}) {
+  for (const Scheme& scheme :
+       {TwoTimescaleScheme(2, 3, 4), TwoTimescaleScheme(2, 2, 3), StandardScheme(2, 5)}) {
     auto layout = MakeLayout(problem.spec(), scheme);
     auto map = MakeCrossGridMap(*layout);
     const double T = 1.7;
@@ -57,26 +60,35 @@ TEST(CrossGridMap, QuinticStatesAndQuarticControlsAreExact) {
     for (int p = 0; p < layout->num_control_points(); ++p) {
       layout->control(p)[0] = Quartic(layout->control_grid().control_tau[p] * T);
     }
-    TrajectoryEvaluator<double, PolynomialProblem> ev(problem, *map, [&](const BlockRef& b) -> const double* {
-      switch (b.kind) {
-        case BlockRef::kState: return layout->state(b.group, b.index);
-        case BlockRef::kControl: return layout->control(b.index);
-        default: return layout->final_time();
-      }
-    });
+    TrajectoryEvaluator<double, PolynomialProblem> ev(
+        problem, *map, [&](const BlockRef& b) -> const double* {
+          switch (b.kind) {
+            case BlockRef::kState:
+              return layout->state(b.group, b.index);
+            case BlockRef::kControl:
+              return layout->control(b.index);
+            default:
+              return layout->final_time();
+          }
+        });
     double worst_state = 0, worst_control = 0;
     for (int m = 0; m < map->num_lattice_points(); ++m) {
       const double t = map->LatticeTau(m) * T;
-      for (int k = 0; k < 3; ++k) worst_state = std::max(worst_state, std::abs(ev.StateAtLattice(m)[k] - problem.P(t, k)));
-      worst_control = std::max(worst_control, std::abs(ev.ControlAtLattice(m)[0] - Quartic(t)));
+      for (int k = 0; k < 3; ++k)
+        worst_state =
+            std::max(worst_state, std::abs(ev.StateAtLattice(m)[k] - problem.P(t, k)));
+      worst_control =
+          std::max(worst_control, std::abs(ev.ControlAtLattice(m)[0] - Quartic(t)));
     }
     for (int g = 0; g < 2; ++g) {
       for (int p = 0; p < 2 * layout->grid(g).segments; ++p) {
         const double t = map->CollocationTau(g, p) * T;
         for (int k = 0; k < 3; ++k) {
-          worst_state = std::max(worst_state, std::abs(ev.StateAtCollocation(g, p)[k] - problem.P(t, k)));
+          worst_state = std::max(
+              worst_state, std::abs(ev.StateAtCollocation(g, p)[k] - problem.P(t, k)));
         }
-        worst_control = std::max(worst_control, std::abs(ev.ControlAtCollocation(g, p)[0] - Quartic(t)));
+        worst_control = std::max(worst_control,
+                                 std::abs(ev.ControlAtCollocation(g, p)[0] - Quartic(t)));
       }
     }
     EXPECT_LT(worst_state, 1e-12) << scheme.Describe();

@@ -12,7 +12,8 @@ TEST(Grid, CountsAndOrder) {
   EXPECT_EQ(g.node_tau.size(), 97u);
   EXPECT_EQ(g.collocation_tau.size(), 96u);
   EXPECT_EQ(g.control_tau.size(), 193u);
-  for (size_t i = 1; i < g.node_tau.size(); ++i) EXPECT_LT(g.node_tau[i - 1], g.node_tau[i]);
+  for (size_t i = 1; i < g.node_tau.size(); ++i)
+    EXPECT_LT(g.node_tau[i - 1], g.node_tau[i]);
   for (size_t i = 1; i < g.control_tau.size(); ++i) {
     EXPECT_LT(g.control_tau[i - 1], g.control_tau[i]);
   }
@@ -24,7 +25,8 @@ TEST(Grid, CoarseNodesAreFineNodes) {
   const GroupGrid coarse = MakeGroupGrid("translational", 12);
   const GroupGrid fine = MakeGroupGrid("rotational", 48);
   for (int k = 0; k < coarse.num_nodes(); ++k) {
-    EXPECT_NEAR(fine.node_tau[FineNodeOfCoarseNode(coarse, fine, k)], coarse.node_tau[k], 1e-15);
+    EXPECT_NEAR(fine.node_tau[FineNodeOfCoarseNode(coarse, fine, k)], coarse.node_tau[k],
+                1e-15);
   }
 }
 

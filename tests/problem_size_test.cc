@@ -27,8 +27,9 @@ TEST(ProblemSize, PaperReductions) {
   // The paper quotes 55%, 22% and 66%; its own Table 1 gives 23.6% for constraints.
   EXPECT_NEAR(1.0 - double(two.nlp_parameters) / standard.nlp_parameters, 0.55, 0.005);
   EXPECT_NEAR(1.0 - double(two.nlp_constraints) / standard.nlp_constraints, 0.24, 0.01);
-  EXPECT_NEAR(1.0 - double(two.jacobian_dense_elements) / standard.jacobian_dense_elements,
-              0.66, 0.005);
+  EXPECT_NEAR(
+      1.0 - double(two.jacobian_dense_elements) / standard.jacobian_dense_elements, 0.66,
+      0.005);
 }
 
 }  // namespace

@@ -18,7 +18,8 @@ struct TableEntry {
   bool has_beta = false;
 };
 
-// Half a unit of the last printed digit of a number written like "-5.01e-2" or "38.07e-3".
+// Half a unit of the last printed digit of a number written like "-5.01e-2" or
+// "38.07e-3".
 inline double HalfUnitOfLastDigit(const std::string& text) {
   const size_t e = text.find_first_of("eE");
   const std::string mantissa = text.substr(0, e);

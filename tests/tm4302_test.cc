@@ -5,6 +5,8 @@
 // printed breakpoints to 0.01 deg can change (|dC/dalpha| + |dC/dbeta|) * 0.005 deg,
 // nothing more. Entries that still disagree are listed in kKnownDisagreements with the
 // reason, and the test asserts that they do disagree, so a change is noticed either way.
+#include "aero/tm4302.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,7 +15,6 @@
 #include <set>
 #include <string>
 
-#include "aero/tm4302.h"
 #include "tests/table_reader.h"
 
 namespace ttc::aero {
@@ -73,7 +74,8 @@ double HalfUnitOfFourDigits(double c) {
 template <int Rows, int Cols>
 double RoundingBound(const double (&table)[Rows][Cols], int column, const double* basis) {
   double bound = 0;
-  for (int k = 0; k < Rows; ++k) bound += std::abs(basis[k]) * HalfUnitOfFourDigits(table[k][column]);
+  for (int k = 0; k < Rows; ++k)
+    bound += std::abs(basis[k]) * HalfUnitOfFourDigits(table[k][column]);
   return bound;
 }
 double CoefficientRoundingBound(const std::string& table, const std::string& coefficient,
@@ -81,8 +83,9 @@ double CoefficientRoundingBound(const std::string& table, const std::string& coe
   using namespace tm4302;
   const double a = std::clamp(alpha, kAlphaMinDeg, kAlphaMaxDeg);
   const double b = std::abs(std::clamp(beta, kBetaMinDeg, kBetaMaxDeg));
-  const double basic[12] = {1, a, a * a, a * a * a, std::pow(a, 4), std::pow(a, 5),
-                            std::pow(a, 6), b, b * b, b * b * b, std::pow(b, 4), a * b};
+  const double basic[12] = {
+      1, a,     a * a,     a * a * a,      std::pow(a, 4), std::pow(a, 5), std::pow(a, 6),
+      b, b * b, b * b * b, std::pow(b, 4), a * b};
   auto quartic = [](double x, double* q) {
     q[0] = 1;
     for (int k = 1; k < 5; ++k) q[k] = q[k - 1] * x;
@@ -170,7 +173,8 @@ void CheckTable(const std::string& table, size_t minimum_entries) {
     const ModelFunction& f = model->second;
     const double computed = f(t.alpha, t.beta);
     double tolerance = t.value_text == "0" ? 1e-15 : HalfUnitOfLastDigit(t.value_text);
-    if (Decimals(t.alpha_text) > 0) tolerance += 0.005 * SlopeBound(f, t.alpha, t.beta, true);
+    if (Decimals(t.alpha_text) > 0)
+      tolerance += 0.005 * SlopeBound(f, t.alpha, t.beta, true);
     if (t.has_beta && Decimals(t.beta_text) > 0) {
       tolerance += 0.005 * SlopeBound(f, t.alpha, t.beta, false);
     }
@@ -192,10 +196,11 @@ void CheckTable(const std::string& table, size_t minimum_entries) {
     if (error <= tolerance) continue;
     // Beyond the tolerance: reported, and explained only if the four-digit rounding of
     // the printed fit coefficients can account for it.
-    const double rounding = CoefficientRoundingBound(t.table, t.coefficient, t.alpha, t.beta);
+    const double rounding =
+        CoefficientRoundingBound(t.table, t.coefficient, t.alpha, t.beta);
     explained_by_rounding += error <= tolerance + rounding;
-    std::cout << "[ differs  ] " << label << ", model " << computed << ": off by " << error
-              << " against tolerance " << tolerance
+    std::cout << "[ differs  ] " << label << ", model " << computed << ": off by "
+              << error << " against tolerance " << tolerance
               << "; within the rounding of the printed fit coefficients (" << rounding
               << ")\n";
     EXPECT_LE(error, tolerance + rounding)
@@ -204,8 +209,9 @@ void CheckTable(const std::string& table, size_t minimum_entries) {
   }
   EXPECT_GE(checked, 20) << table;
   std::cout << "[ checked  ] Table " << table << ": " << checked << " entries of "
-            << coefficients.size() << " coefficient(s); " << checked - explained_by_rounding
-            << " within tolerance, " << explained_by_rounding
+            << coefficients.size() << " coefficient(s); "
+            << checked - explained_by_rounding << " within tolerance, "
+            << explained_by_rounding
             << " beyond it but within the fit coefficients' rounding\n";
 }
 
@@ -298,33 +304,70 @@ void CheckSurface(const SurfaceCase& s, const std::string& alpha_text) {
 std::vector<SurfaceCase> SurfaceCases() {
   const double d = 10.0;
   return {
-      {kWfL, d, {{"A5", "CX_de", 0.5}, {"A6", "CX_absda", 0.5}}, {{"A6", "CY_da", 0.5}},
-       {{"A5", "CZ_de", 0.5}}, {{"A6", "Cl_da", 0.5}},
-       {{"A5", "Cm_de", 0.5}, {"A6", "Cm_absda", 0.5}}, {{"A6", "Cn_da", 0.5}}},
-      {kWfR, d, {{"A5", "CX_de", 0.5}, {"A6", "CX_absda", 0.5}}, {{"A6", "CY_da", -0.5}},
-       {{"A5", "CZ_de", 0.5}}, {{"A6", "Cl_da", -0.5}},
-       {{"A5", "Cm_de", 0.5}, {"A6", "Cm_absda", 0.5}}, {{"A6", "Cn_da", -0.5}}},
-      {kBfLl, d, {{"A7", "CX_dfp", 0.5}, {"A9", "CX_absddf", 0.5}}, {{"A9", "CY_ddf", 0.5}},
-       {{"A7", "CZ_dfp", 0.5}}, {{"A9", "Cl_ddf", 0.5}}, {{"A7", "Cm_dfp", 0.5}},
+      {kWfL,
+       d,
+       {{"A5", "CX_de", 0.5}, {"A6", "CX_absda", 0.5}},
+       {{"A6", "CY_da", 0.5}},
+       {{"A5", "CZ_de", 0.5}},
+       {{"A6", "Cl_da", 0.5}},
+       {{"A5", "Cm_de", 0.5}, {"A6", "Cm_absda", 0.5}},
+       {{"A6", "Cn_da", 0.5}}},
+      {kWfR,
+       d,
+       {{"A5", "CX_de", 0.5}, {"A6", "CX_absda", 0.5}},
+       {{"A6", "CY_da", -0.5}},
+       {{"A5", "CZ_de", 0.5}},
+       {{"A6", "Cl_da", -0.5}},
+       {{"A5", "Cm_de", 0.5}, {"A6", "Cm_absda", 0.5}},
+       {{"A6", "Cn_da", -0.5}}},
+      {kBfLl,
+       d,
+       {{"A7", "CX_dfp", 0.5}, {"A9", "CX_absddf", 0.5}},
+       {{"A9", "CY_ddf", 0.5}},
+       {{"A7", "CZ_dfp", 0.5}},
+       {{"A9", "Cl_ddf", 0.5}},
+       {{"A7", "Cm_dfp", 0.5}},
        {{"A9", "Cn_ddf", 0.5}}},
-      {kBfLr, d, {{"A7", "CX_dfp", 0.5}, {"A9", "CX_absddf", 0.5}}, {{"A9", "CY_ddf", -0.5}},
-       {{"A7", "CZ_dfp", 0.5}}, {{"A9", "Cl_ddf", -0.5}}, {{"A7", "Cm_dfp", 0.5}},
+      {kBfLr,
+       d,
+       {{"A7", "CX_dfp", 0.5}, {"A9", "CX_absddf", 0.5}},
+       {{"A9", "CY_ddf", -0.5}},
+       {{"A7", "CZ_dfp", 0.5}},
+       {{"A9", "Cl_ddf", -0.5}},
+       {{"A7", "Cm_dfp", 0.5}},
        {{"A9", "Cn_ddf", -0.5}}},
       // Upper flaps deflect trailing edge up, i.e. negative (bounds -60..0).
-      {kBfUl, -d, {{"A8", "CX_dfm", 0.5}, {"A9", "CX_absddf", -0.5}},
-       {{"A9", "CY_ddf", 0.5}}, {{"A8", "CZ_dfm", 0.5}}, {{"A9", "Cl_ddf", 0.5}},
-       {{"A8", "Cm_dfm", 0.5}}, {{"A9", "Cn_ddf", 0.5}}},
-      {kBfUr, -d, {{"A8", "CX_dfm", 0.5}, {"A9", "CX_absddf", -0.5}},
-       {{"A9", "CY_ddf", -0.5}}, {{"A8", "CZ_dfm", 0.5}}, {{"A9", "Cl_ddf", -0.5}},
-       {{"A8", "Cm_dfm", 0.5}}, {{"A9", "Cn_ddf", -0.5}}},
-      {kRudder, d, {{"A10", "CX_absdr", 1.0}}, {{"A10", "CY_dr", 1.0}}, {}, {{"A10", "Cl_dr", 1.0}},
-       {}, {{"A10", "Cn_dr", 1.0}}},
+      {kBfUl,
+       -d,
+       {{"A8", "CX_dfm", 0.5}, {"A9", "CX_absddf", -0.5}},
+       {{"A9", "CY_ddf", 0.5}},
+       {{"A8", "CZ_dfm", 0.5}},
+       {{"A9", "Cl_ddf", 0.5}},
+       {{"A8", "Cm_dfm", 0.5}},
+       {{"A9", "Cn_ddf", 0.5}}},
+      {kBfUr,
+       -d,
+       {{"A8", "CX_dfm", 0.5}, {"A9", "CX_absddf", -0.5}},
+       {{"A9", "CY_ddf", -0.5}},
+       {{"A8", "CZ_dfm", 0.5}},
+       {{"A9", "Cl_ddf", -0.5}},
+       {{"A8", "Cm_dfm", 0.5}},
+       {{"A9", "Cn_ddf", -0.5}}},
+      {kRudder,
+       d,
+       {{"A10", "CX_absdr", 1.0}},
+       {{"A10", "CY_dr", 1.0}},
+       {},
+       {{"A10", "Cl_dr", 1.0}},
+       {},
+       {{"A10", "Cn_dr", 1.0}}},
   };
 }
 
 TEST(Tm4302Surfaces, EachSurfaceAloneGivesTheTableIncrements) {
   for (const SurfaceCase& s : SurfaceCases()) {
-    // Below 20 deg, where Table A10 Cn_dr still follows eq. (28) (see kKnownDisagreements).
+    // Below 20 deg, where Table A10 Cn_dr still follows eq. (28) (see
+    // kKnownDisagreements).
     for (const char* alpha : {"-6.29", "3.75", "8.99", "14.64", "18.16"}) {
       CheckSurface(s, alpha);
     }

@@ -41,7 +41,8 @@ void SetExact(Built* b) {
     for (int n = 0; n < b->layout->grid(g).num_nodes(); ++n) {
       double state[4];
       b->problem.Exact(b->layout->grid(g).node_tau[n] * b->problem.final_time, state);
-      for (int k = 0; k < b->layout->num_states(g); ++k) b->layout->state(g, n)[k] = state[first + k];
+      for (int k = 0; k < b->layout->num_states(g); ++k)
+        b->layout->state(g, n)[k] = state[first + k];
     }
   }
 }
@@ -153,13 +154,17 @@ class SingleGroup {
   }
   const ProblemSpec& spec() const { return spec_; }
   template <typename T>
-  void Rates(const T* x, const T* u, const T& t, T* f) const { problem_.Rates(x, u, t, f); }
+  void Rates(const T* x, const T* u, const T& t, T* f) const {
+    problem_.Rates(x, u, t, f);
+  }
   template <typename T>
   void PathConstraints(const T* x, const T* u, const T& t, T* g) const {
     problem_.PathConstraints(x, u, t, g);
   }
   template <typename T>
-  void TerminalConstraints(const T* x, T* g) const { problem_.TerminalConstraints(x, g); }
+  void TerminalConstraints(const T* x, T* g) const {
+    problem_.TerminalConstraints(x, g);
+  }
 
  private:
   const Problem& problem_;
@@ -188,7 +193,8 @@ TEST(Transcription, RatioOneIsTheStandardScheme) {
     SetExact(b.get());
     // Nudge the nodes off the exact solution so that the defects are far from zero.
     double* v = b->layout->state(0, 0);
-    for (int k = 0; k < b->layout->num_parameters() - 1; ++k) v[k] += 1e-3 * std::sin(7.0 * k);
+    for (int k = 0; k < b->layout->num_parameters() - 1; ++k)
+      v[k] += 1e-3 * std::sin(7.0 * k);
     two = std::move(b);
   }
   // One-group layout with the same node values.
@@ -199,7 +205,8 @@ TEST(Transcription, RatioOneIsTheStandardScheme) {
     layout.state(0, n)[0] = two->layout->state(0, n)[0];
     for (int k = 0; k < 3; ++k) layout.state(0, n)[1 + k] = two->layout->state(1, n)[k];
   }
-  for (int p = 0; p < layout.num_control_points(); ++p) layout.control(p)[0] = two->layout->control(p)[0];
+  for (int p = 0; p < layout.num_control_points(); ++p)
+    layout.control(p)[0] = two->layout->control(p)[0];
   *layout.final_time() = *two->layout->final_time();
   Transcription one = BuildTranscription(single, map, &layout, {});
   for (const char* kind : {"defect", "path", "terminal"}) {

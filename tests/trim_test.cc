@@ -46,7 +46,8 @@ TEST(Trim, FloorFormula) {
   const double g0 = 3.986004418e14 / (6378137.0 * 6378137.0);
   const double rho0 = 101325.0 / (287.053 * 288.15);
   EXPECT_NEAR(t.touchdown_floor_mps,
-              std::sqrt(2 * v.mass * g0 / (rho0 * 286.45 * 0.3048 * 0.3048 * t.cl)), 1e-9);
+              std::sqrt(2 * v.mass * g0 / (rho0 * 286.45 * 0.3048 * 0.3048 * t.cl)),
+              1e-9);
 }
 
 // No symmetric trimmed setting found by random search lifts more than the trim does.

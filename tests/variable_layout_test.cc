@@ -10,9 +10,10 @@ namespace ttc {
 namespace {
 
 VariableLayout Hl20Layout(int slow, int fast) {
-  return VariableLayout({{"translational", {"h", "phi", "lambda", "V", "gamma", "psi"}, slow},
-                         {"rotational", {"wx", "wy", "wz", "e1", "e2", "e3", "e4"}, fast}},
-                        {"d_bful", "d_bfur", "d_bfll", "d_bflr", "d_wfl", "d_wfr", "d_r"});
+  return VariableLayout(
+      {{"translational", {"h", "phi", "lambda", "V", "gamma", "psi"}, slow},
+       {"rotational", {"wx", "wy", "wz", "e1", "e2", "e3", "e4"}, fast}},
+      {"d_bful", "d_bfur", "d_bfll", "d_bflr", "d_wfl", "d_wfr", "d_r"});
 }
 
 TEST(VariableLayout, ParameterCountMatchesThePaper) {
@@ -20,7 +21,8 @@ TEST(VariableLayout, ParameterCountMatchesThePaper) {
     const VariableLayout layout = Hl20Layout(slow, fast);
     const PaperSize paper = CountPaperSize({{6, slow}, {7, fast}}, 7, 3, 1);
     EXPECT_EQ(layout.num_parameters(), paper.nlp_parameters) << slow << "/" << fast;
-    EXPECT_EQ(layout.num_parameter_blocks(), (2 * slow + 1) + (2 * fast + 1) + 4 * slow + 2);
+    EXPECT_EQ(layout.num_parameter_blocks(),
+              (2 * slow + 1) + (2 * fast + 1) + 4 * slow + 2);
   }
 }
 
@@ -33,9 +35,11 @@ TEST(VariableLayout, BlocksTileTheParameterVector) {
     for (int k = 0; k < size; ++k) ++owner[first + k];
   };
   for (int g = 0; g < layout.num_groups(); ++g) {
-    for (int n = 0; n < layout.grid(g).num_nodes(); ++n) mark(layout.state(g, n), layout.num_states(g));
+    for (int n = 0; n < layout.grid(g).num_nodes(); ++n)
+      mark(layout.state(g, n), layout.num_states(g));
   }
-  for (int p = 0; p < layout.num_control_points(); ++p) mark(layout.control(p), layout.num_controls());
+  for (int p = 0; p < layout.num_control_points(); ++p)
+    mark(layout.control(p), layout.num_controls());
   mark(layout.final_time(), 1);
   for (int count : owner) EXPECT_EQ(count, 1);
 }

@@ -83,10 +83,26 @@ inline void QuaternionFromAttitudeMatrix(const Mat3<double>& a, double* e) {
   const double e1e2 = (a(0, 1) + a(1, 0)) / 4, e1e3 = (a(0, 2) + a(2, 0)) / 4,
                e2e3 = (a(1, 2) + a(2, 1)) / 4;
   switch (k) {
-    case 0: q[1] = e1e2 / q[0]; q[2] = e1e3 / q[0]; q[3] = e4e1 / q[0]; break;
-    case 1: q[0] = e1e2 / q[1]; q[2] = e2e3 / q[1]; q[3] = e4e2 / q[1]; break;
-    case 2: q[0] = e1e3 / q[2]; q[1] = e2e3 / q[2]; q[3] = e4e3 / q[2]; break;
-    default: q[0] = e4e1 / q[3]; q[1] = e4e2 / q[3]; q[2] = e4e3 / q[3]; break;
+    case 0:
+      q[1] = e1e2 / q[0];
+      q[2] = e1e3 / q[0];
+      q[3] = e4e1 / q[0];
+      break;
+    case 1:
+      q[0] = e1e2 / q[1];
+      q[2] = e2e3 / q[1];
+      q[3] = e4e2 / q[1];
+      break;
+    case 2:
+      q[0] = e1e3 / q[2];
+      q[1] = e2e3 / q[2];
+      q[3] = e4e3 / q[2];
+      break;
+    default:
+      q[0] = e4e1 / q[3];
+      q[1] = e4e2 / q[3];
+      q[2] = e4e3 / q[3];
+      break;
   }
   const double sign = q[3] < 0 ? -1.0 : 1.0;
   for (int i = 0; i < 4; ++i) e[i] = sign * q[i];
@@ -117,7 +133,8 @@ AerodynamicAngles<T> AnglesFromStates(const T& gamma, const T& psi, const T* e) 
 }
 
 // The quaternion of the attitude with the given flight-path and aerodynamic angles:
-// A = C_bw C_wn with C_bw = (R3(beta) R2(-alpha))^T and C_wn = R1(sigma) R2(gamma) R3(psi).
+// A = C_bw C_wn with C_bw = (R3(beta) R2(-alpha))^T and C_wn = R1(sigma) R2(gamma)
+// R3(psi).
 inline void QuaternionFromAngles(double gamma, double psi, double alpha, double beta,
                                  double sigma, double* e) {
   const Mat3<double> c_wn = R1(sigma) * R2(gamma) * R3(psi);

@@ -8,7 +8,8 @@
 //   dV/dt      = (Y sin b - D cos b) / m - g sin g
 //                + W^2 r cos phi (sin g cos phi - cos g sin phi cos psi)           (4)
 //   dg/dt      = (L cos s - D sin b sin s - Y cos b sin s) / (m V) + (V/r - g/V) cos g
-//                + 2 W cos phi sin psi + W^2 r / V cos phi (cos g cos phi + sin g sin phi cos psi)  (5)
+//                + 2 W cos phi sin psi + W^2 r / V cos phi (cos g cos phi + sin g sin phi
+//                cos psi)  (5)
 //   dpsi/dt    = (L sin s + D sin b cos s + Y cos b cos s) / (m V cos g)
 //                + V cos g sin psi tan phi / r - 2 W (cos phi cos psi tan g - sin phi)
 //                + W^2 r / (V cos g) cos phi sin phi sin psi                       (6)
@@ -36,8 +37,19 @@ constexpr int kNumStates = kNumTranslationalStates + kNumRotationalStates;
 constexpr int kNumControls = aero::kNumSurfaces;
 
 enum StateIndex {
-  kH = 0, kPhi, kLambda, kV, kGamma, kPsi,
-  kWx, kWy, kWz, kE1, kE2, kE3, kE4
+  kH = 0,
+  kPhi,
+  kLambda,
+  kV,
+  kGamma,
+  kPsi,
+  kWx,
+  kWy,
+  kWz,
+  kE1,
+  kE2,
+  kE3,
+  kE4
 };
 
 // Everything derived from one state and control on the way to the right-hand side,
@@ -52,7 +64,8 @@ struct FlightCondition {
 };
 
 template <typename T>
-FlightCondition<T> EvaluateFlightCondition(const Vehicle& vehicle, const T* x, const T* u) {
+FlightCondition<T> EvaluateFlightCondition(const Vehicle& vehicle, const T* x,
+                                           const T* u) {
   using std::cos;
   using std::sin;
   FlightCondition<T> fc;
@@ -64,8 +77,8 @@ FlightCondition<T> EvaluateFlightCondition(const Vehicle& vehicle, const T* x, c
   for (int i = 0; i < aero::kNumSurfaces; ++i) deflections_deg[i] = u[i] * kDegPerRad;
   const T alpha_deg = fc.alpha * kDegPerRad;
   const T beta_deg = fc.beta * kDegPerRad;
-  aero::BodyRates<T> rates{x[kWx], x[kWy], x[kWz], x[kV], vehicle.reference_span,
-                           vehicle.reference_chord};
+  aero::BodyRates<T> rates{
+      x[kWx], x[kWy], x[kWz], x[kV], vehicle.reference_span, vehicle.reference_chord};
   fc.coefficients = aero::BodyCoefficients(alpha_deg, beta_deg, deflections_deg,
                                            vehicle.rate_damping ? &rates : nullptr);
   const T rho = aero::Ussa76Density(x[kH]);

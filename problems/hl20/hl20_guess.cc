@@ -12,7 +12,8 @@ double Lerp(double a, double b, double tau) { return a + (b - a) * tau; }
 
 // Translational states, alpha and bank of the guess at tau.
 void GuessAttitude(const Hl20Guess& g, double tau, double* x, double* e) {
-  for (int k = 0; k < kNumTranslationalStates; ++k) x[k] = Lerp(g.initial[k], g.final[k], tau);
+  for (int k = 0; k < kNumTranslationalStates; ++k)
+    x[k] = Lerp(g.initial[k], g.final[k], tau);
   const double psi_rate = (g.final[kPsi] - g.initial[kPsi]) / g.final_time;
   const double gravity = kEarthMu / ((kEarthRadius + x[kH]) * (kEarthRadius + x[kH]));
   const double sigma = std::atan(x[kV] * psi_rate / gravity);
@@ -29,7 +30,8 @@ void GuessState(const Hl20Guess& guess, double tau, double* x) {
   double xp[kNumStates], xm[kNumStates];
   GuessAttitude(guess, std::min(1.0, tau + dtau), xp, xp + kE1);
   GuessAttitude(guess, std::max(0.0, tau - dtau), xm, xm + kE1);
-  const double dt = (std::min(1.0, tau + dtau) - std::max(0.0, tau - dtau)) * guess.final_time;
+  const double dt =
+      (std::min(1.0, tau + dtau) - std::max(0.0, tau - dtau)) * guess.final_time;
   double de[4];
   for (int k = 0; k < 4; ++k) de[k] = (xp[kE1 + k] - xm[kE1 + k]) / dt;
   const double* e = x + kE1;
@@ -53,7 +55,8 @@ void FillGuess(const Hl20Guess& guess, VariableLayout* layout) {
     for (int n = 0; n < grid.num_nodes(); ++n) {
       double x[kNumStates];
       GuessState(guess, grid.node_tau[n], x);
-      for (int k = 0; k < layout->num_states(g); ++k) layout->state(g, n)[k] = x[first + k];
+      for (int k = 0; k < layout->num_states(g); ++k)
+        layout->state(g, n)[k] = x[first + k];
     }
   }
   const GroupGrid& controls = layout->control_grid();

@@ -27,9 +27,13 @@ class TrimmedPolar {
     }
   }
   template <typename T>
-  T Lift(const T& alpha_deg) const { return spline_.Evaluate(cl_, alpha_deg); }
+  T Lift(const T& alpha_deg) const {
+    return spline_.Evaluate(cl_, alpha_deg);
+  }
   template <typename T>
-  T Drag(const T& alpha_deg) const { return spline_.Evaluate(cd_, alpha_deg); }
+  T Drag(const T& alpha_deg) const {
+    return spline_.Evaluate(cd_, alpha_deg);
+  }
 
  private:
   static std::array<double, kPoints> Knots() {
@@ -88,7 +92,8 @@ class Hl20PointMassProblem {
   template <typename T>
   void Forces(const T* x, const T* u, FlightCondition<T>* fc) const {
     static const TrimmedPolar polar;
-    const T qs = 0.5 * aero::Ussa76Density(x[kH]) * x[kV] * x[kV] * vehicle_.reference_area;
+    const T qs =
+        0.5 * aero::Ussa76Density(x[kH]) * x[kV] * x[kV] * vehicle_.reference_area;
     fc->alpha = u[0];
     fc->beta = T(0.0);
     fc->sigma = u[1];

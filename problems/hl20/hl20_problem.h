@@ -17,19 +17,19 @@ namespace ttc::hl20 {
 // the state's scale and final_time's scale (100 s): a scaled defect of 1e-6 is an error
 // of 1e-5 m/s in dh/dt, 1e-11 rad/s in dphi/dt, 1e-6 m/s^2 in dV/dt.
 struct Hl20Scales {
-  double altitude = 1000.0;      // m
-  double angle_position = 1e-3;  // rad of latitude or longitude (the span is 1.7e-3)
-  double speed = 100.0;          // m/s
+  double altitude = 1000.0;        // m
+  double angle_position = 1e-3;    // rad of latitude or longitude (the span is 1.7e-3)
+  double speed = 100.0;            // m/s
   double flight_path_angle = 0.1;  // rad
-  double azimuth = 1.0;          // rad
-  double body_rate = 0.1;        // rad/s (bounds +-0.087)
+  double azimuth = 1.0;            // rad
+  double body_rate = 0.1;          // rad/s (bounds +-0.087)
   double quaternion = 1.0;
-  double control = 1.0;          // rad
-  double alpha = 0.1;            // rad, path: alpha bounds
-  double gamma_rate = 0.01;      // rad/s, path: d(gamma)/dt >= 0
+  double control = 1.0;      // rad
+  double alpha = 0.1;        // rad, path: alpha bounds
+  double gamma_rate = 0.01;  // rad/s, path: d(gamma)/dt >= 0
   double quaternion_norm = 0.01;
-  double sink_rate = 1.0;        // m/s, terminal
-  double final_time = 100.0;     // s
+  double sink_rate = 1.0;     // m/s, terminal
+  double final_time = 100.0;  // s
 };
 
 class Hl20Problem {
@@ -41,32 +41,33 @@ class Hl20Problem {
     const double d = kRadPerDeg;
     const Hl20Scales& s = scales;
     spec_.name = "hl20-approach-landing";
-    spec_.groups = {
-        {"translational",
-         {{"h", {0.0, 10000.0}, s.altitude},
-          {"phi", {0.0, 50 * d}, s.angle_position},
-          {"lambda", {0.0, 50 * d}, s.angle_position},
-          {"V", {0.1, 500.0}, s.speed},
-          {"gamma", {-90 * d, 0.0}, s.flight_path_angle},
-          {"psi", {0.0, 180 * d}, s.azimuth}}},
-        {"rotational",
-         {{"wx", {-5 * d, 5 * d}, s.body_rate},
-          {"wy", {-5 * d, 5 * d}, s.body_rate},
-          {"wz", {-5 * d, 5 * d}, s.body_rate},
-          {"e1", {-1.0, 1.0}, s.quaternion},
-          {"e2", {-1.0, 1.0}, s.quaternion},
-          {"e3", {-1.0, 1.0}, s.quaternion},
-          {"e4", {-1.0, 1.0}, s.quaternion}}}};
-    spec_.controls = {{"d_bful", {-60 * d, 0.0}, s.control}, {"d_bfur", {-60 * d, 0.0}, s.control},
-                      {"d_bfll", {0.0, 60 * d}, s.control},  {"d_bflr", {0.0, 60 * d}, s.control},
-                      {"d_wfl", {-30 * d, 30 * d}, s.control}, {"d_wfr", {-30 * d, 30 * d}, s.control},
-                      {"d_r", {-30 * d, 30 * d}, s.control}};
+    spec_.groups = {{"translational",
+                     {{"h", {0.0, 10000.0}, s.altitude},
+                      {"phi", {0.0, 50 * d}, s.angle_position},
+                      {"lambda", {0.0, 50 * d}, s.angle_position},
+                      {"V", {0.1, 500.0}, s.speed},
+                      {"gamma", {-90 * d, 0.0}, s.flight_path_angle},
+                      {"psi", {0.0, 180 * d}, s.azimuth}}},
+                    {"rotational",
+                     {{"wx", {-5 * d, 5 * d}, s.body_rate},
+                      {"wy", {-5 * d, 5 * d}, s.body_rate},
+                      {"wz", {-5 * d, 5 * d}, s.body_rate},
+                      {"e1", {-1.0, 1.0}, s.quaternion},
+                      {"e2", {-1.0, 1.0}, s.quaternion},
+                      {"e3", {-1.0, 1.0}, s.quaternion},
+                      {"e4", {-1.0, 1.0}, s.quaternion}}}};
+    spec_.controls = {
+        {"d_bful", {-60 * d, 0.0}, s.control},   {"d_bfur", {-60 * d, 0.0}, s.control},
+        {"d_bfll", {0.0, 60 * d}, s.control},    {"d_bflr", {0.0, 60 * d}, s.control},
+        {"d_wfl", {-30 * d, 30 * d}, s.control}, {"d_wfr", {-30 * d, 30 * d}, s.control},
+        {"d_r", {-30 * d, 30 * d}, s.control}};
     spec_.path_constraints = {{"alpha", {0.0, 15 * d}, s.alpha},
                               {"gamma_rate", {0.0, kUnbounded}, s.gamma_rate},
                               {"quaternion_norm", {0.98, 1.02}, s.quaternion_norm}};
     spec_.terminal_constraints = {{"sink_rate", {-1.0, 0.0}, s.sink_rate}};
     spec_.initial_conditions = {{kPhi, 20 * d}, {kLambda, 20 * d}, {kPsi, 0.0}};
-    spec_.final_conditions = {{kPhi, 20.1 * d}, {kLambda, 20.1 * d}, {kPsi, 90 * d}, {kH, 0.0}};
+    spec_.final_conditions = {
+        {kPhi, 20.1 * d}, {kLambda, 20.1 * d}, {kPsi, 90 * d}, {kH, 0.0}};
     spec_.final_time = {"T", {1.0, 1000.0}, s.final_time};
   }
 

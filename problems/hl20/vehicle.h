@@ -6,13 +6,13 @@
 
 namespace ttc::hl20 {
 
-constexpr double kEarthMu = 3.986004418e14;    // m^3/s^2
-constexpr double kEarthRadius = 6378137.0;     // m
-constexpr double kEarthRate = 7.2921159e-5;    // rad/s
+constexpr double kEarthMu = 3.986004418e14;  // m^3/s^2
+constexpr double kEarthRadius = 6378137.0;   // m
+constexpr double kEarthRate = 7.2921159e-5;  // rad/s
 
 struct Vehicle {
-  double mass = 8664.0;                 // kg
-  double ixx = 10185.0;                 // kg m^2; products of inertia are zero
+  double mass = 8664.0;  // kg
+  double ixx = 10185.0;  // kg m^2; products of inertia are zero
   double iyy = 45547.0;
   double izz = 48327.0;
   double reference_area = aero::tm4302::kReferenceArea;

@@ -22,8 +22,9 @@ class TwoRateOscillator {
 
   TwoRateOscillator() {
     spec_.name = "two-rate-oscillator";
-    spec_.groups = {{"slow", {{"x", {-10, 10}, 1.0}}},
-                    {"fast", {{"y1", {-2, 2}, 1.0}, {"y2", {-2, 2}, 1.0}, {"w", {-10, 10}, 1.0}}}};
+    spec_.groups = {
+        {"slow", {{"x", {-10, 10}, 1.0}}},
+        {"fast", {{"y1", {-2, 2}, 1.0}, {"y2", {-2, 2}, 1.0}, {"w", {-10, 10}, 1.0}}}};
     spec_.controls = {{"u", {u0, u0}, 1.0}};
     spec_.path_constraints = {{"y1^2+y2^2", {0.5, 1.5}, 1.0}};
     spec_.terminal_constraints = {{"w(T)", {-100, 100}, 1.0}};
@@ -54,7 +55,8 @@ class TwoRateOscillator {
     state[0] = x0 + u0 * t + eps / omega * std::sin(omega * t);
     state[1] = std::cos(omega * t);
     state[2] = -std::sin(omega * t);
-    state[3] = x0 * t + 0.5 * u0 * t * t + eps / (omega * omega) * (1 - std::cos(omega * t));
+    state[3] =
+        x0 * t + 0.5 * u0 * t * t + eps / (omega * omega) * (1 - std::cos(omega * t));
   }
 
  private:

@@ -33,15 +33,20 @@ constexpr const char* kSurfaceHelp[aero::kNumSurfaces] = {
 
 int Run(const AeroOptions& o) {
   const hl20::Vehicle vehicle;
-  aero::BodyRates<double> rates{o.p, o.q, o.r, o.airspeed, vehicle.reference_span,
-                                vehicle.reference_chord};
+  aero::BodyRates<double> rates{
+      o.p, o.q, o.r, o.airspeed, vehicle.reference_span, vehicle.reference_chord};
   const aero::AeroCoefficients<double> c = aero::BodyCoefficients(
       o.alpha_deg, o.beta_deg, o.deflections_deg, o.rate_damping ? &rates : nullptr);
   if (o.json) {
-    nlohmann::json j = {{"alpha_deg", o.alpha_deg}, {"beta_deg", o.beta_deg},
+    nlohmann::json j = {{"alpha_deg", o.alpha_deg},
+                        {"beta_deg", o.beta_deg},
                         {"rate_damping", o.rate_damping},
-                        {"CX", c.cx}, {"CY", c.cy}, {"CZ", c.cz},
-                        {"Cl", c.cl}, {"Cm", c.cm}, {"Cn", c.cn}};
+                        {"CX", c.cx},
+                        {"CY", c.cy},
+                        {"CZ", c.cz},
+                        {"Cl", c.cl},
+                        {"Cm", c.cm},
+                        {"Cn", c.cn}};
     std::cout << std::setprecision(17) << j.dump(2) << "\n";
   } else {
     std::cout << std::setprecision(10);
@@ -73,7 +78,8 @@ void RegisterAeroCommand(CLI::App& app) {
   cmd->final_callback([options]() {
     for (double v : {options->alpha_deg, options->beta_deg, options->p, options->q,
                      options->r, options->airspeed}) {
-      if (!std::isfinite(v)) throw CLI::ValidationError("inputs", "must be finite numbers");
+      if (!std::isfinite(v))
+        throw CLI::ValidationError("inputs", "must be finite numbers");
     }
     for (double v : options->deflections_deg) {
       if (!std::isfinite(v)) throw CLI::ValidationError("deflections", "must be finite");

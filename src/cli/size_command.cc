@@ -44,14 +44,15 @@ int Run(const SizeOptions& o) {
   const SparsitySummary s = Summarize(solver_problem, structure);
 
   if (!o.mtx_path.empty()) {
-    WriteMatrixMarket(structure,
-                      {"ttc Jacobian of " + spec.name + ", scheme " + scheme.Describe(),
-                       "rows: residuals (defects, path and terminal constraint functions, "
-                       "bounds), scaled as in the solver; columns: free parameters",
-                       "pattern: union of nonzeros at the initial guess and 3 random "
-                       "perturbations; values: at the initial guess",
-                       "labels: " + o.mtx_path + ".labels.csv"},
-                      o.mtx_path, o.mtx_path + ".labels.csv");
+    WriteMatrixMarket(
+        structure,
+        {"ttc Jacobian of " + spec.name + ", scheme " + scheme.Describe(),
+         "rows: residuals (defects, path and terminal constraint functions, "
+         "bounds), scaled as in the solver; columns: free parameters",
+         "pattern: union of nonzeros at the initial guess and 3 random "
+         "perturbations; values: at the initial guess",
+         "labels: " + o.mtx_path + ".labels.csv"},
+        o.mtx_path, o.mtx_path + ".labels.csv");
   }
 
   if (o.json) {
@@ -70,9 +71,10 @@ int Run(const SizeOptions& o) {
           {"residuals", s.residuals},
           {"jacobian_structural_nonzeros", s.structural_nonzeros},
           {"density", s.density},
-          {"row_nonzeros", {{"min", s.row_nonzeros_min},
-                            {"median", s.row_nonzeros_median},
-                            {"max", s.row_nonzeros_max}}}}}};
+          {"row_nonzeros",
+           {{"min", s.row_nonzeros_min},
+            {"median", s.row_nonzeros_median},
+            {"max", s.row_nonzeros_max}}}}}};
     std::cout << j.dump(2) << "\n";
     return kExitOk;
   }
@@ -86,18 +88,22 @@ int Run(const SizeOptions& o) {
   };
   std::cout << spec.name << ", scheme " << scheme.Describe() << "\n"
             << "paper's counting (Table 1):\n"
-            << "  NLP parameters                 " << grouped(paper.nlp_parameters) << "\n"
-            << "  constraints                    " << grouped(paper.nlp_constraints) << "\n"
-            << "  elements in Jacobian (dense)   " << grouped(paper.jacobian_dense_elements)
+            << "  NLP parameters                 " << grouped(paper.nlp_parameters)
             << "\n"
+            << "  constraints                    " << grouped(paper.nlp_constraints)
+            << "\n"
+            << "  elements in Jacobian (dense)   "
+            << grouped(paper.jacobian_dense_elements) << "\n"
             << "this program's Ceres problem:\n"
             << "  parameter blocks               " << s.parameter_blocks << "\n"
-            << "  parameters                     " << s.parameters << " (" << s.free_parameters
-            << " free; boundary conditions are constant)\n"
+            << "  parameters                     " << s.parameters << " ("
+            << s.free_parameters << " free; boundary conditions are constant)\n"
             << "  residual blocks                " << s.residual_blocks << "\n"
             << "  residuals                      " << s.residuals << "\n"
-            << "  Jacobian structural nonzeros   " << grouped(s.structural_nonzeros) << "\n"
-            << "  density                        " << std::setprecision(4) << s.density << "\n"
+            << "  Jacobian structural nonzeros   " << grouped(s.structural_nonzeros)
+            << "\n"
+            << "  density                        " << std::setprecision(4) << s.density
+            << "\n"
             << "  nonzeros per row min/median/max " << s.row_nonzeros_min << " / "
             << s.row_nonzeros_median << " / " << s.row_nonzeros_max << "\n";
   if (!o.mtx_path.empty()) {

@@ -26,13 +26,17 @@ int Run(const TrimOptions& o) {
     for (int i = 0; i < aero::kNumSurfaces; ++i) {
       deflections[kSurfaceNames[i]] = t.deflections_deg[i];
     }
-    nlohmann::json j = {{"alpha_deg", t.alpha_deg},   {"feasible", t.feasible},
-                        {"deflections_deg", deflections}, {"CL", t.cl},
-                        {"CD", t.cd},                 {"Cm", t.coefficients.cm},
+    nlohmann::json j = {{"alpha_deg", t.alpha_deg},
+                        {"feasible", t.feasible},
+                        {"deflections_deg", deflections},
+                        {"CL", t.cl},
+                        {"CD", t.cd},
+                        {"Cm", t.coefficients.cm},
                         {"touchdown_floor_mps", t.touchdown_floor_mps}};
     std::cout << std::setprecision(17) << j.dump(2) << "\n";
   } else if (t.feasible) {
-    std::cout << std::setprecision(8) << "alpha " << t.alpha_deg << " deg, beta 0, no rates\n"
+    std::cout << std::setprecision(8) << "alpha " << t.alpha_deg
+              << " deg, beta 0, no rates\n"
               << "maximum-lift pitch trim within the paper's control bounds:\n";
     for (int i = 0; i < aero::kNumSurfaces; ++i) {
       std::cout << "  " << std::left << std::setw(7) << kSurfaceNames[i] << std::right

@@ -13,7 +13,8 @@ struct DampedTwoRate {
   ttc::ProblemSpec spec_;
   DampedTwoRate() {
     spec_.name = "damped-two-rate";
-    spec_.groups = {{"slow", {{"x", {-5, 5}, 1.0}}}, {"fast", {{"y", {-5, 5}, 1.0}, {"z", {-5, 5}, 1.0}}}};
+    spec_.groups = {{"slow", {{"x", {-5, 5}, 1.0}}},
+                    {"fast", {{"y", {-5, 5}, 1.0}, {"z", {-5, 5}, 1.0}}}};
     spec_.controls = {{"u", {-1, 1}, 1.0}};
     spec_.initial_conditions = {{0, 1.0}, {1, 0.0}, {2, 1.0}};
     spec_.final_time = {"T", {3.0, 3.0}, 1.0};
@@ -48,7 +49,8 @@ int main() {
     t.problem->GetParameterBlocksForResidualBlock(label.id, &blocks);
     ceres::NumericDiffOptions numeric;
     const std::vector<const ceres::Manifold*>* none = nullptr;
-    ceres::GradientChecker checker(t.problem->GetCostFunctionForResidualBlock(label.id), none, numeric);
+    ceres::GradientChecker checker(t.problem->GetCostFunctionForResidualBlock(label.id),
+                                   none, numeric);
     ceres::GradientChecker::ProbeResults results;
     ++checked;
     if (!checker.Probe(blocks.data(), 1e-6, &results)) {
