@@ -39,6 +39,10 @@ add_library(ttc_core STATIC
   src/scheme.cc
   src/jacobian_structure.cc
   src/atomic_file.cc
+  src/solver_options.cc
+  src/solution_file.cc
+  problems/hl20/hl20_problem_file.cc
+  src/feasibility.cc
   problems/hl20/hl20_guess.cc
 )
 target_include_directories(ttc_core PUBLIC
@@ -55,6 +59,7 @@ add_executable(ttc
   src/cli/aero_command.cc
   src/cli/trim_command.cc
   src/cli/size_command.cc
+  src/cli/solve_command.cc
 )
 target_link_libraries(ttc PRIVATE ttc_core CLI11::CLI11 nlohmann_json::nlohmann_json)
 

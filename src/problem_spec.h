@@ -48,6 +48,11 @@ struct ProblemSpec {
   std::vector<FixedState> initial_conditions;
   std::vector<FixedState> final_conditions;
   NamedQuantity final_time{"T", {1.0, kUnbounded}, 1.0};
+  // Index of the state whose final value is minimized (-1: a feasibility problem).
+  int objective_state = -1;
+  // Scale of the homotopy's bound residual on it: small, so that a violated bound
+  // outweighs the rest of the least-squares cost.
+  double objective_bound_scale = 1.0;
 
   int num_states() const {
     int n = 0;

@@ -28,6 +28,10 @@ struct TranscriptionOptions {
   // For sparsity probes: residuals are the scaled constraint functions themselves, not
   // their violations, so that inactive constraints still show their structure.
   bool constraint_functions = false;
+  // When set, adds the homotopy's residual max(x_k(T) - *objective_upper_bound, 0) / scale
+  // for the problem's objective state k (ProblemSpec::objective_state); the target can be
+  // changed between solves without rebuilding.
+  const double* objective_upper_bound = nullptr;
 };
 
 // What one residual block is, for reports and Jacobian row labels.
@@ -36,6 +40,7 @@ struct ResidualLabel {
   std::string group;  // state group (defect, bound of states), "controls", "T" or ""
   int index = 0;      // segment, path point or node/control point
   std::vector<std::string> rows;  // one name per residual
+  std::vector<double> row_scales;  // the scale each residual was divided by
   ceres::ResidualBlockId id = nullptr;
   std::string Name() const;
 };

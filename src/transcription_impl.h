@@ -76,6 +76,7 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
         if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
         components.push_back({k, bounds[k], scales[k]});
         label.rows.push_back(names[k]);
+        label.row_scales.push_back(scales[k]);
       }
       label.id = p.AddResidualBlock(
           new BoundViolationCost(size, components, options.constraint_functions), nullptr,
@@ -108,10 +109,12 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
       std::vector<BlockRef> blocks;
       ceres::CostFunction* cost =
           CreateCollocationCost(problem, map, 2 * n, compute, values, size, &blocks);
-      ResidualLabel label{"defect", spec.groups[g].name, i, {}, nullptr};
+      ResidualLabel label{"defect", spec.groups[g].name, i, {}, {}, nullptr};
       for (const char* c : {"a", "b"}) {
-        for (const NamedQuantity& s : spec.groups[g].states)
+        for (const NamedQuantity& s : spec.groups[g].states) {
           label.rows.push_back(s.name + "@" + c);
+          label.row_scales.push_back(s.scale / spec.final_time.scale);
+        }
       }
       add(cost, blocks, label);
     }
@@ -131,8 +134,11 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
       std::vector<BlockRef> blocks;
       ceres::CostFunction* cost =
           CreateCollocationCost(problem, map, num_path, compute, values, size, &blocks);
-      ResidualLabel label{"path", "", k, {}, nullptr};
-      for (const NamedQuantity& q : spec.path_constraints) label.rows.push_back(q.name);
+      ResidualLabel label{"path", "", k, {}, {}, nullptr};
+      for (const NamedQuantity& q : spec.path_constraints) {
+        label.rows.push_back(q.name);
+        label.row_scales.push_back(q.scale);
+      }
       add(cost, blocks, label);
     }
   }
@@ -146,9 +152,27 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
     std::vector<BlockRef> blocks;
     ceres::CostFunction* cost =
         CreateCollocationCost(problem, map, num_terminal, compute, values, size, &blocks);
-    ResidualLabel label{"terminal", "", 0, {}, nullptr};
-    for (const NamedQuantity& q : spec.terminal_constraints) label.rows.push_back(q.name);
+    ResidualLabel label{"terminal", "", 0, {}, {}, nullptr};
+    for (const NamedQuantity& q : spec.terminal_constraints) {
+      label.rows.push_back(q.name);
+      label.row_scales.push_back(q.scale);
+    }
     add(cost, blocks, label);
+  }
+
+  // The homotopy's bound on the objective at the final node.
+  if (options.objective_upper_bound != nullptr && spec.objective_state >= 0) {
+    int group = 0, component = spec.objective_state;
+    while (component >= layout->num_states(group)) component -= layout->num_states(group++);
+    const int node = layout->grid(group).num_nodes() - 1;
+    const NamedQuantity& q = spec.state(spec.objective_state);
+    ResidualLabel label{"objective_bound", spec.groups[group].name, node, {q.name + "(T)"},
+                        {spec.objective_bound_scale}, nullptr};
+    label.id = p.AddResidualBlock(
+        new ObjectiveBoundCost(layout->num_states(group), component,
+                               options.objective_upper_bound, spec.objective_bound_scale),
+        nullptr, layout->state(group, node));
+    t.residuals.push_back(label);
   }
   return t;
 }

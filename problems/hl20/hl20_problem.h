@@ -30,6 +30,7 @@ struct Hl20Scales {
   double quaternion_norm = 0.01;
   double sink_rate = 1.0;     // m/s, terminal
   double final_time = 100.0;  // s
+  double objective_bound = 1e-3;  // m/s, the homotopy bound on V(tf)
 };
 
 class Hl20Problem {
@@ -69,6 +70,8 @@ class Hl20Problem {
     spec_.final_conditions = {
         {kPhi, 20.1 * d}, {kLambda, 20.1 * d}, {kPsi, 90 * d}, {kH, 0.0}};
     spec_.final_time = {"T", {1.0, 1000.0}, s.final_time};
+    spec_.objective_state = kV;  // minimize the touchdown velocity
+    spec_.objective_bound_scale = s.objective_bound;
   }
 
   const ProblemSpec& spec() const { return spec_; }

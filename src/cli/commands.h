@@ -9,6 +9,7 @@ namespace ttc::cli {
 void RegisterAeroCommand(CLI::App& app);
 void RegisterTrimCommand(CLI::App& app);
 void RegisterSizeCommand(CLI::App& app);
+void RegisterSolveCommand(CLI::App& app);
 
 // Exit codes shared by all subcommands.
 constexpr int kExitOk = 0;

@@ -1,0 +1,40 @@
+// Reads the HL-20 problem file (problems/hl20/hl20.json): every value of the paper's
+// problem, the initial guess and the scheme. Angles are in degrees where the key says
+// so (`phi_deg`), everything else SI. Errors name the field's path.
+#ifndef TTC_PROBLEMS_HL20_HL20_PROBLEM_FILE_H_
+#define TTC_PROBLEMS_HL20_HL20_PROBLEM_FILE_H_
+
+#include <stdexcept>
+#include <string>
+
+#include "problems/hl20/hl20_guess.h"
+#include "problems/hl20/hl20_problem.h"
+#include "src/homotopy.h"
+#include "src/scheme.h"
+
+namespace ttc::hl20 {
+
+class ProblemFileError : public std::runtime_error {
+ public:
+  ProblemFileError(const std::string& path, const std::string& what)
+      : std::runtime_error(path + ": " + what), path_(path) {}
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+struct Hl20Setup {
+  Hl20Problem problem;
+  Hl20Guess guess;
+  Scheme scheme;
+  double bracket = 0.1;
+  double first_step = 0.1;
+};
+
+// Throws ProblemFileError (bad content) or std::runtime_error (unreadable file).
+Hl20Setup ReadHl20ProblemFile(const std::string& file);
+
+}  // namespace ttc::hl20
+
+#endif  // TTC_PROBLEMS_HL20_HL20_PROBLEM_FILE_H_

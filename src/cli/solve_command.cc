@@ -1,0 +1,142 @@
+// `ttc solve PROBLEM.json`: feasibility, then the homotopy toward the minimum touchdown
+// velocity; writes the solution file and its CSVs; exit 0 only when converged and
+// feasible (checked at the returned point), 3 otherwise, 2 on bad input.
+#include <glog/logging.h>
+#include <sys/stat.h>
+
+#include <chrono>
+#include <cstdio>
+#include <iostream>
+#include <memory>
+
+#include "problems/hl20/hl20_problem_file.h"
+#include "src/cli/commands.h"
+#include "src/jacobian_structure.h"
+#include "src/solution_file.h"
+
+namespace ttc::cli {
+namespace {
+
+struct SolveOptions {
+  std::string problem_file;
+  std::string scheme;  // empty: the file's
+  int segments = 0;    // 0: the file's
+  int ratio = 0;
+  std::string out_dir = "out";
+  bool quiet = false;
+};
+
+int Run(const SolveOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  hl20::Hl20Setup setup = hl20::ReadHl20ProblemFile(o.problem_file);
+  const int segments = o.segments > 0 ? o.segments : setup.scheme.segments.front();
+  const std::string name = o.scheme.empty() ? setup.scheme.name : o.scheme;
+  const int ratio = o.ratio > 0 ? o.ratio
+                                : setup.scheme.segments.back() / setup.scheme.segments.front();
+  setup.scheme = name == "standard" ? StandardScheme(2, segments)
+                                    : TwoTimescaleScheme(2, segments, ratio);
+  const ProblemSpec& spec = setup.problem.spec();
+  std::unique_ptr<VariableLayout> layout = MakeLayout(spec, setup.scheme);
+  std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(*layout);
+  hl20::FillGuess(setup.guess, layout.get());
+  ApplyBoundaryConditions(spec, layout.get());
+  if (mkdir(o.out_dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    throw std::runtime_error("cannot create " + o.out_dir);
+  }
+
+  HomotopySettings settings;
+  settings.bracket = setup.bracket;
+  settings.first_step = setup.first_step;
+  if (!o.quiet) {
+    std::fprintf(stderr, "ttc solve %s, scheme %s\n", o.problem_file.c_str(),
+                 setup.scheme.Describe().c_str());
+    std::fprintf(stderr, "%4s %-11s %10s %10s %11s %11s %6s %8s %s\n", "step", "stage", "target",
+                 "cost", "max_defect", "max_path", "iters", "seconds", "V(tf)");
+  }
+  const HomotopyResult result =
+      RunHomotopy(setup.problem, *map, layout.get(), settings, [&](const HomotopyStep& s) {
+        if (o.quiet) return;
+        std::fprintf(stderr, "%4d %-11s %10.4f %10.3e %11.3e %11.3e %6d %8.2f %.4f %s\n", s.step,
+                     s.stage.c_str(), s.target, s.cost, s.max_scaled_defect,
+                     s.max_path_violation, s.iterations, s.seconds, s.objective,
+                     s.feasible ? "feasible" : "not feasible");
+      });
+
+  // Size of what was solved, for the file.
+  SolutionSize size;
+  size.paper = CountPaperSize(spec, setup.scheme);
+  {
+    TranscriptionOptions probe_options;
+    probe_options.constraint_functions = true;
+    std::vector<double> saved(layout->state(0, 0), layout->state(0, 0) + layout->num_parameters());
+    Transcription probe = BuildTranscription(setup.problem, *map, layout.get(), probe_options);
+    const JacobianStructure s =
+        ProbeJacobianStructure(&probe, layout.get(), ParameterScales(spec, *layout), 3, 1);
+    size.structural_nonzeros = s.nonzeros();
+    size.solver_parameters = probe.problem->NumParameters();
+    size.solver_residuals = probe.problem->NumResiduals();
+  }
+  SolutionStatus status;
+  status.converged = result.converged;
+  status.feasible = result.feasible;
+  status.max_scaled_defect = result.report.defect.value;
+  status.max_path_violation = std::max(result.report.path.value, result.report.terminal.value);
+  status.max_bound_violation = result.report.bound.value;
+  status.homotopy_steps = static_cast<int>(result.steps.size());
+  status.solver_iterations = result.solver_iterations;
+  status.wall_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  status.message = result.message;
+  const nlohmann::json solution = SolutionJson(spec, setup.scheme, *layout,
+                                               setup.problem.vehicle().rate_damping,
+                                               "touchdown_velocity", status, size);
+  WriteSolution(solution, spec, *layout, o.out_dir, "solution");
+  if (!o.quiet) {
+    std::fprintf(stderr, "%s\nworst: defect %.3e at %s; path %.3e at %s; bound %.3e at %s\n",
+                 result.message.c_str(), result.report.defect.value,
+                 result.report.defect.where.c_str(), result.report.path.value,
+                 result.report.path.where.c_str(), result.report.bound.value,
+                 result.report.bound.where.c_str());
+  }
+  std::printf("%s: touchdown velocity %.4f m/s, final time %.3f s, %s, %s; wrote %s/solution.json\n",
+              setup.scheme.Describe().c_str(), result.objective, *layout->final_time(),
+              result.converged ? "converged" : "NOT converged",
+              result.feasible ? "feasible" : "NOT feasible", o.out_dir.c_str());
+  return result.converged && result.feasible ? kExitOk : kExitNotConverged;
+}
+
+}  // namespace
+
+void RegisterSolveCommand(CLI::App& app) {
+  auto options = std::make_shared<SolveOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "solve", "Solve the HL-20 problem: feasibility, then the homotopy to the minimum V(tf)");
+  cmd->add_option("problem", options->problem_file, "problem file (problems/hl20/hl20.json)")
+      ->required();
+  cmd->add_option("--scheme", options->scheme, "override: standard or two-timescale")
+      ->check(CLI::IsMember({"standard", "two-timescale"}));
+  cmd->add_option("--segments", options->segments, "override: coarse segments")
+      ->check(CLI::Range(1, 100000));
+  cmd->add_option("--ratio", options->ratio, "override: fine per coarse segment")
+      ->check(CLI::Range(1, 1000));
+  cmd->add_option("--out", options->out_dir, "output folder (default: out)");
+  cmd->add_flag("--quiet", options->quiet, "no progress lines on stderr");
+  cmd->final_callback([options]() {
+    int code;
+    try {
+      code = Run(*options);
+    } catch (const hl20::ProblemFileError& e) {
+      std::cerr << "ttc solve: " << options->problem_file << ": " << e.what() << "\n";
+      code = kExitBadInput;
+    } catch (const std::invalid_argument& e) {
+      std::cerr << "ttc solve: " << e.what() << "\n";
+      code = kExitBadInput;
+    } catch (const std::runtime_error& e) {
+      std::cerr << "ttc solve: " << e.what() << "\n";
+      code = kExitBadInput;
+    }
+    if (code != 0) throw CLI::RuntimeError(code);
+  });
+}
+
+}  // namespace ttc::cli

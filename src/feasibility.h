@@ -1,0 +1,50 @@
+// Feasibility of a transcription's current point, decided by evaluating every residual
+// block (never from Ceres' termination type), with the worst entry of each kind by name.
+#ifndef TTC_SRC_FEASIBILITY_H_
+#define TTC_SRC_FEASIBILITY_H_
+
+#include <ceres/ceres.h>
+
+#include <string>
+
+#include "src/transcription.h"
+
+namespace ttc {
+
+struct Worst {
+  double value = 0;  // scaled (defects) or in the quantity's own units (constraints)
+  std::string where;
+};
+
+struct FeasibilityReport {
+  Worst defect;    // scaled, residuals/collocation_residuals.h
+  Worst path;      // own units (rad, rad/s, 1)
+  Worst terminal;  // own units (m/s)
+  Worst bound;     // own units (m, rad, m/s, ...)
+  Worst objective_bound;  // homotopy target, own units
+  double max_scaled_residual = 0;
+  double cost = 0;
+  bool feasible(double defect_tolerance, double violation_tolerance) const {
+    return defect.value <= defect_tolerance && path.value <= violation_tolerance &&
+           terminal.value <= violation_tolerance && bound.value <= violation_tolerance;
+  }
+};
+
+// Constraint violations are reported in their own units (scaled residual x row scale).
+FeasibilityReport CheckFeasibility(const Transcription& t);
+
+// Stops a solve as soon as every scaled residual is at most `tolerance`.
+class ResidualToleranceCallback : public ceres::IterationCallback {
+ public:
+  ResidualToleranceCallback(const Transcription& t, double tolerance)
+      : t_(t), tolerance_(tolerance) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override;
+
+ private:
+  const Transcription& t_;
+  double tolerance_;
+};
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_FEASIBILITY_H_

@@ -1,0 +1,186 @@
+// Feasibility, then a homotopy toward the minimum of the objective state at the final
+// time: an upper bound on it is lowered and bisected, each step warm-started from the
+// last feasible point, until the optimum is bracketed (model.md section 5; issue: solve).
+#ifndef TTC_SRC_HOMOTOPY_H_
+#define TTC_SRC_HOMOTOPY_H_
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "src/feasibility.h"
+#include "src/solver_options.h"
+#include "src/transcription.h"
+
+namespace ttc {
+
+struct HomotopySettings {
+  SolverSettings solver;       // first stage
+  SolverSettings step_solver;  // homotopy steps
+  int feasibility_iterations = 800;  // first stage, from the guess
+  int step_iterations = 400;         // each homotopy step, warm-started
+  double bracket = 0.1;              // stop when the optimum is bracketed this tightly
+  double first_step = 0.1;           // decrease of the bound below the last feasible value
+  double step_growth = 1.5;          // factor on that decrease after each success
+  int max_steps = 40;
+  // Feasible means: max scaled defect and every violation (own units) at most these.
+  double defect_tolerance = 1e-6;
+  double violation_tolerance = 1e-6;
+};
+
+struct HomotopyStep {
+  int step = 0;
+  std::string stage;  // "feasibility" or "bound"
+  double target = 0;  // objective upper bound (inf in the first stage)
+  double cost = 0, max_scaled_defect = 0, max_path_violation = 0;
+  int iterations = 0;
+  double seconds = 0;
+  bool feasible = false;
+  double objective = 0;  // value reached
+};
+
+struct HomotopyResult {
+  bool converged = false;  // optimum bracketed to `bracket`
+  bool feasible = false;   // the returned point, checked
+  double objective = 0;
+  double lower_bracket = -std::numeric_limits<double>::infinity();
+  int solver_iterations = 0;
+  std::vector<HomotopyStep> steps;
+  FeasibilityReport report;
+  std::string message;
+};
+
+namespace internal {
+
+// Stops when every scaled residual is at most `tolerance`, or when the cost has not
+// improved by 1% in `patience` iterations (a step that will not become feasible).
+class StopRule : public ceres::IterationCallback {
+ public:
+  StopRule(const Transcription& t, double tolerance, int patience)
+      : inner_(t, tolerance), patience_(patience) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (inner_(s) == ceres::SOLVER_TERMINATE_SUCCESSFULLY) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    if (s.cost < 0.99 * best_cost_) {
+      best_cost_ = s.cost;
+      best_iteration_ = s.iteration;
+    } else if (s.iteration - best_iteration_ > patience_) {
+      // Not ABORT: that returns without the last iterate; the point is checked anyway.
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  ResidualToleranceCallback inner_;
+  int patience_;
+  double best_cost_ = std::numeric_limits<double>::infinity();
+  int best_iteration_ = 0;
+};
+
+}  // namespace internal
+
+// `layout` holds the guess on entry and the best feasible point found on return.
+template <class Problem>
+HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
+                           VariableLayout* layout, const HomotopySettings& settings,
+                           const std::function<void(const HomotopyStep&)>& progress) {
+  const ProblemSpec& spec = problem.spec();
+  double target = std::numeric_limits<double>::infinity();
+  TranscriptionOptions options;
+  options.objective_upper_bound = &target;
+  Transcription t = BuildTranscription(problem, map, layout, options);
+
+  int group = 0, component = spec.objective_state;
+  while (component >= layout->num_states(group)) component -= layout->num_states(group++);
+  const int last = layout->grid(group).num_nodes() - 1;
+  auto objective = [&] { return layout->state(group, last)[component]; };
+
+  HomotopyResult result;
+  double* values = layout->state(0, 0);
+  const int n = layout->num_parameters();
+  std::vector<double> best(values, values + n);
+
+  auto solve = [&](const std::string& stage, int max_iterations) {
+    const auto start = std::chrono::steady_clock::now();
+    SolverSettings s = stage == "feasibility" ? settings.solver : settings.step_solver;
+    s.max_iterations = max_iterations;
+    ceres::Solver::Options o = MakeSolverOptions(s);
+    internal::StopRule stop(t, s.residual_tolerance, 100);
+    o.callbacks.push_back(&stop);
+    o.update_state_every_iteration = true;
+    ceres::Solver::Summary summary;
+    ceres::Solve(o, t.problem.get(), &summary);
+    HomotopyStep step;
+    step.step = static_cast<int>(result.steps.size());
+    step.stage = stage;
+    step.target = target;
+    step.iterations = static_cast<int>(summary.iterations.size()) - 1;
+    step.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const FeasibilityReport r = CheckFeasibility(t);
+    step.cost = r.cost;
+    step.max_scaled_defect = r.defect.value;
+    step.max_path_violation = r.path.value;
+    step.feasible = r.feasible(settings.defect_tolerance, settings.violation_tolerance) &&
+                    r.objective_bound.value <= settings.violation_tolerance;
+    step.objective = objective();
+    result.solver_iterations += step.iterations;
+    result.steps.push_back(step);
+    if (progress) progress(step);
+    return step;
+  };
+
+  const HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
+  if (!first.feasible) {
+    result.report = CheckFeasibility(t);
+    result.message = "no feasible point found from the guess (worst: " + result.report.defect.where +
+                     " " + std::to_string(result.report.defect.value) + ")";
+    return result;
+  }
+  best.assign(values, values + n);
+  double hi = first.objective, lo = -std::numeric_limits<double>::infinity();
+  double step = settings.first_step;
+  while (static_cast<int>(result.steps.size()) < settings.max_steps) {
+    if (std::isfinite(lo) && hi - lo <= settings.bracket) break;
+    target = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - step;
+    std::copy(best.begin(), best.end(), values);
+    HomotopyStep s = solve("bound", settings.step_iterations);
+    if (!s.feasible && s.objective < hi - 0.1 * settings.bracket) {
+      // A step that moved V(tf) down but stalled short of the tolerances: hold the bound
+      // where it got to and polish; the tail converges fast once the bound is inactive.
+      target = s.objective + settings.violation_tolerance;
+      s = solve("polish", settings.step_iterations);
+    }
+    if (s.feasible) {
+      hi = std::min(s.objective, target);
+      best.assign(values, values + n);
+      if (!std::isfinite(lo)) step *= settings.step_growth;
+    } else {
+      lo = target;
+    }
+  }
+  std::copy(best.begin(), best.end(), values);
+  target = hi + settings.violation_tolerance;  // the bound the returned point satisfies
+  result.report = CheckFeasibility(t);
+  result.feasible = result.report.feasible(settings.defect_tolerance, settings.violation_tolerance);
+  result.objective = objective();
+  result.lower_bracket = lo;
+  result.converged = result.feasible && std::isfinite(lo) && hi - lo <= settings.bracket;
+  char buffer[200];
+  if (result.converged) {
+    std::snprintf(buffer, sizeof buffer, "%s bracketed to %.3g: infeasible below %.4f, feasible at %.4f",
+                  spec.state(spec.objective_state).name.c_str(), hi - lo, lo, result.objective);
+  } else {
+    std::snprintf(buffer, sizeof buffer, "homotopy stopped after %d steps without bracketing %s to %.3g",
+                  static_cast<int>(result.steps.size()),
+                  spec.state(spec.objective_state).name.c_str(), settings.bracket);
+  }
+  result.message = buffer;
+  return result;
+}
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_HOMOTOPY_H_

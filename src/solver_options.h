@@ -1,0 +1,27 @@
+// Ceres options for every solve of the program, built in one place (ceres-notes.md,
+// and what was measured here: see README "Solving").
+#ifndef TTC_SRC_SOLVER_OPTIONS_H_
+#define TTC_SRC_SOLVER_OPTIONS_H_
+
+#include <ceres/ceres.h>
+
+namespace ttc {
+
+struct SolverSettings {
+  int max_iterations = 400;
+  int threads = 1;
+  // Stop as soon as every scaled residual is at most this (see FeasibilityCallback).
+  double residual_tolerance = 1e-9;
+  bool progress_to_stdout = false;
+  bool nonmonotonic_steps = true;
+  double initial_trust_region_radius = 1e2;
+};
+
+// Levenberg-Marquardt on SPARSE_NORMAL_CHOLESKY, with non-monotonic steps: on the HL-20
+// problem the monotonic variant stalled at cost ~0.5 near touchdown (hinge kinks) where
+// this one reached 1e-20 from the same guess.
+ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings);
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_SOLVER_OPTIONS_H_
