@@ -147,7 +147,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     target = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - step;
     std::copy(best.begin(), best.end(), values);
     HomotopyStep s = solve("bound", settings.step_iterations);
-    if (!s.feasible && s.objective < hi - 0.1 * settings.bracket) {
+    if (!s.feasible && s.objective < hi - 0.1 * settings.bracket && s.cost < 1e-8) {
       // A step that moved V(tf) down but stalled short of the tolerances: hold the bound
       // where it got to and polish; the tail converges fast once the bound is inactive.
       target = s.objective + settings.violation_tolerance;

@@ -30,6 +30,10 @@ ttc_add_test(collocation_residuals_test)
 ttc_add_test(hl20_point_mass_test)
 ttc_add_test(cli_test)
 target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
+ttc_add_test(solve_test)
+target_compile_definitions(solve_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>"
+                           TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           TTC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 
 # Matrix Market export read back by SciPy (installed by scripts/install-deps.sh).
 add_test(NAME MatrixMarket.ReadBySciPy
