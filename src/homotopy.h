@@ -170,8 +170,11 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   result.converged = result.feasible && std::isfinite(lo) && hi - lo <= settings.bracket;
   char buffer[200];
   if (result.converged) {
-    std::snprintf(buffer, sizeof buffer, "%s bracketed to %.3g: infeasible below %.4f, feasible at %.4f",
-                  spec.state(spec.objective_state).name.c_str(), hi - lo, lo, result.objective);
+    // "not reached": a step that did not converge within its iterations counts as
+    // infeasible, so this brackets what the homotopy reached, not a certified optimum.
+    std::snprintf(buffer, sizeof buffer,
+                  "%s(T) bracketed to %.3g: feasible at %.4f, bound %.4f not reached",
+                  spec.state(spec.objective_state).name.c_str(), hi - lo, result.objective, lo);
   } else {
     std::snprintf(buffer, sizeof buffer, "homotopy stopped after %d steps without bracketing %s to %.3g",
                   static_cast<int>(result.steps.size()),
