@@ -47,7 +47,7 @@ add_library(ttc_core STATIC
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-target_link_libraries(ttc_core PUBLIC ttc_hl20 Ceres::ceres)
+target_link_libraries(ttc_core PUBLIC ttc_hl20 Ceres::ceres nlohmann_json::nlohmann_json)
 
 set_target_properties(ttc_aero PROPERTIES EXPORT_NAME aero)
 set_target_properties(ttc_hl20 PROPERTIES EXPORT_NAME hl20)

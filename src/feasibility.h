@@ -17,10 +17,10 @@ struct Worst {
 };
 
 struct FeasibilityReport {
-  Worst defect;    // scaled, residuals/collocation_residuals.h
-  Worst path;      // own units (rad, rad/s, 1)
-  Worst terminal;  // own units (m/s)
-  Worst bound;     // own units (m, rad, m/s, ...)
+  Worst defect;           // scaled, residuals/collocation_residuals.h
+  Worst path;             // own units (rad, rad/s, 1)
+  Worst terminal;         // own units (m/s)
+  Worst bound;            // own units (m, rad, m/s, ...)
   Worst objective_bound;  // homotopy target, own units
   double max_scaled_residual = 0;
   double cost = 0;

@@ -18,13 +18,13 @@
 namespace ttc {
 
 struct HomotopySettings {
-  SolverSettings solver;       // first stage
-  SolverSettings step_solver;  // homotopy steps
+  SolverSettings solver;             // first stage
+  SolverSettings step_solver;        // homotopy steps
   int feasibility_iterations = 800;  // first stage, from the guess
   int step_iterations = 400;         // each homotopy step, warm-started
   double bracket = 0.1;              // stop when the optimum is bracketed this tightly
-  double first_step = 0.1;           // decrease of the bound below the last feasible value
-  double step_growth = 1.5;          // factor on that decrease after each success
+  double first_step = 0.1;   // decrease of the bound below the last feasible value
+  double step_growth = 1.5;  // factor on that decrease after each success
   int max_steps = 40;
   // Feasible means: max scaled defect and every violation (own units) at most these.
   double defect_tolerance = 1e-6;
@@ -62,7 +62,8 @@ class StopRule : public ceres::IterationCallback {
   StopRule(const Transcription& t, double tolerance, int patience)
       : inner_(t, tolerance), patience_(patience) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
-    if (inner_(s) == ceres::SOLVER_TERMINATE_SUCCESSFULLY) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    if (inner_(s) == ceres::SOLVER_TERMINATE_SUCCESSFULLY)
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     if (s.cost < 0.99 * best_cost_) {
       best_cost_ = s.cost;
       best_iteration_ = s.iteration;
@@ -118,7 +119,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     step.stage = stage;
     step.target = target;
     step.iterations = static_cast<int>(summary.iterations.size()) - 1;
-    step.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    step.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const FeasibilityReport r = CheckFeasibility(t);
     step.cost = r.cost;
     step.max_scaled_defect = r.defect.value;
@@ -135,8 +137,10 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   const HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
   if (!first.feasible) {
     result.report = CheckFeasibility(t);
-    result.message = "no feasible point found from the guess (worst: " + result.report.defect.where +
-                     " " + std::to_string(result.report.defect.value) + ")";
+    result.objective = objective();
+    result.message =
+        "no feasible point found from the guess (worst: " + result.report.defect.where +
+        " " + std::to_string(result.report.defect.value) + ")";
     return result;
   }
   best.assign(values, values + n);
@@ -164,7 +168,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   std::copy(best.begin(), best.end(), values);
   target = hi + settings.violation_tolerance;  // the bound the returned point satisfies
   result.report = CheckFeasibility(t);
-  result.feasible = result.report.feasible(settings.defect_tolerance, settings.violation_tolerance);
+  result.feasible =
+      result.report.feasible(settings.defect_tolerance, settings.violation_tolerance);
   result.objective = objective();
   result.lower_bracket = lo;
   result.converged = result.feasible && std::isfinite(lo) && hi - lo <= settings.bracket;
@@ -174,9 +179,11 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     // infeasible, so this brackets what the homotopy reached, not a certified optimum.
     std::snprintf(buffer, sizeof buffer,
                   "%s(T) bracketed to %.3g: feasible at %.4f, bound %.4f not reached",
-                  spec.state(spec.objective_state).name.c_str(), hi - lo, result.objective, lo);
+                  spec.state(spec.objective_state).name.c_str(), hi - lo,
+                  result.objective, lo);
   } else {
-    std::snprintf(buffer, sizeof buffer, "homotopy stopped after %d steps without bracketing %s to %.3g",
+    std::snprintf(buffer, sizeof buffer,
+                  "homotopy stopped after %d steps without bracketing %s to %.3g",
                   static_cast<int>(result.steps.size()),
                   spec.state(spec.objective_state).name.c_str(), settings.bracket);
   }

@@ -14,7 +14,9 @@ bool IsAngle(const std::string& name) {
   static const std::set<std::string> angles = {"phi", "lambda", "gamma", "psi"};
   return angles.count(name) > 0 || name.rfind("d_", 0) == 0;
 }
-bool IsRate(const std::string& name) { return name == "wx" || name == "wy" || name == "wz"; }
+bool IsRate(const std::string& name) {
+  return name == "wx" || name == "wy" || name == "wz";
+}
 
 std::string Column(const std::string& name) {
   if (IsAngle(name)) return name + "_deg";
@@ -29,15 +31,16 @@ double ForPeople(const std::string& name, double v) {
 
 nlohmann::json SolutionJson(const ProblemSpec& spec, const Scheme& scheme,
                             const VariableLayout& layout, bool rate_damping,
-                            const std::string& objective_name, const SolutionStatus& status,
-                            const SolutionSize& size) {
+                            const std::string& objective_name,
+                            const SolutionStatus& status, const SolutionSize& size) {
   using nlohmann::json;
   const double T = *layout.final_time();
   json groups = json::array(), nodes = json::object();
   for (int g = 0; g < layout.num_groups(); ++g) {
     json names = json::array();
     for (const NamedQuantity& q : spec.groups[g].states) names.push_back(q.name);
-    groups.push_back({{"name", spec.groups[g].name}, {"segments", layout.grid(g).segments},
+    groups.push_back({{"name", spec.groups[g].name},
+                      {"segments", layout.grid(g).segments},
                       {"states", names}});
     json t = json::array(), x = json::array();
     for (int n = 0; n < layout.grid(g).num_nodes(); ++n) {
@@ -57,32 +60,40 @@ nlohmann::json SolutionJson(const ProblemSpec& spec, const Scheme& scheme,
   }
   int group = 0, component = spec.objective_state;
   while (component >= layout.num_states(group)) component -= layout.num_states(group++);
-  const double objective = layout.state(group, layout.grid(group).num_nodes() - 1)[component];
-  return {
-      {"format", "hl20-collocation-solution/1"},
-      {"problem", spec.name},
-      {"scheme", {{"name", scheme.name}, {"groups", groups}, {"controls", controls},
-                  {"control_grid", spec.groups.front().name}}},
-      {"model", {{"aero", "NASA TM-4302"}, {"rate_damping", rate_damping}, {"atmosphere", "USSA76"}}},
-      {"final_time", T},
-      {"objective", {{"name", objective_name}, {"value", objective}}},
-      {"status",
-       {{"converged", status.converged}, {"feasible", status.feasible},
-        {"max_scaled_defect", status.max_scaled_defect},
-        {"max_path_violation", status.max_path_violation},
-        {"max_bound_violation", status.max_bound_violation},
-        {"homotopy_steps", status.homotopy_steps},
-        {"solver_iterations", status.solver_iterations},
-        {"wall_time_s", status.wall_time_s}, {"message", status.message}}},
-      {"size",
-       {{"nlp_parameters", size.paper.nlp_parameters},
-        {"nlp_constraints", size.paper.nlp_constraints},
-        {"jacobian_dense_elements", size.paper.jacobian_dense_elements},
-        {"jacobian_structural_nonzeros", size.structural_nonzeros},
-        {"solver_parameters", size.solver_parameters},
-        {"solver_residuals", size.solver_residuals}}},
-      {"nodes", nodes},
-      {"control_points", {{"t", ct}, {"u", cu}}}};
+  const double objective =
+      layout.state(group, layout.grid(group).num_nodes() - 1)[component];
+  return {{"format", "hl20-collocation-solution/1"},
+          {"problem", spec.name},
+          {"scheme",
+           {{"name", scheme.name},
+            {"groups", groups},
+            {"controls", controls},
+            {"control_grid", spec.groups.front().name}}},
+          {"model",
+           {{"aero", "NASA TM-4302"},
+            {"rate_damping", rate_damping},
+            {"atmosphere", "USSA76"}}},
+          {"final_time", T},
+          {"objective", {{"name", objective_name}, {"value", objective}}},
+          {"status",
+           {{"converged", status.converged},
+            {"feasible", status.feasible},
+            {"max_scaled_defect", status.max_scaled_defect},
+            {"max_path_violation", status.max_path_violation},
+            {"max_bound_violation", status.max_bound_violation},
+            {"homotopy_steps", status.homotopy_steps},
+            {"solver_iterations", status.solver_iterations},
+            {"wall_time_s", status.wall_time_s},
+            {"message", status.message}}},
+          {"size",
+           {{"nlp_parameters", size.paper.nlp_parameters},
+            {"nlp_constraints", size.paper.nlp_constraints},
+            {"jacobian_dense_elements", size.paper.jacobian_dense_elements},
+            {"jacobian_structural_nonzeros", size.structural_nonzeros},
+            {"solver_parameters", size.solver_parameters},
+            {"solver_residuals", size.solver_residuals}}},
+          {"nodes", nodes},
+          {"control_points", {{"t", ct}, {"u", cu}}}};
 }
 
 void WriteSolution(const nlohmann::json& solution, const ProblemSpec& spec,
@@ -94,7 +105,8 @@ void WriteSolution(const nlohmann::json& solution, const ProblemSpec& spec,
   std::vector<std::unique_ptr<AtomicFile>> csvs;
   const double T = *layout.final_time();
   for (int g = 0; g < layout.num_groups(); ++g) {
-    csvs.push_back(std::make_unique<AtomicFile>(base + "_" + spec.groups[g].name + ".csv"));
+    csvs.push_back(
+        std::make_unique<AtomicFile>(base + "_" + spec.groups[g].name + ".csv"));
     std::ostream& out = csvs.back()->stream();
     out << std::setprecision(17) << "t";
     for (const NamedQuantity& q : spec.groups[g].states) out << "," << Column(q.name);

@@ -28,8 +28,8 @@ struct SolutionSize {
 
 nlohmann::json SolutionJson(const ProblemSpec& spec, const Scheme& scheme,
                             const VariableLayout& layout, bool rate_damping,
-                            const std::string& objective_name, const SolutionStatus& status,
-                            const SolutionSize& size);
+                            const std::string& objective_name,
+                            const SolutionStatus& status, const SolutionSize& size);
 
 // Writes DIR/STEM.json and DIR/STEM_<group>.csv, DIR/STEM_controls.csv; angles in the
 // CSVs in degrees (columns *_deg, body rates *_deg_s).

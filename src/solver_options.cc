@@ -18,7 +18,8 @@ ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings) {
   o.gradient_tolerance = 1e-30;
   o.parameter_tolerance = 1e-30;
   o.minimizer_progress_to_stdout = settings.progress_to_stdout;
-  o.logging_type = settings.progress_to_stdout ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  o.logging_type =
+      settings.progress_to_stdout ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   return o;
 }
 

@@ -7,6 +7,7 @@
 
 #include "src/scheme.h"
 #include "src/trajectory_evaluator.h"
+#include "src/transcription.h"
 
 namespace ttc {
 namespace {
@@ -62,14 +63,7 @@ TEST(CrossGridMap, QuinticStatesAndQuarticControlsAreExact) {
     }
     TrajectoryEvaluator<double, PolynomialProblem> ev(
         problem, *map, [&](const BlockRef& b) -> const double* {
-          switch (b.kind) {
-            case BlockRef::kState:
-              return layout->state(b.group, b.index);
-            case BlockRef::kControl:
-              return layout->control(b.index);
-            default:
-              return layout->final_time();
-          }
+          return internal::BlockValues(layout.get(), b);
         });
     double worst_state = 0, worst_control = 0;
     for (int m = 0; m < map->num_lattice_points(); ++m) {

@@ -31,17 +31,19 @@ nlohmann::json ReadJson(const std::string& path) {
 
 TEST(Solve, ReducedMeshConvergesAndIsFeasibleFromTheFile) {
   const std::string out = std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24";
-  ASSERT_EQ(RunTtc("solve " + std::string(TTC_SOURCE_DIR) +
-                "/problems/hl20/hl20.json --segments 6 --ratio 4 --quiet --out " + out),
-            0);
+  ASSERT_EQ(
+      RunTtc("solve " + std::string(TTC_SOURCE_DIR) +
+             "/problems/hl20/hl20.json --segments 6 --ratio 4 --quiet --out " + out),
+      0);
   const nlohmann::json s = ReadJson(out + "/solution.json");
   ASSERT_TRUE(s["status"]["converged"].get<bool>());
   ASSERT_TRUE(s["status"]["feasible"].get<bool>());
 
   // Rebuild the problem from the file's numbers only and evaluate everything afresh.
   const hl20::Hl20Problem problem;
-  const Scheme scheme{s["scheme"]["name"], {s["scheme"]["groups"][0]["segments"].get<int>(),
-                                            s["scheme"]["groups"][1]["segments"].get<int>()}};
+  const Scheme scheme{s["scheme"]["name"],
+                      {s["scheme"]["groups"][0]["segments"].get<int>(),
+                       s["scheme"]["groups"][1]["segments"].get<int>()}};
   auto layout = MakeLayout(problem.spec(), scheme);
   auto map = MakeCrossGridMap(*layout);
   *layout->final_time() = s["final_time"].get<double>();
@@ -49,13 +51,15 @@ TEST(Solve, ReducedMeshConvergesAndIsFeasibleFromTheFile) {
     const auto& x = s["nodes"][problem.spec().groups[g].name]["x"];
     ASSERT_EQ(static_cast<int>(x.size()), layout->grid(g).num_nodes());
     for (int n = 0; n < layout->grid(g).num_nodes(); ++n) {
-      for (int k = 0; k < layout->num_states(g); ++k) layout->state(g, n)[k] = x[n][k].get<double>();
+      for (int k = 0; k < layout->num_states(g); ++k)
+        layout->state(g, n)[k] = x[n][k].get<double>();
     }
   }
   const auto& u = s["control_points"]["u"];
   ASSERT_EQ(static_cast<int>(u.size()), layout->num_control_points());
   for (int p = 0; p < layout->num_control_points(); ++p) {
-    for (int k = 0; k < layout->num_controls(); ++k) layout->control(p)[k] = u[p][k].get<double>();
+    for (int k = 0; k < layout->num_controls(); ++k)
+      layout->control(p)[k] = u[p][k].get<double>();
   }
   Transcription t = BuildTranscription(problem, *map, layout.get(), {});
   const FeasibilityReport r = CheckFeasibility(t);
@@ -77,14 +81,16 @@ TEST(Solve, ReducedMeshConvergesAndIsFeasibleFromTheFile) {
   EXPECT_NEAR(xf[hl20::kLambda].get<double>(), 20.1 * d, 1e-12);
   EXPECT_NEAR(xf[hl20::kPsi].get<double>(), 90 * d, 1e-12);
   EXPECT_NEAR(xf[hl20::kH].get<double>(), 0.0, 1e-12);
-  const double sink = xf[hl20::kV].get<double>() * std::sin(xf[hl20::kGamma].get<double>());
+  const double sink =
+      xf[hl20::kV].get<double>() * std::sin(xf[hl20::kGamma].get<double>());
   EXPECT_GE(sink, -1.0 - 1e-6);
   EXPECT_LE(sink, 1e-6);
   const int ratio = scheme.segments[1] / scheme.segments[0];
   for (size_t n = 0; n < xr.size(); ++n) {
     double x[hl20::kNumStates];
     for (int k = 0; k < 7; ++k) x[6 + k] = xr[n][k].get<double>();
-    const double norm = std::sqrt(x[9] * x[9] + x[10] * x[10] + x[11] * x[11] + x[12] * x[12]);
+    const double norm =
+        std::sqrt(x[9] * x[9] + x[10] * x[10] + x[11] * x[11] + x[12] * x[12]);
     EXPECT_GE(norm, 0.98 - 1e-6);
     EXPECT_LE(norm, 1.02 + 1e-6);
     if (n % ratio != 0) continue;  // translational states are nodes only here
@@ -114,11 +120,16 @@ TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
     std::function<void(nlohmann::json&)> mutate;
   };
   const std::vector<Case> cases = {
-      {"lower_above_upper", [](nlohmann::json& j) { j["state_bounds"]["h"]["lower"] = 20000.0; }},
-      {"unknown_key", [](nlohmann::json& j) { j["state_bounds"]["hh"] = {{"lower", 0}, {"upper", 1}}; }},
+      {"lower_above_upper",
+       [](nlohmann::json& j) { j["state_bounds"]["h"]["lower"] = 20000.0; }},
+      {"unknown_key",
+       [](nlohmann::json& j) {
+         j["state_bounds"]["hh"] = {{"lower", 0}, {"upper", 1}};
+       }},
       {"missing_field", [](nlohmann::json& j) { j["vehicle"].erase("mass_kg"); }},
       {"wrong_type", [](nlohmann::json& j) { j["vehicle"]["mass_kg"] = "heavy"; }},
-      {"guess_out_of_bounds", [](nlohmann::json& j) { j["guess"]["initial"]["V"] = 900.0; }},
+      {"guess_out_of_bounds",
+       [](nlohmann::json& j) { j["guess"]["initial"]["V"] = 900.0; }},
       {"bad_segments", [](nlohmann::json& j) { j["scheme"]["segments"] = 0; }},
   };
   for (const Case& c : cases) {
@@ -127,13 +138,18 @@ TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
     const std::string file = dir + "/" + c.name + ".json";
     std::ofstream(file) << j.dump();
     const std::string out = dir + "/out_" + c.name;
-    EXPECT_EQ(RunTtc("solve " + file + " --quiet --out " + out + " 2>/dev/null"), 2) << c.name;
+    EXPECT_EQ(RunTtc("solve " + file + " --quiet --out " + out + " 2>/dev/null"), 2)
+        << c.name;
     std::ifstream written(out + "/solution.json");
     EXPECT_FALSE(written.good()) << c.name << " wrote a solution file";
   }
   std::ofstream(dir + "/not_json.json") << "{ this is not json";
-  EXPECT_EQ(RunTtc("solve " + dir + "/not_json.json --quiet --out " + dir + "/o 2>/dev/null"), 2);
-  EXPECT_EQ(RunTtc("solve " + dir + "/missing.json --quiet --out " + dir + "/o 2>/dev/null"), 2);
+  EXPECT_EQ(
+      RunTtc("solve " + dir + "/not_json.json --quiet --out " + dir + "/o 2>/dev/null"),
+      2);
+  EXPECT_EQ(
+      RunTtc("solve " + dir + "/missing.json --quiet --out " + dir + "/o 2>/dev/null"),
+      2);
 }
 
 }  // namespace

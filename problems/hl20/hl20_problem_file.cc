@@ -19,10 +19,13 @@ class Reader {
   ~Reader() noexcept(false) {
     if (std::uncaught_exceptions() > 0) return;
     for (const auto& item : j_.items()) {
-      if (!used_.count(item.key())) throw ProblemFileError(Path(item.key()), "unknown key");
+      if (!used_.count(item.key()))
+        throw ProblemFileError(Path(item.key()), "unknown key");
     }
   }
-  std::string Path(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  std::string Path(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
   bool Has(const std::string& key) const { return j_.contains(key); }
   const json& Get(const std::string& key) {
     used_.insert(key);
@@ -65,8 +68,9 @@ struct Key {
   double to_internal;
 };
 Key KeyOf(const std::string& name) {
-  static const std::set<std::string> angles = {"phi", "lambda", "gamma", "psi", "d_bful", "d_bfur",
-                                               "d_bfll", "d_bflr", "d_wfl", "d_wfr", "d_r"};
+  static const std::set<std::string> angles = {"phi",    "lambda", "gamma",  "psi",
+                                               "d_bful", "d_bfur", "d_bfll", "d_bflr",
+                                               "d_wfl",  "d_wfr",  "d_r"};
   static const std::set<std::string> rates = {"wx", "wy", "wz"};
   if (angles.count(name)) return {name + "_deg", kRadPerDeg};
   if (rates.count(name)) return {name + "_deg_s", kRadPerDeg};
@@ -86,7 +90,8 @@ int StateIndex(const ProblemSpec& spec, const std::string& key, const std::strin
   throw ProblemFileError(path, "is not a state");
 }
 
-std::vector<FixedState> ReadConditions(const json& j, const std::string& path, const ProblemSpec& spec) {
+std::vector<FixedState> ReadConditions(const json& j, const std::string& path,
+                                       const ProblemSpec& spec) {
   if (!j.is_object()) throw ProblemFileError(path, "must be an object");
   std::vector<FixedState> out;
   for (const auto& item : j.items()) {
@@ -97,7 +102,8 @@ std::vector<FixedState> ReadConditions(const json& j, const std::string& path, c
     }
     const double v = item.value().get<double>() * KeyOf(spec.state(k).name).to_internal;
     const ScalarBounds& b = spec.state(k).bounds;
-    if (v < b.lower || v > b.upper) throw ProblemFileError(p, "is outside the state's bounds");
+    if (v < b.lower || v > b.upper)
+      throw ProblemFileError(p, "is outside the state's bounds");
     out.push_back({k, v});
   }
   return out;
@@ -156,18 +162,24 @@ Hl20Setup ReadHl20ProblemFile(const std::string& file) {
   }
   {
     Reader r = root.Object("path_constraints");
-    spec.path_constraints[Hl20Problem::kPathAlpha].bounds = ReadBounds(r.Object("alpha_deg"), kRadPerDeg);
-    spec.path_constraints[Hl20Problem::kPathGammaRate].bounds = {r.Number("gamma_rate_lower"), kUnbounded};
-    spec.path_constraints[Hl20Problem::kPathQuaternionNorm].bounds = ReadBounds(r.Object("quaternion_norm"), 1.0);
+    spec.path_constraints[Hl20Problem::kPathAlpha].bounds =
+        ReadBounds(r.Object("alpha_deg"), kRadPerDeg);
+    spec.path_constraints[Hl20Problem::kPathGammaRate].bounds = {
+        r.Number("gamma_rate_lower"), kUnbounded};
+    spec.path_constraints[Hl20Problem::kPathQuaternionNorm].bounds =
+        ReadBounds(r.Object("quaternion_norm"), 1.0);
   }
   {
     Reader r = root.Object("terminal_constraints");
     spec.terminal_constraints[0].bounds = ReadBounds(r.Object("sink_rate"), 1.0);
   }
-  spec.initial_conditions = ReadConditions(root.Get("initial_conditions"), "initial_conditions", spec);
-  spec.final_conditions = ReadConditions(root.Get("final_conditions"), "final_conditions", spec);
+  spec.initial_conditions =
+      ReadConditions(root.Get("initial_conditions"), "initial_conditions", spec);
+  spec.final_conditions =
+      ReadConditions(root.Get("final_conditions"), "final_conditions", spec);
   spec.final_time.bounds = ReadBounds(root.Object("final_time"), 1.0);
-  if (spec.final_time.bounds.lower <= 0) throw ProblemFileError("final_time.lower", "must be positive");
+  if (spec.final_time.bounds.lower <= 0)
+    throw ProblemFileError("final_time.lower", "must be positive");
   if (root.String("objective") != "touchdown_velocity") {
     throw ProblemFileError("objective", "must be \"touchdown_velocity\"");
   }
@@ -215,8 +227,10 @@ Hl20Setup ReadHl20ProblemFile(const std::string& file) {
     Reader h = root.Object("homotopy");
     setup.bracket = h.Number("bracket");
     setup.first_step = h.Number("first_step");
-    if (setup.bracket <= 0) throw ProblemFileError("homotopy.bracket", "must be positive");
-    if (setup.first_step <= 0) throw ProblemFileError("homotopy.first_step", "must be positive");
+    if (setup.bracket <= 0)
+      throw ProblemFileError("homotopy.bracket", "must be positive");
+    if (setup.first_step <= 0)
+      throw ProblemFileError("homotopy.first_step", "must be positive");
   }
   return setup;
 }

@@ -31,8 +31,9 @@ int Run(const SolveOptions& o) {
   hl20::Hl20Setup setup = hl20::ReadHl20ProblemFile(o.problem_file);
   const int segments = o.segments > 0 ? o.segments : setup.scheme.segments.front();
   const std::string name = o.scheme.empty() ? setup.scheme.name : o.scheme;
-  const int ratio = o.ratio > 0 ? o.ratio
-                                : setup.scheme.segments.back() / setup.scheme.segments.front();
+  const int ratio = o.ratio > 0
+                        ? o.ratio
+                        : setup.scheme.segments.back() / setup.scheme.segments.front();
   setup.scheme = name == "standard" ? StandardScheme(2, segments)
                                     : TwoTimescaleScheme(2, segments, ratio);
   const ProblemSpec& spec = setup.problem.spec();
@@ -50,14 +51,14 @@ int Run(const SolveOptions& o) {
   if (!o.quiet) {
     std::fprintf(stderr, "ttc solve %s, scheme %s\n", o.problem_file.c_str(),
                  setup.scheme.Describe().c_str());
-    std::fprintf(stderr, "%4s %-11s %10s %10s %11s %11s %6s %8s %s\n", "step", "stage", "target",
-                 "cost", "max_defect", "max_path", "iters", "seconds", "V(tf)");
+    std::fprintf(stderr, "%4s %-11s %10s %10s %11s %11s %6s %8s %s\n", "step", "stage",
+                 "target", "cost", "max_defect", "max_path", "iters", "seconds", "V(tf)");
   }
-  const HomotopyResult result =
-      RunHomotopy(setup.problem, *map, layout.get(), settings, [&](const HomotopyStep& s) {
+  const HomotopyResult result = RunHomotopy(
+      setup.problem, *map, layout.get(), settings, [&](const HomotopyStep& s) {
         if (o.quiet) return;
-        std::fprintf(stderr, "%4d %-11s %10.4f %10.3e %11.3e %11.3e %6d %8.2f %.4f %s\n", s.step,
-                     s.stage.c_str(), s.target, s.cost, s.max_scaled_defect,
+        std::fprintf(stderr, "%4d %-11s %10.4f %10.3e %11.3e %11.3e %6d %8.2f %.4f %s\n",
+                     s.step, s.stage.c_str(), s.target, s.cost, s.max_scaled_defect,
                      s.max_path_violation, s.iterations, s.seconds, s.objective,
                      s.feasible ? "feasible" : "not feasible");
       });
@@ -68,10 +69,12 @@ int Run(const SolveOptions& o) {
   {
     TranscriptionOptions probe_options;
     probe_options.constraint_functions = true;
-    std::vector<double> saved(layout->state(0, 0), layout->state(0, 0) + layout->num_parameters());
-    Transcription probe = BuildTranscription(setup.problem, *map, layout.get(), probe_options);
-    const JacobianStructure s =
-        ProbeJacobianStructure(&probe, layout.get(), ParameterScales(spec, *layout), 3, 1);
+    std::vector<double> saved(layout->state(0, 0),
+                              layout->state(0, 0) + layout->num_parameters());
+    Transcription probe =
+        BuildTranscription(setup.problem, *map, layout.get(), probe_options);
+    const JacobianStructure s = ProbeJacobianStructure(
+        &probe, layout.get(), ParameterScales(spec, *layout), 3, 1);
     size.structural_nonzeros = s.nonzeros();
     size.solver_parameters = probe.problem->NumParameters();
     size.solver_residuals = probe.problem->NumResiduals();
@@ -80,28 +83,32 @@ int Run(const SolveOptions& o) {
   status.converged = result.converged;
   status.feasible = result.feasible;
   status.max_scaled_defect = result.report.defect.value;
-  status.max_path_violation = std::max(result.report.path.value, result.report.terminal.value);
+  status.max_path_violation =
+      std::max(result.report.path.value, result.report.terminal.value);
   status.max_bound_violation = result.report.bound.value;
   status.homotopy_steps = static_cast<int>(result.steps.size());
   status.solver_iterations = result.solver_iterations;
   status.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   status.message = result.message;
-  const nlohmann::json solution = SolutionJson(spec, setup.scheme, *layout,
-                                               setup.problem.vehicle().rate_damping,
-                                               "touchdown_velocity", status, size);
+  const nlohmann::json solution =
+      SolutionJson(spec, setup.scheme, *layout, setup.problem.vehicle().rate_damping,
+                   "touchdown_velocity", status, size);
   WriteSolution(solution, spec, *layout, o.out_dir, "solution");
   if (!o.quiet) {
-    std::fprintf(stderr, "%s\nworst: defect %.3e at %s; path %.3e at %s; bound %.3e at %s\n",
+    std::fprintf(stderr,
+                 "%s\nworst: defect %.3e at %s; path %.3e at %s; bound %.3e at %s\n",
                  result.message.c_str(), result.report.defect.value,
                  result.report.defect.where.c_str(), result.report.path.value,
                  result.report.path.where.c_str(), result.report.bound.value,
                  result.report.bound.where.c_str());
   }
-  std::printf("%s: touchdown velocity %.4f m/s, final time %.3f s, %s, %s; wrote %s/solution.json\n",
-              setup.scheme.Describe().c_str(), result.objective, *layout->final_time(),
-              result.converged ? "converged" : "NOT converged",
-              result.feasible ? "feasible" : "NOT feasible", o.out_dir.c_str());
+  std::printf(
+      "%s: touchdown velocity %.4f m/s, final time %.3f s, %s, %s; wrote "
+      "%s/solution.json\n",
+      setup.scheme.Describe().c_str(), result.objective, *layout->final_time(),
+      result.converged ? "converged" : "NOT converged",
+      result.feasible ? "feasible" : "NOT feasible", o.out_dir.c_str());
   return result.converged && result.feasible ? kExitOk : kExitNotConverged;
 }
 
@@ -110,8 +117,10 @@ int Run(const SolveOptions& o) {
 void RegisterSolveCommand(CLI::App& app) {
   auto options = std::make_shared<SolveOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "solve", "Solve the HL-20 problem: feasibility, then the homotopy to the minimum V(tf)");
-  cmd->add_option("problem", options->problem_file, "problem file (problems/hl20/hl20.json)")
+      "solve",
+      "Solve the HL-20 problem: feasibility, then the homotopy to the minimum V(tf)");
+  cmd->add_option("problem", options->problem_file,
+                  "problem file (problems/hl20/hl20.json)")
       ->required();
   cmd->add_option("--scheme", options->scheme, "override: standard or two-timescale")
       ->check(CLI::IsMember({"standard", "two-timescale"}));
