@@ -89,7 +89,8 @@ TEST(Cli, SizeRejectsImpossibleGrids) {
 }
 
 TEST(Cli, HelpOnEverySubcommand) {
-  for (const char* args : {"--help", "aero --help", "trim --help", "size --help"}) {
+  for (const char* args :
+       {"--help", "aero --help", "trim --help", "size --help", "solve --help"}) {
     const ProcessResult r = RunTtc(args);
     EXPECT_EQ(r.exit_code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;
