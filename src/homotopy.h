@@ -94,10 +94,10 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   options.objective_upper_bound = &target;
   Transcription t = BuildTranscription(problem, map, layout, options);
 
-  int group = 0, component = spec.objective_state;
-  while (component >= layout->num_states(group)) component -= layout->num_states(group++);
-  const int last = layout->grid(group).num_nodes() - 1;
-  auto objective = [&] { return layout->state(group, last)[component]; };
+  // Not a structured binding: C++17 lambdas cannot capture those.
+  const VariableLayout::StateLocation where = layout->LocateState(spec.objective_state);
+  const int last = layout->grid(where.group).num_nodes() - 1;
+  auto objective = [&] { return layout->state(where.group, last)[where.component]; };
 
   HomotopyResult result;
   double* values = layout->state(0, 0);

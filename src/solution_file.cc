@@ -58,8 +58,7 @@ nlohmann::json SolutionJson(const ProblemSpec& spec, const Scheme& scheme,
     const double* u = layout.control(p);
     cu.push_back(std::vector<double>(u, u + layout.num_controls()));
   }
-  int group = 0, component = spec.objective_state;
-  while (component >= layout.num_states(group)) component -= layout.num_states(group++);
+  const auto [group, component] = layout.LocateState(spec.objective_state);
   const double objective =
       layout.state(group, layout.grid(group).num_nodes() - 1)[component];
   return {{"format", "hl20-collocation-solution/1"},

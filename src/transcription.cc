@@ -38,9 +38,7 @@ void ApplyBoundaryConditions(const ProblemSpec& spec, VariableLayout* layout) {
   for (const auto& [conditions, at_end] : {std::pair{&spec.initial_conditions, false},
                                            std::pair{&spec.final_conditions, true}}) {
     for (const FixedState& c : *conditions) {
-      int group = 0, component = c.state;
-      while (component >= layout->num_states(group))
-        component -= layout->num_states(group++);
+      const auto [group, component] = layout->LocateState(c.state);
       const int node = at_end ? layout->grid(group).num_nodes() - 1 : 0;
       layout->state(group, node)[component] = c.value;
     }

@@ -162,12 +162,11 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
 
   // The homotopy's bound on the objective at the final node.
   if (options.objective_upper_bound != nullptr && spec.objective_state >= 0) {
-    int group = 0, component = spec.objective_state;
-    while (component >= layout->num_states(group)) component -= layout->num_states(group++);
+    const auto [group, component] = layout->LocateState(spec.objective_state);
     const int node = layout->grid(group).num_nodes() - 1;
     const NamedQuantity& q = spec.state(spec.objective_state);
-    ResidualLabel label{"objective_bound", spec.groups[group].name, node, {q.name + "(T)"},
-                        {spec.objective_bound_scale}, nullptr};
+    ResidualLabel label{"objective_bound", spec.groups[group].name,      node,
+                        {q.name + "(T)"},  {spec.objective_bound_scale}, nullptr};
     label.id = p.AddResidualBlock(
         new ObjectiveBoundCost(layout->num_states(group), component,
                                options.objective_upper_bound, spec.objective_bound_scale),

@@ -28,6 +28,14 @@ VariableLayout::VariableLayout(std::vector<StateGroupSpec> groups,
   values_.assign(offset + 1, 0.0);  // + T
 }
 
+VariableLayout::StateLocation VariableLayout::LocateState(int state) const {
+  int group = 0;
+  while (group + 1 < num_groups() && state >= num_states(group))
+    state -= num_states(group++);
+  assert(state >= 0 && state < num_states(group));
+  return {group, state};
+}
+
 int VariableLayout::num_parameter_blocks() const {
   int blocks = 1 + num_control_points();
   for (const GroupGrid& g : grids_) blocks += g.num_nodes();

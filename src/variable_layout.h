@@ -42,6 +42,13 @@ class VariableLayout {
   double* final_time() { return &values_.back(); }
   const double* final_time() const { return &values_.back(); }
 
+  // Where component `state` of the full state vector (all groups, in group order) lives.
+  struct StateLocation {
+    int group;
+    int component;
+  };
+  StateLocation LocateState(int state) const;
+
   int num_parameters() const { return static_cast<int>(values_.size()); }
   int num_parameter_blocks() const;
   // Flat index of the first entry of each block (for labelling Jacobian columns).
