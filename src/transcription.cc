@@ -26,10 +26,7 @@ std::vector<PathPoint> FinestPathPoints(const CrossGridMap& map) {
 void ApplyBoundaryConditions(const ProblemSpec& spec, VariableLayout* layout) {
   // Components pinned by equal bounds take that value everywhere.
   for (const BlockRef& b : internal::AllBlocks(*layout)) {
-    std::vector<ScalarBounds> bounds;
-    std::vector<double> scales;
-    std::vector<std::string> names;
-    internal::BlockBounds(spec, *layout, b, &bounds, &scales, &names);
+    const auto [bounds, scales, names] = internal::BlockBounds(spec, *layout, b);
     double* values = internal::BlockValues(layout, b);
     for (size_t k = 0; k < bounds.size(); ++k) {
       if (bounds[k].lower == bounds[k].upper) values[k] = bounds[k].lower;
@@ -49,10 +46,7 @@ std::vector<double> ParameterScales(const ProblemSpec& spec,
                                     const VariableLayout& layout) {
   std::vector<double> all;
   for (const BlockRef& b : internal::AllBlocks(layout)) {
-    std::vector<ScalarBounds> bounds;
-    std::vector<double> scales;
-    std::vector<std::string> names;
-    internal::BlockBounds(spec, layout, b, &bounds, &scales, &names);
+    const auto [bounds, scales, names] = internal::BlockBounds(spec, layout, b);
     all.insert(all.end(), scales.begin(), scales.end());
   }
   return all;
@@ -105,13 +99,13 @@ std::string BlockGroupName(const VariableLayout& layout, const BlockRef& b) {
   }
 }
 
-void BlockBounds(const ProblemSpec& spec, const VariableLayout& layout, const BlockRef& b,
-                 std::vector<ScalarBounds>* bounds, std::vector<double>* scales,
-                 std::vector<std::string>* names) {
-  auto add = [&](const NamedQuantity& q, const std::string& where) {
-    bounds->push_back(q.bounds);
-    scales->push_back(q.scale);
-    names->push_back(q.name + where);
+BlockQuantities BlockBounds(const ProblemSpec& spec, const VariableLayout& layout,
+                            const BlockRef& b) {
+  BlockQuantities out;
+  auto add = [&out](const NamedQuantity& q, const std::string& where) {
+    out.bounds.push_back(q.bounds);
+    out.scales.push_back(q.scale);
+    out.names.push_back(q.name + where);
   };
   switch (b.kind) {
     case BlockRef::kState:
@@ -128,16 +122,14 @@ void BlockBounds(const ProblemSpec& spec, const VariableLayout& layout, const Bl
     default:
       add(spec.final_time, "");
   }
+  return out;
 }
 
 std::vector<int> ConstantComponents(const ProblemSpec& spec, const VariableLayout& layout,
                                     const BlockRef& b) {
   // Any component whose bounds coincide is constant, and so are boundary conditions.
   std::vector<int> constant;
-  std::vector<ScalarBounds> bounds;
-  std::vector<double> scales;
-  std::vector<std::string> names;
-  BlockBounds(spec, layout, b, &bounds, &scales, &names);
+  const auto [bounds, scales, names] = BlockBounds(spec, layout, b);
   for (int k = 0; k < static_cast<int>(bounds.size()); ++k) {
     if (bounds[k].lower == bounds[k].upper) constant.push_back(k);
   }

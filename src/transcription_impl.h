@@ -8,10 +8,14 @@ namespace ttc {
 
 namespace internal {
 
-// Bounds and scales of the components of one parameter block.
-void BlockBounds(const ProblemSpec& spec, const VariableLayout& layout, const BlockRef& b,
-                 std::vector<ScalarBounds>* bounds, std::vector<double>* scales,
-                 std::vector<std::string>* names);
+// Bounds, scales and labels of the components of one parameter block.
+struct BlockQuantities {
+  std::vector<ScalarBounds> bounds;
+  std::vector<double> scales;
+  std::vector<std::string> names;
+};
+BlockQuantities BlockBounds(const ProblemSpec& spec, const VariableLayout& layout,
+                            const BlockRef& b);
 std::vector<int> ConstantComponents(const ProblemSpec& spec, const VariableLayout& layout,
                                     const BlockRef& b);
 std::vector<BlockRef> AllBlocks(const VariableLayout& layout);
@@ -42,10 +46,7 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
     p.AddParameterBlock(values, size);
     t.parameter_blocks.push_back(values);
     std::vector<int> constant = internal::ConstantComponents(spec, *layout, b);
-    std::vector<ScalarBounds> bounds;
-    std::vector<double> scales;
-    std::vector<std::string> names;
-    internal::BlockBounds(spec, *layout, b, &bounds, &scales, &names);
+    const auto [bounds, scales, names] = internal::BlockBounds(spec, *layout, b);
     if (static_cast<int>(constant.size()) == size) {
       p.SetParameterBlockConstant(values);
     } else if (!constant.empty()) {
