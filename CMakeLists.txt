@@ -44,6 +44,7 @@ add_library(ttc_core STATIC
   problems/hl20/hl20_problem_file.cc
   src/feasibility.cc
   problems/hl20/hl20_guess.cc
+  problems/hl20/hl20_solve.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

@@ -167,15 +167,23 @@ constexpr std::array<double, 11> kClr = {4.96e-1, 5.98e-1,  8.40e-1, 8.06e-1,
                                          6.86e-1, 5.72e-1,  6.03e-1, 8.99e-1,
                                          9.57e-1, 13.57e-1, 44.90e-1};
 
-// |d| smoothed as sqrt(d^2 + eps^2) with eps = 1e-5 deg, so that the Jacobian is
-// continuous at d = 0; for |d| >= 1e-3 deg its error, eps^2 / (2 |d|) <= 5e-8 deg, times
-// the largest |d| derivative (~1e-3 per deg) stays below 1e-10 in any coefficient.
+// |d| of eq. (13)-(28), evaluated exactly: the value is std::abs, so any independent
+// implementation of TM-4302 reproduces every residual to rounding. Only the derivative
+// is smoothed, to d / sqrt(d^2 + eps^2) with eps = 1e-5 deg, so that the Jacobian Ceres
+// sees is continuous at d = 0 (a smoothed generalized gradient of the kink; it steers
+// the iterations, never the residual values). For |d| >= 1e-3 deg it differs from
+// sign(d) by less than eps^2 / (2 d^2) = 5e-5 relative.
 constexpr double kAbsSmoothingDeg = 1e-5;
+
+inline double SmoothAbs(double x) { return std::abs(x); }
 
 template <typename T>
 T SmoothAbs(const T& x) {
+  using std::abs;
   using std::sqrt;
-  return sqrt(x * x + kAbsSmoothingDeg * kAbsSmoothingDeg);
+  const T smooth = sqrt(x * x + kAbsSmoothingDeg * kAbsSmoothingDeg);
+  // Shift by a constant: the value becomes |x| exactly, the derivative stays smooth.
+  return smooth - (ValueOf(smooth) - abs(ValueOf(x)));
 }
 
 // Row-vector times coefficient matrix: sum_k basis[k] * table[k][column].

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "problems/hl20/hl20_problem_file.h"
-#include "src/homotopy.h"
+#include "problems/hl20/hl20_solve.h"
 
 namespace {
 
@@ -37,16 +37,10 @@ int main(int argc, char** argv) {
     Row row{scheme.Describe(), {}, {}, {}, {}, 0, 0};
     for (int r = 0; r < repetitions; ++r) {
       ttc::hl20::Hl20Setup setup = base;
-      auto layout = ttc::MakeLayout(setup.problem.spec(), scheme);
-      auto map = ttc::MakeCrossGridMap(*layout);
-      ttc::hl20::FillGuess(setup.guess, layout.get());
-      ttc::ApplyBoundaryConditions(setup.problem.spec(), layout.get());
-      ttc::HomotopySettings settings;
-      settings.bracket = setup.bracket;
-      settings.first_step = setup.first_step;
+      setup.scheme = scheme;
       const auto start = std::chrono::steady_clock::now();
       const ttc::HomotopyResult result =
-          ttc::RunHomotopy(setup.problem, *map, layout.get(), settings, nullptr);
+          ttc::hl20::SolveHl20(setup, ttc::HomotopySettings{}, nullptr).result;
       row.wall.push_back(
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
               .count());

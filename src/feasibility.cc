@@ -29,18 +29,30 @@ FeasibilityReport CheckFeasibility(const Transcription& t) {
   return report;
 }
 
-ceres::CallbackReturnType ResidualToleranceCallback::operator()(
-    const ceres::IterationSummary& summary) {
-  // 0.5 |r|^2 <= 0.5 tol^2 is necessary; only then is the max-norm worth computing.
-  if (summary.cost > 0.5 * tolerance_ * tolerance_ * 1e3) return ceres::SOLVER_CONTINUE;
-  for (const ResidualLabel& label : t_.residuals) {
-    std::vector<double> r(label.rows.size());
-    t_.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
-    for (double v : r) {
-      if (std::abs(v) > tolerance_) return ceres::SOLVER_CONTINUE;
+FeasibleStopCallback::FeasibleStopCallback(const Transcription& t,
+                                           double defect_tolerance,
+                                           double violation_tolerance)
+    : t_(t),
+      defect_tolerance_(defect_tolerance),
+      violation_tolerance_(violation_tolerance) {
+  for (const ResidualLabel& label : t.residuals) {
+    for (double row_scale : label.row_scales) {
+      const double tolerance =
+          label.kind == "defect" ? defect_tolerance : violation_tolerance / row_scale;
+      cost_threshold_ += 0.5 * tolerance * tolerance;
     }
   }
-  return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+}
+
+ceres::CallbackReturnType FeasibleStopCallback::operator()(
+    const ceres::IterationSummary& summary) {
+  // Checking every block costs about one residual evaluation: only near feasibility.
+  if (summary.cost > cost_threshold_) return ceres::SOLVER_CONTINUE;
+  const FeasibilityReport r = CheckFeasibility(t_);
+  return r.feasible(defect_tolerance_, violation_tolerance_) &&
+                 r.objective_bound.value <= violation_tolerance_
+             ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+             : ceres::SOLVER_CONTINUE;
 }
 
 }  // namespace ttc

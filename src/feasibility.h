@@ -33,16 +33,20 @@ struct FeasibilityReport {
 // Constraint violations are reported in their own units (scaled residual x row scale).
 FeasibilityReport CheckFeasibility(const Transcription& t);
 
-// Stops a solve as soon as every scaled residual is at most `tolerance`.
-class ResidualToleranceCallback : public ceres::IterationCallback {
+// Stops a solve as soon as FeasibilityReport::feasible holds at these tolerances, the
+// objective bound included: the same test the caller applies afterwards, so a step ends
+// when it is good enough rather than when every scaled row is tiny.
+class FeasibleStopCallback : public ceres::IterationCallback {
  public:
-  ResidualToleranceCallback(const Transcription& t, double tolerance)
-      : t_(t), tolerance_(tolerance) {}
+  FeasibleStopCallback(const Transcription& t, double defect_tolerance,
+                       double violation_tolerance);
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override;
 
  private:
   const Transcription& t_;
-  double tolerance_;
+  double defect_tolerance_, violation_tolerance_;
+  double cost_threshold_ =
+      0;  // 0.5 sum of squared row tolerances: necessary for feasible
 };
 
 }  // namespace ttc

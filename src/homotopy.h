@@ -4,8 +4,10 @@
 #ifndef TTC_SRC_HOMOTOPY_H_
 #define TTC_SRC_HOMOTOPY_H_
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <string>
@@ -26,14 +28,28 @@ struct HomotopySettings {
   double first_step = 0.1;   // decrease of the bound below the last feasible value
   double step_growth = 1.5;  // factor on that decrease after each success
   int max_steps = 40;
+  bool ceres_reports = false;  // print Ceres' FullReport of every step to stderr
+  // When the first stage does not reach feasibility from the guess: refills the layout
+  // with another start and says what it was (`from` empty when it has none); the first
+  // stage then runs once more from there.
+  struct Start {
+    std::string from;
+    int solver_iterations = 0;  // spent finding it
+  };
+  std::function<Start(VariableLayout*)> fallback_start;
   // Feasible means: max scaled defect and every violation (own units) at most these.
   double defect_tolerance = 1e-6;
   double violation_tolerance = 1e-6;
+  // A step stops once feasible at this fraction of those tolerances: the margin keeps the
+  // point feasible when it is restored and re-checked.
+  double stop_margin = 0.1;
+  // Bound steps hold the objective at the target (an equality) instead of below it.
+  bool pin_objective = false;
 };
 
 struct HomotopyStep {
   int step = 0;
-  std::string stage;  // "feasibility" or "bound"
+  std::string stage;  // "feasibility", "seeded", "bound" or "polish"
   double target = 0;  // objective upper bound (inf in the first stage)
   double cost = 0, max_scaled_defect = 0, max_path_violation = 0;
   int iterations = 0;
@@ -55,12 +71,13 @@ struct HomotopyResult {
 
 namespace internal {
 
-// Stops when every scaled residual is at most `tolerance`, or when the cost has not
+// Stops when the point is feasible at the given tolerances, or when the cost has not
 // improved by 1% in `patience` iterations (a step that will not become feasible).
 class StopRule : public ceres::IterationCallback {
  public:
-  StopRule(const Transcription& t, double tolerance, int patience)
-      : inner_(t, tolerance), patience_(patience) {}
+  StopRule(const Transcription& t, double defect_tolerance, double violation_tolerance,
+           int patience)
+      : inner_(t, defect_tolerance, violation_tolerance), patience_(patience) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
     if (inner_(s) == ceres::SOLVER_TERMINATE_SUCCESSFULLY)
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
@@ -75,7 +92,7 @@ class StopRule : public ceres::IterationCallback {
   }
 
  private:
-  ResidualToleranceCallback inner_;
+  FeasibleStopCallback inner_;
   int patience_;
   double best_cost_ = std::numeric_limits<double>::infinity();
   int best_iteration_ = 0;
@@ -91,7 +108,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   const ProblemSpec& spec = problem.spec();
   double target = std::numeric_limits<double>::infinity();
   TranscriptionOptions options;
+  bool pinned = false;
   options.objective_upper_bound = &target;
+  options.objective_pinned = &pinned;
   Transcription t = BuildTranscription(problem, map, layout, options);
 
   // Not a structured binding: C++17 lambdas cannot capture those.
@@ -106,14 +125,18 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
 
   auto solve = [&](const std::string& stage, int max_iterations) {
     const auto start = std::chrono::steady_clock::now();
-    SolverSettings s = stage == "feasibility" ? settings.solver : settings.step_solver;
+    const bool first_stage = stage == "feasibility" || stage == "seeded";
+    SolverSettings s = first_stage ? settings.solver : settings.step_solver;
     s.max_iterations = max_iterations;
     ceres::Solver::Options o = MakeSolverOptions(s);
-    internal::StopRule stop(t, s.residual_tolerance, 100);
+    internal::StopRule stop(t, settings.stop_margin * settings.defect_tolerance,
+                            settings.stop_margin * settings.violation_tolerance, 100);
     o.callbacks.push_back(&stop);
     o.update_state_every_iteration = true;
     ceres::Solver::Summary summary;
     ceres::Solve(o, t.problem.get(), &summary);
+    if (settings.ceres_reports)
+      std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
     HomotopyStep step;
     step.step = static_cast<int>(result.steps.size());
     step.stage = stage;
@@ -134,13 +157,21 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     return step;
   };
 
-  const HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
+  HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
+  std::string started_from;
+  if (!first.feasible && settings.fallback_start) {
+    const HomotopySettings::Start start = settings.fallback_start(layout);
+    started_from = start.from;
+    result.solver_iterations += start.solver_iterations;
+    if (!started_from.empty()) first = solve("seeded", settings.feasibility_iterations);
+  }
   if (!first.feasible) {
     result.report = CheckFeasibility(t);
     result.objective = objective();
     result.message =
         "no feasible point found from the guess (worst: " + result.report.defect.where +
         " " + std::to_string(result.report.defect.value) + ")";
+    if (!started_from.empty()) result.message += ", nor from " + started_from;
     return result;
   }
   best.assign(values, values + n);
@@ -150,7 +181,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (std::isfinite(lo) && hi - lo <= settings.bracket) break;
     target = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - step;
     std::copy(best.begin(), best.end(), values);
+    pinned = settings.pin_objective;
     HomotopyStep s = solve("bound", settings.step_iterations);
+    pinned = false;
     if (!s.feasible && s.objective < hi - 0.1 * settings.bracket && s.cost < 1e-8) {
       // A step that moved V(tf) down but stalled short of the tolerances: hold the bound
       // where it got to and polish; the tail converges fast once the bound is inactive.
@@ -188,6 +221,10 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                   spec.state(spec.objective_state).name.c_str(), settings.bracket);
   }
   result.message = buffer;
+  if (!started_from.empty()) {
+    result.message +=
+        "; first stage stalled from the guess, restarted from " + started_from;
+  }
   return result;
 }
 

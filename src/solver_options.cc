@@ -10,6 +10,7 @@ ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings) {
   o.use_nonmonotonic_steps = settings.nonmonotonic_steps;
   o.max_consecutive_nonmonotonic_steps = 20;
   o.initial_trust_region_radius = settings.initial_trust_region_radius;
+  o.max_trust_region_radius = settings.max_trust_region_radius;
   o.max_num_iterations = settings.max_iterations;
   o.num_threads = settings.threads;
   // Convergence is decided by the residuals themselves (FeasibilityCallback), not by
@@ -19,7 +20,7 @@ ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings) {
   o.parameter_tolerance = 1e-30;
   o.minimizer_progress_to_stdout = settings.progress_to_stdout;
   o.logging_type =
-      settings.progress_to_stdout ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+      o.minimizer_progress_to_stdout ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
   return o;
 }
 

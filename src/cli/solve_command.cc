@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "problems/hl20/hl20_problem_file.h"
+#include "problems/hl20/hl20_solve.h"
 #include "src/cli/commands.h"
 #include "src/jacobian_structure.h"
 #include "src/solution_file.h"
@@ -24,6 +25,7 @@ struct SolveOptions {
   int ratio = 0;
   std::string out_dir = "out";
   bool quiet = false;
+  bool ceres_reports = false;
 };
 
 int Run(const SolveOptions& o) {
@@ -37,31 +39,29 @@ int Run(const SolveOptions& o) {
   setup.scheme = name == "standard" ? StandardScheme(2, segments)
                                     : TwoTimescaleScheme(2, segments, ratio);
   const ProblemSpec& spec = setup.problem.spec();
-  std::unique_ptr<VariableLayout> layout = MakeLayout(spec, setup.scheme);
-  std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(*layout);
-  hl20::FillGuess(setup.guess, layout.get());
-  ApplyBoundaryConditions(spec, layout.get());
   if (mkdir(o.out_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     throw std::runtime_error("cannot create " + o.out_dir);
   }
 
   HomotopySettings settings;
-  settings.bracket = setup.bracket;
-  settings.first_step = setup.first_step;
+  settings.ceres_reports = o.ceres_reports;
   if (!o.quiet) {
     std::fprintf(stderr, "ttc solve %s, scheme %s\n", o.problem_file.c_str(),
                  setup.scheme.Describe().c_str());
     std::fprintf(stderr, "%4s %-11s %10s %10s %11s %11s %6s %8s %s\n", "step", "stage",
                  "target", "cost", "max_defect", "max_path", "iters", "seconds", "V(tf)");
   }
-  const HomotopyResult result = RunHomotopy(
-      setup.problem, *map, layout.get(), settings, [&](const HomotopyStep& s) {
+  hl20::Hl20Solution solved =
+      hl20::SolveHl20(setup, settings, [&](const HomotopyStep& s) {
         if (o.quiet) return;
         std::fprintf(stderr, "%4d %-11s %10.4f %10.3e %11.3e %11.3e %6d %8.2f %.4f %s\n",
                      s.step, s.stage.c_str(), s.target, s.cost, s.max_scaled_defect,
                      s.max_path_violation, s.iterations, s.seconds, s.objective,
                      s.feasible ? "feasible" : "not feasible");
       });
+  const HomotopyResult& result = solved.result;
+  VariableLayout* layout = solved.layout.get();
+  const CrossGridMap* map = solved.map.get();
 
   // Size of what was solved, for the file.
   SolutionSize size;
@@ -71,10 +71,9 @@ int Run(const SolveOptions& o) {
     probe_options.constraint_functions = true;
     std::vector<double> saved(layout->state(0, 0),
                               layout->state(0, 0) + layout->num_parameters());
-    Transcription probe =
-        BuildTranscription(setup.problem, *map, layout.get(), probe_options);
-    const JacobianStructure s = ProbeJacobianStructure(
-        &probe, layout.get(), ParameterScales(spec, *layout), 3, 1);
+    Transcription probe = BuildTranscription(setup.problem, *map, layout, probe_options);
+    const JacobianStructure s =
+        ProbeJacobianStructure(&probe, layout, ParameterScales(spec, *layout), 3, 1);
     size.structural_nonzeros = s.nonzeros();
     size.solver_parameters = probe.problem->NumParameters();
     size.solver_residuals = probe.problem->NumResiduals();
@@ -130,6 +129,8 @@ void RegisterSolveCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--out", options->out_dir, "output folder (default: out)");
   cmd->add_flag("--quiet", options->quiet, "no progress lines on stderr");
+  cmd->add_flag("--ceres-reports", options->ceres_reports,
+                "print Ceres' full report of every homotopy step on stderr");
   cmd->final_callback([options]() {
     int code;
     try {
