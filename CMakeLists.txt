@@ -12,6 +12,7 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+find_package(Boost REQUIRED)  # header-only Boost.Odeint, for `verify`'s propagation
 
 option(TTC_BUILD_TESTS "Build the unit tests" ON)
 option(TTC_BUILD_BENCH "Build the benchmarks" ON)
@@ -44,10 +45,14 @@ add_library(ttc_core STATIC
   problems/hl20/hl20_problem_file.cc
   src/feasibility.cc
   problems/hl20/hl20_guess.cc
+  src/solution_reader.cc
+  src/verify.cc
+  src/plot.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-target_link_libraries(ttc_core PUBLIC ttc_hl20 Ceres::ceres nlohmann_json::nlohmann_json)
+target_link_libraries(ttc_core PUBLIC ttc_hl20 Ceres::ceres nlohmann_json::nlohmann_json
+                      Boost::headers)
 
 set_target_properties(ttc_aero PROPERTIES EXPORT_NAME aero)
 set_target_properties(ttc_hl20 PROPERTIES EXPORT_NAME hl20)
@@ -60,8 +65,13 @@ add_executable(ttc
   src/cli/trim_command.cc
   src/cli/size_command.cc
   src/cli/solve_command.cc
+  src/cli/hl20_solution.cc
+  src/cli/verify_command.cc
+  src/cli/plot_command.cc
 )
 target_link_libraries(ttc PRIVATE ttc_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(ttc PRIVATE
+  TTC_DEFAULT_PROBLEM_FILE="${PROJECT_SOURCE_DIR}/problems/hl20/hl20.json")
 
 # Installation: the libraries, their headers (same relative paths as in the source tree,
 # under include/ttc) and a package config, so that `find_package(ttc)` works.

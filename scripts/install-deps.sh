@@ -9,7 +9,8 @@ packages=(
   libgoogle-glog-dev libgflags-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
-  libboost-dev
+  libboost-dev  # header-only Boost.Odeint: `ttc verify` propagates with it
+  gnuplot-nox  # `ttc plot` (pngcairo terminal)
   python3 python3-scipy  # independent Matrix Market reader in the tests
 )
 

@@ -4,14 +4,25 @@ include(GoogleTest)
 
 set(TTC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
-# ttc_add_test(NAME [LIBS ...]): tests/NAME.cc is one GoogleTest executable; every TEST in
-# it becomes its own ctest entry.
+# ttc_add_test(NAME [LIBS ...] [PROPERTIES ...]): tests/NAME.cc is one GoogleTest
+# executable; every TEST in it becomes its own ctest entry, with the ctest PROPERTIES.
 function(ttc_add_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "" "LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE ttc_core GTest::gtest GTest::gtest_main ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE TTC_TEST_DATA_DIR="${TTC_TEST_DATA_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_PROPERTIES)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${ARG_PROPERTIES})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
+endfunction()
+
+# Definitions for tests that run the ttc binary.
+function(ttc_binary_test_definitions name)
+  target_compile_definitions(${name} PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>"
+                             TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                             TTC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 endfunction()
 
 ttc_add_test(atmosphere_test)
@@ -30,10 +41,17 @@ ttc_add_test(collocation_residuals_test)
 ttc_add_test(hl20_point_mass_test)
 ttc_add_test(cli_test)
 target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
-ttc_add_test(solve_test)
-target_compile_definitions(solve_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>"
-                           TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-                           TTC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+# The 6/24 solve writes solve_6_24/solution.json, which the verify and plot command
+# tests read (a ctest fixture, so the ~40 s solve runs once).
+ttc_add_test(solve_test PROPERTIES FIXTURES_SETUP hl20_solution_6_24)
+ttc_binary_test_definitions(solve_test)
+ttc_add_test(solution_reader_test)
+ttc_add_test(verify_test)
+ttc_add_test(plot_test)
+ttc_add_test(verify_command_test PROPERTIES FIXTURES_REQUIRED hl20_solution_6_24)
+ttc_binary_test_definitions(verify_command_test)
+ttc_add_test(plot_command_test PROPERTIES FIXTURES_REQUIRED hl20_solution_6_24)
+ttc_binary_test_definitions(plot_command_test)
 
 # Matrix Market export read back by SciPy (installed by scripts/install-deps.sh).
 add_test(NAME MatrixMarket.ReadBySciPy

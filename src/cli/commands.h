@@ -10,6 +10,8 @@ void RegisterAeroCommand(CLI::App& app);
 void RegisterTrimCommand(CLI::App& app);
 void RegisterSizeCommand(CLI::App& app);
 void RegisterSolveCommand(CLI::App& app);
+void RegisterVerifyCommand(CLI::App& app);
+void RegisterPlotCommand(CLI::App& app);
 
 // Exit codes shared by all subcommands.
 constexpr int kExitOk = 0;

@@ -14,6 +14,8 @@ int main(int argc, char** argv) {
   ttc::cli::RegisterTrimCommand(app);
   ttc::cli::RegisterSizeCommand(app);
   ttc::cli::RegisterSolveCommand(app);
+  ttc::cli::RegisterVerifyCommand(app);
+  ttc::cli::RegisterPlotCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {

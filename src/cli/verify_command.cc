@@ -1,0 +1,95 @@
+// `ttc verify SOLUTION.json`: re-evaluates every defect and constraint from the file,
+// propagates the equations of motion under the file's control history, and checks the
+// path constraints between the collocation points. Exit 0 when every check is within
+// its tolerance, 3 when one is not, 2 on bad input (nothing is written then).
+#include <iostream>
+#include <memory>
+
+#include "problems/hl20/hl20_problem_file.h"
+#include "src/cli/commands.h"
+#include "src/cli/hl20_solution.h"
+#include "src/verify.h"
+
+namespace ttc::cli {
+namespace {
+
+struct VerifyOptions {
+  std::string solution_file;
+  std::string problem_file;
+  bool json = false;
+  VerifyTolerances tolerances;
+  PropagationOptions propagation;
+};
+
+int Run(const VerifyOptions& o) {
+  Hl20Solution s;
+  try {
+    if (o.propagation.points_per_segment % 2 != 0)
+      throw std::invalid_argument("--points must be even");
+    s = LoadHl20Solution(o.solution_file, o.problem_file);
+  } catch (const std::exception& e) {
+    // Everything before the checks run is about the input: the file, the problem file
+    // or an option.
+    std::cerr << "ttc verify: " << o.solution_file << ": " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const VerifyReport report =
+      Verify(s.problem, *s.map, s.layout.get(), o.tolerances, o.propagation);
+  if (o.json) {
+    nlohmann::json j = ToJson(report);
+    j["solution"] = o.solution_file;
+    j["problem"] = s.problem_source;
+    j["scheme"] = s.data.scheme().Describe();
+    j["final_time"] = s.data.final_time;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::cout << o.solution_file << ": " << s.data.scheme().Describe()
+              << ", final time " << s.data.final_time << " s, checked against "
+              << s.problem_source << "\n"
+              << Describe(report);
+  }
+  return report.ok() ? kExitOk : kExitNotConverged;
+}
+
+}  // namespace
+
+void RegisterVerifyCommand(CLI::App& app) {
+  auto o = std::make_shared<VerifyOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "verify",
+      "Check a solution file: rebuilt defects and constraints, propagation of the "
+      "equations of motion under its controls, path constraints on a dense grid");
+  cmd->add_option("solution", o->solution_file, "solution file (solution.json)")
+      ->required();
+  cmd->add_option("--problem", o->problem_file,
+                  "problem file the solution was solved with (default: "
+                  "problems/hl20/hl20.json)");
+  cmd->add_flag("--json", o->json, "print the report as JSON");
+  cmd->add_option("--points", o->propagation.points_per_segment,
+                  "dense points per finest segment (even, >= 20; default 20)")
+      ->check(CLI::Range(20, 10000));
+  cmd->add_option("--rtol", o->propagation.relative_tolerance,
+                  "integrator relative tolerance (default 1e-10)")
+      ->check(CLI::Range(1e-14, 1e-10));
+  cmd->add_option("--atol", o->propagation.absolute_tolerance,
+                  "integrator absolute tolerance (default 1e-10)")
+      ->check(CLI::Range(1e-14, 1e-10));
+  cmd->add_option("--propagation-tol", o->tolerances.propagation,
+                  "largest |propagated - collocated| / state scale (default 1e-2)");
+  cmd->add_option("--dense-path-tol", o->tolerances.dense_path,
+                  "largest dense path violation / constraint scale (default 1e-2)");
+  cmd->final_callback([o]() {
+    int code;
+    try {
+      code = Run(*o);
+    } catch (const std::exception& e) {
+      // The checks themselves could not finish (e.g. the integrator gave up): the
+      // solution is not verified.
+      std::cerr << "ttc verify: " << e.what() << "\n";
+      code = kExitNotConverged;
+    }
+    if (code != 0) throw CLI::RuntimeError(code);
+  });
+}
+
+}  // namespace ttc::cli

@@ -1,0 +1,67 @@
+// `ttc plot` on the 6/24 solution the solve test writes (ctest fixture): every figure of
+// the paper's Figs. 6-24, the spy plots and the summary as valid PNGs; bad input writes
+// nothing.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "src/plot.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kSolution = std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24/solution.json";
+
+int RunTtc(const std::string& args) {
+  const int status = std::system((std::string(TTC_BINARY) + " " + args).c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(PlotCommand, WritesEveryFigureAsAValidPng) {
+  const std::string out = std::string(TTC_TEST_OUTPUT_DIR) + "/plot_6_24";
+  fs::remove_all(out);
+  ASSERT_EQ(RunTtc("plot " + kSolution + " --out " + out + " > /dev/null"), 0);
+  const std::vector<std::string> figures = {
+      "fig06_altitude", "fig07_latitude", "fig08_longitude", "fig09_velocity",
+      "fig10_flight_path_angle", "fig11_azimuth", "fig12_latitude_vs_longitude",
+      "fig13_roll_rate", "fig14_pitch_rate", "fig15_yaw_rate", "fig16_quaternion",
+      "fig17_quaternion_norm", "fig18_angle_of_attack", "fig19_sideslip", "fig20_bank",
+      "fig21_upper_body_flaps", "fig22_lower_body_flaps", "fig23_elevons", "fig24_rudder"};
+  for (const std::string& f : figures) {
+    const auto [w, h] = ttc::PngSize(out + "/" + f + ".png");
+    EXPECT_EQ(w, 800u) << f;
+    EXPECT_EQ(h, 560u) << f;
+    // Curves, points and labels, not an empty frame (an empty 800x560 plot is ~10 KB).
+    EXPECT_GT(fs::file_size(out + "/" + f + ".png"), 15000u) << f;
+  }
+  const auto [sw, sh] = ttc::PngSize(out + "/jacobian_sparsity.png");
+  EXPECT_EQ(sw, 1400u);
+  EXPECT_EQ(sh, 760u);
+  const auto [mw, mh] = ttc::PngSize(out + "/summary.png");
+  EXPECT_EQ(mw, 1600u);
+  EXPECT_GT(mh, 1000u);
+  std::ifstream index(out + "/index.html");
+  const std::string html((std::istreambuf_iterator<char>(index)), {});
+  for (const std::string& f : figures) {
+    EXPECT_NE(html.find(f + ".png"), std::string::npos) << f;
+  }
+  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}),
+            static_cast<long>(figures.size() + 3));
+}
+
+TEST(PlotCommand, BadInputExitsTwoAndWritesNothing) {
+  const std::string dir = std::string(TTC_TEST_OUTPUT_DIR) + "/plot_bad";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::ofstream(dir + "/broken.json") << "{\"format\": \"hl20-collocation-solution/1\"}";
+  EXPECT_EQ(RunTtc("plot " + dir + "/broken.json --out " + dir + "/out 2>/dev/null"), 2);
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+  EXPECT_EQ(RunTtc("plot /nonexistent.json --out " + dir + "/out 2>/dev/null"), 2);
+  EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+}  // namespace

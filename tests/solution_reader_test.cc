@@ -1,0 +1,128 @@
+// The strict solution-file reader: a file written by SolutionJson reads back to the same
+// values, and every kind of damage is refused with the field's path.
+#include "src/solution_reader.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <functional>
+#include <limits>
+
+#include "problems/hl20/hl20_guess.h"
+#include "problems/hl20/hl20_problem.h"
+#include "src/solution_file.h"
+#include "src/transcription.h"
+
+namespace ttc {
+namespace {
+
+using nlohmann::json;
+
+class SolutionReaderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    layout_ = MakeLayout(problem_.spec(), scheme_);
+    hl20::FillGuess(hl20::Hl20Guess{}, layout_.get());
+    ApplyBoundaryConditions(problem_.spec(), layout_.get());
+    SolutionStatus status;
+    status.message = "test";
+    document_ = SolutionJson(problem_.spec(), scheme_, *layout_, false, "touchdown_velocity",
+                             status, {});
+  }
+
+  // The error's path when `mutate` damages the document, or "" if it still reads.
+  std::string ErrorPath(const std::function<void(json&)>& mutate) const {
+    json j = document_;
+    mutate(j);
+    try {
+      ParseSolution(j);
+    } catch (const SolutionFileError& e) {
+      return e.path();
+    }
+    return "";
+  }
+
+  const hl20::Hl20Problem problem_;
+  const Scheme scheme_ = TwoTimescaleScheme(2, 2, 3);
+  std::unique_ptr<VariableLayout> layout_;
+  json document_;
+};
+
+TEST_F(SolutionReaderTest, ReadsBackEveryValueExactly) {
+  const SolutionData data = ParseSolution(document_);
+  EXPECT_EQ(data.scheme().segments, scheme_.segments);
+  EXPECT_EQ(data.scheme_name, "two-timescale");
+  EXPECT_EQ(data.final_time, *layout_->final_time());
+  auto copy = MakeLayout(problem_.spec(), data.scheme());
+  LoadIntoLayout(data, problem_.spec(), copy.get());
+  for (int k = 0; k < layout_->num_parameters(); ++k) {
+    EXPECT_EQ(copy->state(0, 0)[k], layout_->state(0, 0)[k]) << k;
+  }
+  // Through text too: the writer's digits must read back to the same doubles.
+  const SolutionData reread = ParseSolution(json::parse(document_.dump(1)));
+  EXPECT_EQ(reread.groups[1].x[3][2], layout_->state(1, 3)[2]);
+  EXPECT_EQ(reread.control_u[5][4], layout_->control(5)[4]);
+}
+
+TEST_F(SolutionReaderTest, NamesTheFieldOfEveryKindOfDamage) {
+  EXPECT_EQ(ErrorPath([](json&) {}), "");
+  EXPECT_EQ(ErrorPath([](json& j) { j["extra"] = 1; }), "extra");
+  EXPECT_EQ(ErrorPath([](json& j) { j["status"]["surprise"] = true; }), "status.surprise");
+  EXPECT_EQ(ErrorPath([](json& j) { j.erase("final_time"); }), "final_time");
+  EXPECT_EQ(ErrorPath([](json& j) { j["final_time"] = "long"; }), "final_time");
+  EXPECT_EQ(ErrorPath([](json& j) { j["status"]["feasible"] = 1; }), "status.feasible");
+  // NaN and Inf: the JSON writer turns them into null.
+  EXPECT_EQ(ErrorPath([](json& j) {
+              j["nodes"]["rotational"]["x"][3][2] = std::numeric_limits<double>::quiet_NaN();
+            }),
+            "nodes.rotational.x[3][2]");
+  EXPECT_EQ(ErrorPath([](json& j) {
+              j["control_points"]["u"][1][0] = std::numeric_limits<double>::infinity();
+            }),
+            "control_points.u[1][0]");
+  EXPECT_EQ(ErrorPath([](json& j) { j["nodes"]["rotational"]["x"][3].erase(2); }),
+            "nodes.rotational.x[3]");
+  EXPECT_EQ(ErrorPath([](json& j) { j["nodes"]["translational"]["x"].erase(1); }),
+            "nodes.translational.x");
+  EXPECT_EQ(ErrorPath([](json& j) {
+              std::swap(j["nodes"]["rotational"]["t"][2], j["nodes"]["rotational"]["t"][3]);
+            }),
+            "nodes.rotational.t[3]");
+  EXPECT_EQ(ErrorPath([](json& j) {
+              j["nodes"]["rotational"]["t"][2] = j["nodes"]["rotational"]["t"][2].get<double>() + 0.01;
+            }),
+            "nodes.rotational.t[2]");
+  // Segments that do not match the arrays, or do not nest.
+  EXPECT_EQ(ErrorPath([](json& j) { j["scheme"]["groups"][1]["segments"] = 4; }),
+            "nodes.rotational.t");
+  EXPECT_EQ(ErrorPath([](json& j) { j["scheme"]["groups"][1]["segments"] = 5; }),
+            "scheme.groups");
+  EXPECT_EQ(ErrorPath([](json& j) { j["scheme"]["groups"][0]["segments"] = 0; }),
+            "scheme.groups[0].segments");
+  EXPECT_EQ(ErrorPath([](json& j) { j["nodes"].erase("rotational"); }), "nodes.rotational");
+  EXPECT_EQ(ErrorPath([](json& j) { j["format"] = "something-else/2"; }), "format");
+}
+
+TEST_F(SolutionReaderTest, RefusesAFileForAnotherProblem) {
+  json j = document_;
+  j["scheme"]["groups"][0]["states"][1] = "latitude";
+  const SolutionData data = ParseSolution(j);
+  auto layout = MakeLayout(problem_.spec(), data.scheme());
+  try {
+    LoadIntoLayout(data, problem_.spec(), layout.get());
+    FAIL() << "loaded a file with another state name";
+  } catch (const SolutionFileError& e) {
+    EXPECT_EQ(e.path(), "scheme.groups[0].states[1]");
+  }
+}
+
+TEST(SolutionReader, UnreadableAndNonJsonFilesAreErrors) {
+  EXPECT_THROW(ReadSolutionFile("/nonexistent/solution.json"), SolutionFileError);
+  const std::string file = testing::TempDir() + "/not_json.json";
+  std::ofstream(file) << "{ \"format\": NaN }";
+  EXPECT_THROW(ReadSolutionFile(file), SolutionFileError);
+}
+
+}  // namespace
+}  // namespace ttc

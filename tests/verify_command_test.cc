@@ -1,0 +1,103 @@
+// `ttc verify` on the 6/24 solution the solve test writes (ctest fixture): the report,
+// a hand-moved node flagged at its segment, and damaged files refused with exit 2.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace {
+
+using nlohmann::json;
+
+const std::string kSolution = std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24/solution.json";
+
+int RunTtc(const std::string& args) {
+  const int status = std::system((std::string(TTC_BINARY) + " " + args).c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return json::parse(in);
+}
+
+std::string Scratch(const std::string& name) {
+  return std::string(TTC_TEST_OUTPUT_DIR) + "/verify_command_" + name;
+}
+
+TEST(VerifyCommand, ReportsEveryCheckOfTheSolvedFile) {
+  const std::string report = Scratch("report.json");
+  const int code = RunTtc("verify " + kSolution + " --json > " + report);
+  ASSERT_TRUE(code == 0 || code == 3) << code;
+  const json r = ReadJson(report);
+  EXPECT_EQ(code == 0, r["within_tolerances"].get<bool>());
+  EXPECT_EQ(r["scheme"], "two-timescale 6/24");
+  // The solve's own feasibility numbers come back from the file alone.
+  EXPECT_LE(r["residuals"]["defect"]["value"].get<double>(), 1e-6);
+  EXPECT_LE(r["residuals"]["path"]["value"].get<double>(), 1e-6);
+  EXPECT_EQ(r["propagation"]["states"].size(), 13u);
+  EXPECT_EQ(r["propagation"]["relative_tolerance"].get<double>(), 1e-10);
+  EXPECT_GT(r["propagation"]["steps"].get<int>(), 100);
+  EXPECT_EQ(r["dense_path"]["points"].get<int>(), 20 * 24 + 1);
+  EXPECT_EQ(r["dense_path"]["per_constraint"].size(), 3u);
+  for (const json& e : r["propagation"]["states"]) {
+    EXPECT_TRUE(e["max_scaled"].is_number()) << e.dump();  // finite, not null
+  }
+}
+
+TEST(VerifyCommand, MovedNodeIsFlaggedAtItsSegment) {
+  json s = ReadJson(kSolution);
+  // Rotational centre node of segment 13 (node 27) belongs to that segment alone.
+  s["nodes"]["rotational"]["x"][27][1] = s["nodes"]["rotational"]["x"][27][1].get<double>() + 0.01;
+  const std::string file = Scratch("moved_node.json");
+  std::ofstream(file) << s.dump(1);
+  const std::string report = Scratch("moved_node_report.json");
+  EXPECT_EQ(RunTtc("verify " + file + " --json > " + report), 3);
+  const json r = ReadJson(report);
+  EXPECT_FALSE(r["within_tolerances"].get<bool>());
+  const std::string where = r["residuals"]["defect"]["where"];
+  EXPECT_EQ(where.rfind("defect/rotational/13:", 0), 0u) << where;
+  EXPECT_GT(r["residuals"]["defect"]["value"].get<double>(), 1e-3);
+}
+
+TEST(VerifyCommand, DamagedFilesExitTwoNamingTheField) {
+  const json good = ReadJson(kSolution);
+  struct Case {
+    std::string name, field;
+    std::function<void(json&)> mutate;
+  };
+  const std::vector<Case> cases = {
+      {"unknown_key", "status.note", [](json& j) { j["status"]["note"] = "hi"; }},
+      {"missing", "final_time", [](json& j) { j.erase("final_time"); }},
+      {"wrong_type", "nodes.rotational.x[3][2]",
+       [](json& j) { j["nodes"]["rotational"]["x"][3][2] = "0.5"; }},
+      {"nan", "control_points.u[4][1]",
+       [](json& j) { j["control_points"]["u"][4][1] = nullptr; }},
+      {"short_row", "nodes.translational.x[2]",
+       [](json& j) { j["nodes"]["translational"]["x"][2].erase(0); }},
+      {"segments", "nodes.rotational.t",
+       [](json& j) { j["scheme"]["groups"][1]["segments"] = 12; }},
+  };
+  for (const Case& c : cases) {
+    json j = good;
+    c.mutate(j);
+    const std::string file = Scratch(c.name + ".json");
+    std::ofstream(file) << j.dump(1);
+    const std::string err = Scratch(c.name + ".err");
+    EXPECT_EQ(RunTtc("verify " + file + " > " + Scratch(c.name + ".out") + " 2> " + err), 2)
+        << c.name;
+    std::ifstream in(err);
+    const std::string message((std::istreambuf_iterator<char>(in)), {});
+    EXPECT_NE(message.find(c.field), std::string::npos) << c.name << ": " << message;
+    std::ifstream out(Scratch(c.name + ".out"));
+    EXPECT_EQ(out.peek(), std::ifstream::traits_type::eof()) << c.name << " printed a report";
+  }
+  std::ofstream(Scratch("literal_nan.json")) << "{\"format\": NaN}";
+  EXPECT_EQ(RunTtc("verify " + Scratch("literal_nan.json") + " 2>/dev/null"), 2);
+  EXPECT_EQ(RunTtc("verify /nonexistent/solution.json 2>/dev/null"), 2);
+}
+
+}  // namespace

@@ -1,0 +1,164 @@
+// The verification machinery on the closed-form two-rate oscillator: the propagation
+// reproduces the exact solution, a solved transcription propagates to its own nodes,
+// and damage (a moved node, a moved control point) shows where it was made.
+#include "src/verify.h"
+
+#include <gtest/gtest.h>
+
+#include "problems/two_rate_oscillator/two_rate_oscillator.h"
+#include "src/scheme.h"
+
+namespace ttc {
+namespace {
+
+struct Oscillator {
+  TwoRateOscillator problem;
+  std::unique_ptr<VariableLayout> layout;
+  std::unique_ptr<CrossGridMap> map;
+};
+
+std::unique_ptr<Oscillator> Make(int slow, int ratio) {
+  auto o = std::make_unique<Oscillator>();
+  o->layout = MakeLayout(o->problem.spec(), TwoTimescaleScheme(2, slow, ratio));
+  o->map = MakeCrossGridMap(*o->layout);
+  *o->layout->final_time() = o->problem.final_time;
+  ApplyBoundaryConditions(o->problem.spec(), o->layout.get());
+  for (int p = 0; p < o->layout->num_control_points(); ++p)
+    o->layout->control(p)[0] = o->problem.u0;
+  return o;
+}
+
+// The closed form at every node.
+void SetExact(Oscillator* o) {
+  for (int g = 0; g < 2; ++g) {
+    const int first = o->problem.spec().first_state_of_group(g);
+    for (int n = 0; n < o->layout->grid(g).num_nodes(); ++n) {
+      double state[4];
+      o->problem.Exact(o->layout->grid(g).node_tau[n] * o->problem.final_time, state);
+      for (int k = 0; k < o->layout->num_states(g); ++k)
+        o->layout->state(g, n)[k] = state[first + k];
+    }
+  }
+}
+
+void Solve(Oscillator* o) {
+  Transcription t = BuildTranscription(o->problem, *o->map, o->layout.get(), {});
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.max_num_iterations = 100;
+  options.function_tolerance = options.gradient_tolerance = 1e-16;
+  options.parameter_tolerance = 1e-16;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, t.problem.get(), &summary);
+}
+
+TEST(Verify, PropagationOfTheExactSolutionReproducesIt) {
+  auto o = Make(8, 4);
+  SetExact(o.get());
+  const PropagationReport p = Propagate(o->problem, *o->map, *o->layout);
+  ASSERT_EQ(p.states.size(), 4u);
+  EXPECT_GT(p.steps, 0);
+  EXPECT_LT(p.max_scaled, 1e-8) << p.worst_state << " at " << p.worst_t;
+  for (const StateError& e : p.states) {
+    EXPECT_LT(std::abs(e.touchdown_si), 1e-8) << e.name;
+  }
+  // The output grid: 20 points per finest segment, ending at T.
+  EXPECT_EQ(p.t.size(), 20u * 32 + 1);
+  EXPECT_DOUBLE_EQ(p.t.back(), o->problem.final_time);
+  double exact[4];
+  o->problem.Exact(p.t[333], exact);
+  for (int k = 0; k < 4; ++k) EXPECT_NEAR(p.x[333][k], exact[k], 1e-8) << k;
+}
+
+TEST(Verify, SolvedTranscriptionPropagatesToItsNodesAndPasses) {
+  auto o = Make(16, 4);
+  Solve(o.get());
+  const VerifyReport r = Verify(o->problem, *o->map, o->layout.get(), {});
+  EXPECT_LT(r.feasibility.defect.value, 1e-10);
+  // The collocated nodes are within the scheme's truncation error of the closed form
+  // (transcription_test); the propagation from the same initial state is the closed
+  // form to ~1e-10, so propagated - collocated must be exactly that node error.
+  std::vector<double> node_error(4, 0.0);
+  for (int g = 0; g < 2; ++g) {
+    const int first = o->problem.spec().first_state_of_group(g);
+    for (int n = 0; n < o->layout->grid(g).num_nodes(); ++n) {
+      double exact[4];
+      o->problem.Exact(o->layout->grid(g).node_tau[n] * o->problem.final_time, exact);
+      for (int k = 0; k < o->layout->num_states(g); ++k) {
+        node_error[first + k] = std::max(
+            node_error[first + k], std::abs(o->layout->state(g, n)[k] - exact[first + k]));
+      }
+    }
+  }
+  for (int k = 0; k < 4; ++k) {
+    const StateError& e = r.propagation.states[k];
+    EXPECT_NEAR(std::abs(e.max_si), node_error[k], 1e-8) << e.name;
+    EXPECT_LT(e.max_scaled, 1e-4) << e.name;  // near zero: the mesh resolves omega
+  }
+  EXPECT_LT(r.propagation.segment_max_scaled, 1e-4);
+  EXPECT_EQ(r.dense_path.points, 20 * 64 + 1);
+  EXPECT_EQ(r.dense_path.worst.violation, 0.0);
+  EXPECT_TRUE(r.ok()) << Describe(r);
+  // The report names every kind it rebuilt.
+  std::set<std::string> kinds;
+  for (const ResidualWorst& w : r.residuals) kinds.insert(w.kind + "/" + w.group);
+  EXPECT_TRUE(kinds.count("defect/slow") && kinds.count("defect/fast") &&
+              kinds.count("path/y1^2+y2^2") && kinds.count("terminal/w(T)"))
+      << Describe(r);
+}
+
+TEST(Verify, MovedNodeIsFlaggedAtItsSegment) {
+  auto o = Make(16, 4);
+  Solve(o.get());
+  // The centre node of fast segment 37 belongs to that segment only.
+  o->layout->state(1, 2 * 37 + 1)[1] += 1e-3;
+  const VerifyReport r = Verify(o->problem, *o->map, o->layout.get(), {});
+  EXPECT_EQ(r.feasibility.defect.where.rfind("defect/fast/37:", 0), 0u)
+      << r.feasibility.defect.where;
+  EXPECT_FALSE(r.ok());
+  for (const ResidualWorst& w : r.residuals) {
+    if (w.kind == "defect" && w.group == "fast") {
+      EXPECT_EQ(w.where.rfind("defect/fast/37:", 0), 0u) << w.where;
+    }
+  }
+}
+
+TEST(Verify, ControlHistoryDrivesThePropagation) {
+  auto o = Make(8, 4);
+  SetExact(o.get());
+  // A control point in the middle of coarse segment 3: the quartic there carries it.
+  o->layout->control(4 * 3 + 2)[0] += 0.5;
+  const PropagationReport p = Propagate(o->problem, *o->map, *o->layout);
+  EXPECT_GT(p.max_scaled, 1e-3);
+  // Before coarse segment 3 the propagation still matches the nodes.
+  const double t3 = 3.0 / 8 * o->problem.final_time;
+  for (const StateError& e : p.states) {
+    if (e.max_scaled > 1e-8) EXPECT_GT(e.t_of_max, t3) << e.name;
+  }
+}
+
+TEST(Verify, DensePathCheckFindsAViolationInsideItsSegment) {
+  auto o = Make(8, 4);
+  SetExact(o.get());
+  EXPECT_EQ(CheckDensePath(o->problem, *o->map, *o->layout, 20).worst.violation, 0.0);
+  // y1^2 + y2^2 must stay in [0.5, 1.5]; push the centre node of fast segment 9 out.
+  o->layout->state(1, 2 * 9 + 1)[0] *= 1.5;
+  o->layout->state(1, 2 * 9 + 1)[1] *= 1.5;
+  const DensePathReport d = CheckDensePath(o->problem, *o->map, *o->layout, 20);
+  EXPECT_GT(d.worst.violation, 0.1);
+  EXPECT_EQ(d.worst.segment, 9);
+  EXPECT_EQ(d.worst.constraint, "y1^2+y2^2");
+  EXPECT_GE(d.worst.t, 9.0 / 32 * o->problem.final_time);
+  EXPECT_LE(d.worst.t, 10.0 / 32 * o->problem.final_time);
+}
+
+TEST(Verify, BlownUpPropagationFailsInsteadOfPassing) {
+  auto o = Make(4, 2);
+  SetExact(o.get());
+  o->layout->state(1, 0)[0] = std::numeric_limits<double>::quiet_NaN();
+  const PropagationReport p = Propagate(o->problem, *o->map, *o->layout);
+  EXPECT_FALSE(p.max_scaled < 1.0);
+}
+
+}  // namespace
+}  // namespace ttc
