@@ -145,7 +145,8 @@ std::string FigureCommands(const Figure& f, const std::vector<std::string>& data
     for (size_t i = 0; has_range && i < series.x.size() && i < series.y.size(); ++i) {
       clipped = clipped || !x.Contains(series.x[i]) || !y.Contains(series.y[i]);
     }
-    const std::string title = series.title + (clipped ? " (leaves the frame)" : "");
+    const std::string title =
+        series.title + (clipped && !series.title.empty() ? " (leaves the frame)" : "");
     s += Quoted(data_files[k]) + " using 1:2 " + SeriesStyle(series) + " " +
          (title.empty() ? "notitle" : "title " + Quoted(title));
   }
@@ -176,8 +177,11 @@ void RunGnuplot(const std::string& folder, const std::string& script) {
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                    0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
+  // Data and picture names in the scripts are relative to the folder.
+  std::string change_folder = "cd " + Quoted(folder), option = "-e";
   std::string script_path = folder + "/" + script;
-  char* argv[] = {const_cast<char*>(gnuplot.c_str()), script_path.data(), nullptr};
+  char* argv[] = {const_cast<char*>(gnuplot.c_str()), option.data(), change_folder.data(),
+                  script_path.data(), nullptr};
   pid_t pid = 0;
   const int spawned = posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
@@ -218,7 +222,7 @@ std::string SummaryScript(const PlotRequest& r, const std::vector<std::vector<st
   const double total = figure_rows + spy_row;
   const int width = 1600, height = static_cast<int>(std::lround(total * 300));
   std::string s = "set terminal " + terminal + " size " + std::to_string(width) + "," +
-                  std::to_string(height) + " font 'Sans,7'\n" + "set output " +
+                  std::to_string(height) + " font 'DejaVuSans,7'\n" + "set output " +
                   Quoted(r.summary_stem + ".png") + "\nset multiplot\n";
   for (size_t k = 0; k < r.figures.size(); ++k) {
     const int row = static_cast<int>(k) / kColumns, col = static_cast<int>(k) % kColumns;
@@ -306,7 +310,10 @@ std::vector<std::string> RenderPlots(const PlotRequest& request,
     RunGnuplot(tmp.path(), "spy.gp");
     outputs.push_back(request.spy_stem + ".png");
   }
-  WriteFile(tmp.path() + "/summary.gp", SummaryScript(request, data, spy_data, terminal));
+  // The montage has ~20 panels of dense curves: libgd's palette PNG keeps it a few
+  // hundred KB where cairo's antialiased truecolour one is ~1 MB.
+  WriteFile(tmp.path() + "/summary.gp",
+            SummaryScript(request, data, spy_data, "png noenhanced"));
   RunGnuplot(tmp.path(), "summary.gp");
   outputs.push_back(request.summary_stem + ".png");
   for (const std::string& png : outputs) PngSize(tmp.path() + "/" + png);

@@ -86,7 +86,7 @@ TEST_F(SolutionReaderTest, NamesTheFieldOfEveryKindOfDamage) {
   EXPECT_EQ(ErrorPath([](json& j) { j["nodes"]["translational"]["x"].erase(1); }),
             "nodes.translational.x");
   EXPECT_EQ(ErrorPath([](json& j) {
-              std::swap(j["nodes"]["rotational"]["t"][2], j["nodes"]["rotational"]["t"][3]);
+              j["nodes"]["rotational"]["t"][3] = j["nodes"]["rotational"]["t"][2];
             }),
             "nodes.rotational.t[3]");
   EXPECT_EQ(ErrorPath([](json& j) {

@@ -204,12 +204,18 @@ Figure BuildFigure(const FigureSpec& spec, const Samples& marked, const Samples&
                                 ? "translational nodes"
                                 : "rotational nodes";
   const int curves = spec.versus ? 1 : static_cast<int>(spec.quantities.size());
+  // One legend entry per curve, and the marks and the overlay once, so that the
+  // four-component figures keep a legend that does not hide them.
   for (int q = 0; q < curves; ++q) {
     f.series.push_back(MakeSeries(spec, q, dense, Series::kLine, "interpolated"));
+    if (curves > 1) f.series.back().title = spec.quantities[q].name;
     f.series.push_back(MakeSeries(spec, q, marked, Series::kPoints, marks));
+    if (curves > 1) f.series.back().title = q == 0 ? marks : "";
     if (propagated != nullptr && spec.propagated) {
       Series p = MakeSeries(spec, q, *propagated, Series::kDashed, "propagated");
-      p.color = spec.versus ? 1 : q + 4;
+      if (curves > 1) p.title = q == 0 ? "propagated (dashed)" : "";
+      // A single curve's overlay in a contrasting colour; a component's in its own.
+      p.color = curves > 1 ? q : 4;
       p.sets_range = false;
       f.series.push_back(std::move(p));
     }
