@@ -53,10 +53,14 @@ std::string Quoted(const std::string& s) {
 std::string HtmlEscaped(const std::string& s) {
   std::string out;
   for (char c : s) {
-    if (c == '<') out += "&lt;";
-    else if (c == '>') out += "&gt;";
-    else if (c == '&') out += "&amp;";
-    else out += c;
+    if (c == '<')
+      out += "&lt;";
+    else if (c == '>')
+      out += "&gt;";
+    else if (c == '&')
+      out += "&amp;";
+    else
+      out += c;
   }
   return out;
 }
@@ -156,10 +160,9 @@ std::string FigureCommands(const Figure& f, const std::vector<std::string>& data
 std::string SpyCommands(const SpyPanel& p, const std::string& data_file) {
   return "set title " + Quoted(p.title) + "\n" + "set xlabel 'column (parameter)'\n" +
          "set ylabel 'row (residual)'\n" + "set xrange [0:" + std::to_string(p.cols) +
-         "]\nset yrange [" + std::to_string(p.rows) + ":0]\n" +
-         "set size ratio " + std::to_string(double(p.rows) / p.cols) + "\n" +
-         "unset key\nplot " + Quoted(data_file) +
-         " using 2:1 with dots lc rgb '#1a2a6c'\nunset size\n";
+         "]\nset yrange [" + std::to_string(p.rows) + ":0]\n" + "set size ratio " +
+         std::to_string(double(p.rows) / p.cols) + "\n" + "unset key\nplot " +
+         Quoted(data_file) + " using 2:1 with dots lc rgb '#1a2a6c'\nunset size\n";
 }
 
 std::string SpyData(const SpyPanel& p) {
@@ -183,11 +186,13 @@ void RunGnuplot(const std::string& folder, const std::string& script) {
   char* argv[] = {const_cast<char*>(gnuplot.c_str()), option.data(), change_folder.data(),
                   script_path.data(), nullptr};
   pid_t pid = 0;
-  const int spawned = posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
+  const int spawned =
+      posix_spawnp(&pid, gnuplot.c_str(), &actions, nullptr, argv, environ);
   posix_spawn_file_actions_destroy(&actions);
   if (spawned != 0) {
-    throw PlotError("cannot run " + gnuplot +
-                    " (install gnuplot-nox: scripts/install-deps.sh, or set TTC_GNUPLOT)");
+    throw PlotError(
+        "cannot run " + gnuplot +
+        " (install gnuplot-nox: scripts/install-deps.sh, or set TTC_GNUPLOT)");
   }
   int status = 0;
   waitpid(pid, &status, 0);
@@ -213,8 +218,10 @@ std::string PngTerminal(const std::string& folder) {
   }
 }
 
-std::string SummaryScript(const PlotRequest& r, const std::vector<std::vector<std::string>>& data,
-                          const std::vector<std::string>& spy_data, const std::string& terminal) {
+std::string SummaryScript(const PlotRequest& r,
+                          const std::vector<std::vector<std::string>>& data,
+                          const std::vector<std::string>& spy_data,
+                          const std::string& terminal) {
   constexpr int kColumns = 4;
   const int figure_rows = (static_cast<int>(r.figures.size()) + kColumns - 1) / kColumns;
   const bool spy = !r.spy.empty();
@@ -255,7 +262,8 @@ std::string SpyScript(const PlotRequest& r, const std::vector<std::string>& spy_
 
 std::string IndexHtml(const PlotRequest& r) {
   std::string s = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>" +
-                  HtmlEscaped(r.page_title) + "</title>\n<style>body{font-family:sans-serif;"
+                  HtmlEscaped(r.page_title) +
+                  "</title>\n<style>body{font-family:sans-serif;"
                   "margin:1em}img{max-width:100%}.grid{display:flex;flex-wrap:wrap}"
                   ".grid figure{width:32%;margin:0.5%}</style></head><body>\n<h1>" +
                   HtmlEscaped(r.page_title) + "</h1>\n";
@@ -335,7 +343,8 @@ std::pair<uint32_t, uint32_t> PngSize(const std::string& file) {
   std::ifstream in(file, std::ios::binary);
   unsigned char header[24] = {};
   in.read(reinterpret_cast<char*>(header), sizeof header);
-  static const unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  static const unsigned char kSignature[8] = {0x89, 'P',  'N',  'G',
+                                              '\r', '\n', 0x1a, '\n'};
   if (in.gcount() != sizeof header || !std::equal(kSignature, kSignature + 8, header) ||
       std::string(reinterpret_cast<char*>(header + 12), 4) != "IHDR") {
     throw PlotError(file + " is not a PNG file");

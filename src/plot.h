@@ -47,7 +47,7 @@ struct PlotRequest {
   std::vector<SpyPanel> spy;  // drawn side by side in one picture, `spy_stem`.png
   std::string spy_stem = "jacobian_sparsity";
   std::string page_title;
-  std::vector<std::string> page_notes;  // lines shown on the summary page
+  std::vector<std::string> page_notes;   // lines shown on the summary page
   std::string summary_stem = "summary";  // montage of every figure and the spy panels
 };
 

@@ -26,7 +26,8 @@ class ObjectReader {
   // Unknown keys are reported once every known one has been read.
   void Finish() const {
     for (const auto& item : j_.items()) {
-      if (!used_.count(item.key())) throw SolutionFileError(Path(item.key()), "unknown key");
+      if (!used_.count(item.key()))
+        throw SolutionFileError(Path(item.key()), "unknown key");
     }
   }
   std::string Path(const std::string& key) const {
@@ -58,7 +59,9 @@ class ObjectReader {
     if (!v.is_boolean()) throw SolutionFileError(Path(key), "must be true or false");
     return v.get<bool>();
   }
-  ObjectReader Object(const std::string& key) { return ObjectReader(Get(key), Path(key)); }
+  ObjectReader Object(const std::string& key) {
+    return ObjectReader(Get(key), Path(key));
+  }
   const json& Array(const std::string& key) {
     const json& v = Get(key);
     if (!v.is_array()) throw SolutionFileError(Path(key), "must be an array");
@@ -84,7 +87,8 @@ std::vector<std::string> StringArray(ObjectReader& r, const std::string& key) {
   std::vector<std::string> out;
   std::set<std::string> seen;
   for (size_t i = 0; i < a.size(); ++i) {
-    if (!a[i].is_string()) throw SolutionFileError(Index(r.Path(key), i), "must be a string");
+    if (!a[i].is_string())
+      throw SolutionFileError(Index(r.Path(key), i), "must be a string");
     if (!seen.insert(a[i].get<std::string>()).second)
       throw SolutionFileError(Index(r.Path(key), i), "repeats a name");
     out.push_back(a[i].get<std::string>());
@@ -98,7 +102,8 @@ std::vector<double> ReadTimes(const json& a, const std::string& path,
                               const std::vector<double>& tau, double final_time) {
   if (!a.is_array()) throw SolutionFileError(path, "must be an array");
   if (a.size() != tau.size()) {
-    throw SolutionFileError(path, "has " + std::to_string(a.size()) + " times, the scheme needs " +
+    throw SolutionFileError(path, "has " + std::to_string(a.size()) +
+                                      " times, the scheme needs " +
                                       std::to_string(tau.size()));
   }
   std::vector<double> t;
@@ -109,7 +114,8 @@ std::vector<double> ReadTimes(const json& a, const std::string& path,
       throw SolutionFileError(Index(path, k), "times must increase");
     if (std::abs(t[k] - tau[k] * final_time) > tolerance) {
       throw SolutionFileError(Index(path, k), "is not on the scheme's grid (expected " +
-                                                  std::to_string(tau[k] * final_time) + ")");
+                                                  std::to_string(tau[k] * final_time) +
+                                                  ")");
     }
   }
   return t;
@@ -128,7 +134,8 @@ std::vector<std::vector<double>> ReadRows(const json& a, const std::string& path
     if (!a[k].is_array()) throw SolutionFileError(row_path, "must be an array");
     if (a[k].size() != columns) {
       throw SolutionFileError(row_path, "has " + std::to_string(a[k].size()) +
-                                            " values, expected " + std::to_string(columns));
+                                            " values, expected " +
+                                            std::to_string(columns));
     }
     std::vector<double> row;
     for (size_t i = 0; i < columns; ++i)
@@ -148,11 +155,13 @@ void ReadScheme(ObjectReader scheme, SolutionData* s) {
     SolutionGroup group;
     group.name = r.String("name");
     group.segments = r.Integer("segments");
-    if (group.segments < 1) throw SolutionFileError(r.Path("segments"), "must be positive");
+    if (group.segments < 1)
+      throw SolutionFileError(r.Path("segments"), "must be positive");
     group.states = StringArray(r, "states");
     r.Finish();
     for (const SolutionGroup& other : s->groups) {
-      if (other.name == group.name) throw SolutionFileError(r.Path("name"), "repeats a group");
+      if (other.name == group.name)
+        throw SolutionFileError(r.Path("name"), "repeats a group");
     }
     segments.push_back(group.segments);
     s->groups.push_back(std::move(group));
@@ -170,8 +179,9 @@ void ReadScheme(ObjectReader scheme, SolutionData* s) {
   s->controls = StringArray(scheme, "controls");
   s->control_grid = scheme.String("control_grid");
   if (s->control_grid != s->groups.front().name) {
-    throw SolutionFileError(scheme.Path("control_grid"),
-                            "must be the coarsest group, '" + s->groups.front().name + "'");
+    throw SolutionFileError(
+        scheme.Path("control_grid"),
+        "must be the coarsest group, '" + s->groups.front().name + "'");
   }
   scheme.Finish();
 }
@@ -204,16 +214,19 @@ void ReadNodes(ObjectReader nodes, SolutionData* s) {
     ObjectReader r = nodes.Object(group.name);
     const GroupGrid grid = MakeGroupGrid(group.name, group.segments);
     group.t = ReadTimes(r.Get("t"), r.Path("t"), grid.node_tau, s->final_time);
-    group.x = ReadRows(r.Get("x"), r.Path("x"), grid.node_tau.size(), group.states.size());
+    group.x =
+        ReadRows(r.Get("x"), r.Path("x"), grid.node_tau.size(), group.states.size());
     r.Finish();
   }
   nodes.Finish();
 }
 
 void ReadControlPoints(ObjectReader r, SolutionData* s) {
-  const GroupGrid grid = MakeGroupGrid(s->groups.front().name, s->groups.front().segments);
+  const GroupGrid grid =
+      MakeGroupGrid(s->groups.front().name, s->groups.front().segments);
   s->control_t = ReadTimes(r.Get("t"), r.Path("t"), grid.control_tau, s->final_time);
-  s->control_u = ReadRows(r.Get("u"), r.Path("u"), grid.control_tau.size(), s->controls.size());
+  s->control_u =
+      ReadRows(r.Get("u"), r.Path("u"), grid.control_tau.size(), s->controls.size());
   r.Finish();
 }
 
@@ -271,7 +284,8 @@ SolutionData ReadSolutionFile(const std::string& file) {
 void LoadIntoLayout(const SolutionData& data, const ProblemSpec& spec,
                     VariableLayout* layout) {
   if (data.problem != spec.name) {
-    throw SolutionFileError("problem", "is '" + data.problem + "', expected '" + spec.name + "'");
+    throw SolutionFileError("problem",
+                            "is '" + data.problem + "', expected '" + spec.name + "'");
   }
   if (data.groups.size() != spec.groups.size()) {
     throw SolutionFileError("scheme.groups", "has " + std::to_string(data.groups.size()) +
@@ -305,7 +319,8 @@ void LoadIntoLayout(const SolutionData& data, const ProblemSpec& spec,
   *layout->final_time() = data.final_time;
   for (int g = 0; g < layout->num_groups(); ++g) {
     for (int n = 0; n < layout->grid(g).num_nodes(); ++n) {
-      std::copy(data.groups[g].x[n].begin(), data.groups[g].x[n].end(), layout->state(g, n));
+      std::copy(data.groups[g].x[n].begin(), data.groups[g].x[n].end(),
+                layout->state(g, n));
     }
   }
   for (int p = 0; p < layout->num_control_points(); ++p) {

@@ -40,8 +40,9 @@ std::vector<ResidualWorst> WorstResiduals(const Transcription& t) {
       // constraints by their own units, as CheckFeasibility does.
       const bool worse = label.kind == "defect" ? scaled > it->second.scaled
                                                 : own > it->second.own_units;
-      if (worse) it->second = {key.first, key.second, scaled, own,
-                               label.Name() + ":" + label.rows[k]};
+      if (worse)
+        it->second = {key.first, key.second, scaled, own,
+                      label.Name() + ":" + label.rows[k]};
     }
   }
   std::vector<ResidualWorst> out;
@@ -63,10 +64,12 @@ std::vector<std::string> VerifyReport::Failures() const {
   const VerifyTolerances& tol = tolerances;
   if (feasibility.defect.value > tol.defect) failures.push_back("defects");
   if (feasibility.path.value > tol.violation) failures.push_back("path constraints");
-  if (feasibility.terminal.value > tol.violation) failures.push_back("terminal constraints");
+  if (feasibility.terminal.value > tol.violation)
+    failures.push_back("terminal constraints");
   if (feasibility.bound.value > tol.violation) failures.push_back("bounds");
   if (propagation.max_scaled > tol.propagation) failures.push_back("propagation");
-  if (dense_path.worst.scaled > tol.dense_path) failures.push_back("dense path constraints");
+  if (dense_path.worst.scaled > tol.dense_path)
+    failures.push_back("dense path constraints");
   return failures;
 }
 
@@ -82,7 +85,9 @@ nlohmann::json ToJson(const VerifyReport& report) {
                          {"where", r.where}});
   }
   const FeasibilityReport& f = report.feasibility;
-  auto worst = [](const Worst& w) { return json{{"value", w.value}, {"where", w.where}}; };
+  auto worst = [](const Worst& w) {
+    return json{{"value", w.value}, {"where", w.where}};
+  };
   json states = json::array();
   for (const StateError& e : report.propagation.states) {
     states.push_back({{"state", e.name},
@@ -94,52 +99,54 @@ nlohmann::json ToJson(const VerifyReport& report) {
   }
   const PropagationReport& p = report.propagation;
   auto violation = [](const PathPointViolation& v) {
-    return json{{"constraint", v.constraint}, {"violation", v.violation},
-                {"scaled", v.scaled},         {"t", v.t},
+    return json{{"constraint", v.constraint},
+                {"violation", v.violation},
+                {"scaled", v.scaled},
+                {"t", v.t},
                 {"segment", v.segment}};
   };
   json per_constraint = json::array();
   for (const PathPointViolation& v : report.dense_path.per_constraint)
     per_constraint.push_back(violation(v));
   json failures = report.Failures();
-  return {
-      {"tolerances",
-       {{"max_scaled_defect", tol.defect},
-        {"max_violation_at_points", tol.violation},
-        {"max_scaled_dense_path_violation", tol.dense_path},
-        {"max_scaled_propagation_error", tol.propagation}}},
-      {"residuals",
-       {{"defect", worst(f.defect)},
-        {"path", worst(f.path)},
-        {"terminal", worst(f.terminal)},
-        {"bound", worst(f.bound)},
-        {"by_kind_and_group", residuals}}},
-      {"propagation",
-       {{"integrator", p.integrator},
-        {"relative_tolerance", p.options.relative_tolerance},
-        {"absolute_tolerance", p.options.absolute_tolerance},
-        {"steps", p.steps},
-        {"compared_at", "every node of each group"},
-        {"max_scaled", p.max_scaled},
-        {"worst_state", p.worst_state},
-        {"worst_t", p.worst_t},
-        {"states", states},
-        {"within_tolerance_until_t", p.WithinUntil(tol.propagation)},
-        {"per_segment",
-         {{"what", "restarted from the collocated state at each finest segment start, "
-                   "compared at its end"},
-          {"max_scaled", p.segment_max_scaled},
-          {"worst_state", p.segment_worst_state},
-          {"worst_segment", p.segment_worst}}},
-        {"node_t", p.node_t},
-        {"node_max_scaled", p.node_max_scaled}}},
-      {"dense_path",
-       {{"points_per_finest_segment", report.dense_path.points_per_segment},
-        {"points", report.dense_path.points},
-        {"worst", violation(report.dense_path.worst)},
-        {"per_constraint", per_constraint}}},
-      {"within_tolerances", report.ok()},
-      {"failed", failures}};
+  return {{"tolerances",
+           {{"max_scaled_defect", tol.defect},
+            {"max_violation_at_points", tol.violation},
+            {"max_scaled_dense_path_violation", tol.dense_path},
+            {"max_scaled_propagation_error", tol.propagation}}},
+          {"residuals",
+           {{"defect", worst(f.defect)},
+            {"path", worst(f.path)},
+            {"terminal", worst(f.terminal)},
+            {"bound", worst(f.bound)},
+            {"by_kind_and_group", residuals}}},
+          {"propagation",
+           {{"integrator", p.integrator},
+            {"relative_tolerance", p.options.relative_tolerance},
+            {"absolute_tolerance", p.options.absolute_tolerance},
+            {"steps", p.steps},
+            {"compared_at", "every node of each group"},
+            {"max_scaled", p.max_scaled},
+            {"worst_state", p.worst_state},
+            {"worst_t", p.worst_t},
+            {"states", states},
+            {"within_tolerance_until_t", p.WithinUntil(tol.propagation)},
+            {"per_segment",
+             {{"what",
+               "restarted from the collocated state at each finest segment start, "
+               "compared at its end"},
+              {"max_scaled", p.segment_max_scaled},
+              {"worst_state", p.segment_worst_state},
+              {"worst_segment", p.segment_worst}}},
+            {"node_t", p.node_t},
+            {"node_max_scaled", p.node_max_scaled}}},
+          {"dense_path",
+           {{"points_per_finest_segment", report.dense_path.points_per_segment},
+            {"points", report.dense_path.points},
+            {"worst", violation(report.dense_path.worst)},
+            {"per_constraint", per_constraint}}},
+          {"within_tolerances", report.ok()},
+          {"failed", failures}};
 }
 
 std::string Describe(const VerifyReport& report) {

@@ -7,7 +7,8 @@
 //    of the enclosing coarse segment) by Boost.Odeint's Runge-Kutta-Fehlberg 7(8), and
 //    compared with the collocated states at every node of each group;
 //  - path constraints on a dense grid between the collocation points, with the
-//    transcription's own interpolants (each group's segment quintic, the control quartic).
+//    transcription's own interpolants (each group's segment quintic, the control
+//    quartic).
 #ifndef TTC_SRC_VERIFY_H_
 #define TTC_SRC_VERIFY_H_
 

@@ -74,9 +74,9 @@ int PropagateOn(const Rates& rates, const Control& control, std::vector<double> 
   namespace odeint = boost::numeric::odeint;
   using OdeState = std::vector<double>;
   if (times.size() < 2) throw std::invalid_argument("PropagateOn: needs two times");
-  auto stepper = odeint::make_controlled(options.absolute_tolerance,
-                                         options.relative_tolerance,
-                                         odeint::runge_kutta_fehlberg78<OdeState>());
+  auto stepper =
+      odeint::make_controlled(options.absolute_tolerance, options.relative_tolerance,
+                              odeint::runge_kutta_fehlberg78<OdeState>());
   auto system = [&](const OdeState& state, OdeState& dxdt, double t) {
     const std::vector<double> u = control(t);
     dxdt.resize(state.size());
@@ -141,8 +141,8 @@ PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
         e.name = spec.state(k).name;
         const double error = report.x[out][k] - layout.state(g, n)[i];
         // A propagation that blew up (NaN, Inf) is the worst error, not a pass.
-        const double scaled = std::isfinite(error) ? std::abs(error) / spec.state(k).scale
-                                                   : kUnbounded;
+        const double scaled =
+            std::isfinite(error) ? std::abs(error) / spec.state(k).scale : kUnbounded;
         if (std::abs(error) >= std::abs(e.max_si)) {
           e.max_si = error;
           e.max_scaled = scaled;
@@ -179,7 +179,8 @@ void PropagateSegments(const Problem& problem, const CrossGridMap& map,
   const double h = trajectory.final_time() / fine_segments;
   std::vector<std::vector<double>> x;
   for (int j = 0; j < fine_segments; ++j) {
-    const double t0 = j * h, t1 = j + 1 == fine_segments ? trajectory.final_time() : t0 + h;
+    const double t0 = j * h,
+                 t1 = j + 1 == fine_segments ? trajectory.final_time() : t0 + h;
     PropagateOn(rates, control, trajectory.State(t0), {t0, t0 + 0.5 * (t1 - t0), t1},
                 options, &x);
     const std::vector<double> collocated = trajectory.State(t1);

@@ -14,7 +14,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kSolution = std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24/solution.json";
+const std::string kSolution =
+    std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24/solution.json";
 
 int RunTtc(const std::string& args) {
   const int status = std::system((std::string(TTC_BINARY) + " " + args).c_str());
@@ -25,12 +26,25 @@ TEST(PlotCommand, WritesEveryFigureAsAValidPng) {
   const std::string out = std::string(TTC_TEST_OUTPUT_DIR) + "/plot_6_24";
   fs::remove_all(out);
   ASSERT_EQ(RunTtc("plot " + kSolution + " --out " + out + " > /dev/null"), 0);
-  const std::vector<std::string> figures = {
-      "fig06_altitude", "fig07_latitude", "fig08_longitude", "fig09_velocity",
-      "fig10_flight_path_angle", "fig11_azimuth", "fig12_latitude_vs_longitude",
-      "fig13_roll_rate", "fig14_pitch_rate", "fig15_yaw_rate", "fig16_quaternion",
-      "fig17_quaternion_norm", "fig18_angle_of_attack", "fig19_sideslip", "fig20_bank",
-      "fig21_upper_body_flaps", "fig22_lower_body_flaps", "fig23_elevons", "fig24_rudder"};
+  const std::vector<std::string> figures = {"fig06_altitude",
+                                            "fig07_latitude",
+                                            "fig08_longitude",
+                                            "fig09_velocity",
+                                            "fig10_flight_path_angle",
+                                            "fig11_azimuth",
+                                            "fig12_latitude_vs_longitude",
+                                            "fig13_roll_rate",
+                                            "fig14_pitch_rate",
+                                            "fig15_yaw_rate",
+                                            "fig16_quaternion",
+                                            "fig17_quaternion_norm",
+                                            "fig18_angle_of_attack",
+                                            "fig19_sideslip",
+                                            "fig20_bank",
+                                            "fig21_upper_body_flaps",
+                                            "fig22_lower_body_flaps",
+                                            "fig23_elevons",
+                                            "fig24_rudder"};
   for (const std::string& f : figures) {
     const auto [w, h] = ttc::PngSize(out + "/" + f + ".png");
     EXPECT_EQ(w, 800u) << f;

@@ -27,8 +27,8 @@ class SolutionReaderTest : public ::testing::Test {
     ApplyBoundaryConditions(problem_.spec(), layout_.get());
     SolutionStatus status;
     status.message = "test";
-    document_ = SolutionJson(problem_.spec(), scheme_, *layout_, false, "touchdown_velocity",
-                             status, {});
+    document_ = SolutionJson(problem_.spec(), scheme_, *layout_, false,
+                             "touchdown_velocity", status, {});
   }
 
   // The error's path when `mutate` damages the document, or "" if it still reads.
@@ -68,13 +68,15 @@ TEST_F(SolutionReaderTest, ReadsBackEveryValueExactly) {
 TEST_F(SolutionReaderTest, NamesTheFieldOfEveryKindOfDamage) {
   EXPECT_EQ(ErrorPath([](json&) {}), "");
   EXPECT_EQ(ErrorPath([](json& j) { j["extra"] = 1; }), "extra");
-  EXPECT_EQ(ErrorPath([](json& j) { j["status"]["surprise"] = true; }), "status.surprise");
+  EXPECT_EQ(ErrorPath([](json& j) { j["status"]["surprise"] = true; }),
+            "status.surprise");
   EXPECT_EQ(ErrorPath([](json& j) { j.erase("final_time"); }), "final_time");
   EXPECT_EQ(ErrorPath([](json& j) { j["final_time"] = "long"; }), "final_time");
   EXPECT_EQ(ErrorPath([](json& j) { j["status"]["feasible"] = 1; }), "status.feasible");
   // NaN and Inf: the JSON writer turns them into null.
   EXPECT_EQ(ErrorPath([](json& j) {
-              j["nodes"]["rotational"]["x"][3][2] = std::numeric_limits<double>::quiet_NaN();
+              j["nodes"]["rotational"]["x"][3][2] =
+                  std::numeric_limits<double>::quiet_NaN();
             }),
             "nodes.rotational.x[3][2]");
   EXPECT_EQ(ErrorPath([](json& j) {
@@ -90,7 +92,8 @@ TEST_F(SolutionReaderTest, NamesTheFieldOfEveryKindOfDamage) {
             }),
             "nodes.rotational.t[3]");
   EXPECT_EQ(ErrorPath([](json& j) {
-              j["nodes"]["rotational"]["t"][2] = j["nodes"]["rotational"]["t"][2].get<double>() + 0.01;
+              j["nodes"]["rotational"]["t"][2] =
+                  j["nodes"]["rotational"]["t"][2].get<double>() + 0.01;
             }),
             "nodes.rotational.t[2]");
   // Segments that do not match the arrays, or do not nest.
@@ -100,7 +103,8 @@ TEST_F(SolutionReaderTest, NamesTheFieldOfEveryKindOfDamage) {
             "scheme.groups");
   EXPECT_EQ(ErrorPath([](json& j) { j["scheme"]["groups"][0]["segments"] = 0; }),
             "scheme.groups[0].segments");
-  EXPECT_EQ(ErrorPath([](json& j) { j["nodes"].erase("rotational"); }), "nodes.rotational");
+  EXPECT_EQ(ErrorPath([](json& j) { j["nodes"].erase("rotational"); }),
+            "nodes.rotational");
   EXPECT_EQ(ErrorPath([](json& j) { j["format"] = "something-else/2"; }), "format");
 }
 

@@ -12,7 +12,8 @@ namespace {
 
 using nlohmann::json;
 
-const std::string kSolution = std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24/solution.json";
+const std::string kSolution =
+    std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24/solution.json";
 
 int RunTtc(const std::string& args) {
   const int status = std::system((std::string(TTC_BINARY) + " " + args).c_str());
@@ -51,7 +52,8 @@ TEST(VerifyCommand, ReportsEveryCheckOfTheSolvedFile) {
 TEST(VerifyCommand, MovedNodeIsFlaggedAtItsSegment) {
   json s = ReadJson(kSolution);
   // Rotational centre node of segment 13 (node 27) belongs to that segment alone.
-  s["nodes"]["rotational"]["x"][27][1] = s["nodes"]["rotational"]["x"][27][1].get<double>() + 0.01;
+  s["nodes"]["rotational"]["x"][27][1] =
+      s["nodes"]["rotational"]["x"][27][1].get<double>() + 0.01;
   const std::string file = Scratch("moved_node.json");
   std::ofstream(file) << s.dump(1);
   const std::string report = Scratch("moved_node_report.json");
@@ -87,13 +89,15 @@ TEST(VerifyCommand, DamagedFilesExitTwoNamingTheField) {
     const std::string file = Scratch(c.name + ".json");
     std::ofstream(file) << j.dump(1);
     const std::string err = Scratch(c.name + ".err");
-    EXPECT_EQ(RunTtc("verify " + file + " > " + Scratch(c.name + ".out") + " 2> " + err), 2)
+    EXPECT_EQ(RunTtc("verify " + file + " > " + Scratch(c.name + ".out") + " 2> " + err),
+              2)
         << c.name;
     std::ifstream in(err);
     const std::string message((std::istreambuf_iterator<char>(in)), {});
     EXPECT_NE(message.find(c.field), std::string::npos) << c.name << ": " << message;
     std::ifstream out(Scratch(c.name + ".out"));
-    EXPECT_EQ(out.peek(), std::ifstream::traits_type::eof()) << c.name << " printed a report";
+    EXPECT_EQ(out.peek(), std::ifstream::traits_type::eof())
+        << c.name << " printed a report";
   }
   std::ofstream(Scratch("literal_nan.json")) << "{\"format\": NaN}";
   EXPECT_EQ(RunTtc("verify " + Scratch("literal_nan.json") + " 2>/dev/null"), 2);

@@ -85,8 +85,9 @@ TEST(Verify, SolvedTranscriptionPropagatesToItsNodesAndPasses) {
       double exact[4];
       o->problem.Exact(o->layout->grid(g).node_tau[n] * o->problem.final_time, exact);
       for (int k = 0; k < o->layout->num_states(g); ++k) {
-        node_error[first + k] = std::max(
-            node_error[first + k], std::abs(o->layout->state(g, n)[k] - exact[first + k]));
+        node_error[first + k] =
+            std::max(node_error[first + k],
+                     std::abs(o->layout->state(g, n)[k] - exact[first + k]));
       }
     }
   }

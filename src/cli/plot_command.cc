@@ -46,12 +46,14 @@ struct Quantity {
 };
 
 Quantity StateQuantity(const std::string& name, int index, double factor) {
-  return {name, [index, factor](const auto& x, const auto&) { return x[index] * factor; }};
+  return {name,
+          [index, factor](const auto& x, const auto&) { return x[index] * factor; }};
 }
 Quantity ControlQuantity(const std::string& name, int index) {
   return {name, [index](const auto&, const auto& u) { return u[index] * kDegPerRad; }};
 }
-Quantity AngleQuantity(const std::string& name, double hl20::AerodynamicAngles<double>::*angle) {
+Quantity AngleQuantity(const std::string& name,
+                       double hl20::AerodynamicAngles<double>::*angle) {
   return {name, [angle](const auto& x, const auto&) {
             const auto a = hl20::AnglesFromStates(x[hl20::kGamma], x[hl20::kPsi],
                                                   x.data() + hl20::kE1);
@@ -85,47 +87,110 @@ std::vector<FigureSpec> PaperFigures() {
   const auto T = Marks::kTranslationalNodes, R = Marks::kRotationalNodes,
              C = Marks::kControlPoints;
   return {
-      {"fig06_altitude", "Fig. 6: altitude", "altitude h [m]",
-       {StateQuantity("h", hl20::kH, 1.0)}, T},
-      {"fig07_latitude", "Fig. 7: latitude", "latitude phi [deg]",
-       {StateQuantity("phi", hl20::kPhi, deg)}, T},
-      {"fig08_longitude", "Fig. 8: longitude", "longitude lambda [deg]",
-       {StateQuantity("lambda", hl20::kLambda, deg)}, T},
-      {"fig09_velocity", "Fig. 9: velocity", "velocity V [m/s]",
-       {StateQuantity("V", hl20::kV, 1.0)}, T},
-      {"fig10_flight_path_angle", "Fig. 10: flight-path angle", "gamma [deg]",
-       {StateQuantity("gamma", hl20::kGamma, deg)}, T},
-      {"fig11_azimuth", "Fig. 11: azimuth", "azimuth psi [deg]",
-       {StateQuantity("psi", hl20::kPsi, deg)}, T},
-      {"fig12_latitude_vs_longitude", "Fig. 12: latitude vs longitude", "latitude [deg]",
-       {StateQuantity("lambda", hl20::kLambda, deg), StateQuantity("phi", hl20::kPhi, deg)},
-       T, true, true, "longitude [deg]"},
-      {"fig13_roll_rate", "Fig. 13: body rate wx", "wx [deg/s]",
-       {StateQuantity("wx", hl20::kWx, deg)}, R},
-      {"fig14_pitch_rate", "Fig. 14: body rate wy", "wy [deg/s]",
-       {StateQuantity("wy", hl20::kWy, deg)}, R},
-      {"fig15_yaw_rate", "Fig. 15: body rate wz", "wz [deg/s]",
-       {StateQuantity("wz", hl20::kWz, deg)}, R},
-      {"fig16_quaternion", "Fig. 16: quaternion", "e1, e2, e3, e4 [-]",
+      {"fig06_altitude",
+       "Fig. 6: altitude",
+       "altitude h [m]",
+       {StateQuantity("h", hl20::kH, 1.0)},
+       T},
+      {"fig07_latitude",
+       "Fig. 7: latitude",
+       "latitude phi [deg]",
+       {StateQuantity("phi", hl20::kPhi, deg)},
+       T},
+      {"fig08_longitude",
+       "Fig. 8: longitude",
+       "longitude lambda [deg]",
+       {StateQuantity("lambda", hl20::kLambda, deg)},
+       T},
+      {"fig09_velocity",
+       "Fig. 9: velocity",
+       "velocity V [m/s]",
+       {StateQuantity("V", hl20::kV, 1.0)},
+       T},
+      {"fig10_flight_path_angle",
+       "Fig. 10: flight-path angle",
+       "gamma [deg]",
+       {StateQuantity("gamma", hl20::kGamma, deg)},
+       T},
+      {"fig11_azimuth",
+       "Fig. 11: azimuth",
+       "azimuth psi [deg]",
+       {StateQuantity("psi", hl20::kPsi, deg)},
+       T},
+      {"fig12_latitude_vs_longitude",
+       "Fig. 12: latitude vs longitude",
+       "latitude [deg]",
+       {StateQuantity("lambda", hl20::kLambda, deg),
+        StateQuantity("phi", hl20::kPhi, deg)},
+       T,
+       true,
+       true,
+       "longitude [deg]"},
+      {"fig13_roll_rate",
+       "Fig. 13: body rate wx",
+       "wx [deg/s]",
+       {StateQuantity("wx", hl20::kWx, deg)},
+       R},
+      {"fig14_pitch_rate",
+       "Fig. 14: body rate wy",
+       "wy [deg/s]",
+       {StateQuantity("wy", hl20::kWy, deg)},
+       R},
+      {"fig15_yaw_rate",
+       "Fig. 15: body rate wz",
+       "wz [deg/s]",
+       {StateQuantity("wz", hl20::kWz, deg)},
+       R},
+      {"fig16_quaternion",
+       "Fig. 16: quaternion",
+       "e1, e2, e3, e4 [-]",
        {StateQuantity("e1", hl20::kE1, 1.0), StateQuantity("e2", hl20::kE2, 1.0),
         StateQuantity("e3", hl20::kE3, 1.0), StateQuantity("e4", hl20::kE4, 1.0)},
        R},
-      {"fig17_quaternion_norm", "Fig. 17: quaternion norm", "|e| [-]", {QuaternionNorm()},
+      {"fig17_quaternion_norm",
+       "Fig. 17: quaternion norm",
+       "|e| [-]",
+       {QuaternionNorm()},
        R},
-      {"fig18_angle_of_attack", "Fig. 18: angle of attack", "alpha [deg]",
-       {AngleQuantity("alpha", &A::alpha)}, R},
-      {"fig19_sideslip", "Fig. 19: sideslip angle", "beta [deg]",
-       {AngleQuantity("beta", &A::beta)}, R},
-      {"fig20_bank", "Fig. 20: bank angle", "sigma [deg]",
-       {AngleQuantity("sigma", &A::sigma)}, R},
-      {"fig21_upper_body_flaps", "Fig. 21: upper body flaps", "deflection [deg]",
-       {ControlQuantity("d_bful", 0), ControlQuantity("d_bfur", 1)}, C, false},
-      {"fig22_lower_body_flaps", "Fig. 22: lower body flaps", "deflection [deg]",
-       {ControlQuantity("d_bfll", 2), ControlQuantity("d_bflr", 3)}, C, false},
-      {"fig23_elevons", "Fig. 23: elevons (wing flaps)", "deflection [deg]",
-       {ControlQuantity("d_wfl", 4), ControlQuantity("d_wfr", 5)}, C, false},
-      {"fig24_rudder", "Fig. 24: rudder", "deflection [deg]", {ControlQuantity("d_r", 6)},
-       C, false},
+      {"fig18_angle_of_attack",
+       "Fig. 18: angle of attack",
+       "alpha [deg]",
+       {AngleQuantity("alpha", &A::alpha)},
+       R},
+      {"fig19_sideslip",
+       "Fig. 19: sideslip angle",
+       "beta [deg]",
+       {AngleQuantity("beta", &A::beta)},
+       R},
+      {"fig20_bank",
+       "Fig. 20: bank angle",
+       "sigma [deg]",
+       {AngleQuantity("sigma", &A::sigma)},
+       R},
+      {"fig21_upper_body_flaps",
+       "Fig. 21: upper body flaps",
+       "deflection [deg]",
+       {ControlQuantity("d_bful", 0), ControlQuantity("d_bfur", 1)},
+       C,
+       false},
+      {"fig22_lower_body_flaps",
+       "Fig. 22: lower body flaps",
+       "deflection [deg]",
+       {ControlQuantity("d_bfll", 2), ControlQuantity("d_bflr", 3)},
+       C,
+       false},
+      {"fig23_elevons",
+       "Fig. 23: elevons (wing flaps)",
+       "deflection [deg]",
+       {ControlQuantity("d_wfl", 4), ControlQuantity("d_wfr", 5)},
+       C,
+       false},
+      {"fig24_rudder",
+       "Fig. 24: rudder",
+       "deflection [deg]",
+       {ControlQuantity("d_r", 6)},
+       C,
+       false},
   };
 }
 
@@ -243,7 +308,8 @@ SpyPanel SchemeSparsity(const Hl20Problem& problem, const Scheme& scheme) {
     for (int c : s.columns[r]) panel.nonzeros.emplace_back(r, c);
   }
   panel.title = scheme.Describe() + ": " + std::to_string(s.rows) + " x " +
-                std::to_string(s.cols) + ", " + std::to_string(s.nonzeros()) + " nonzeros";
+                std::to_string(s.cols) + ", " + std::to_string(s.nonzeros()) +
+                " nonzeros";
   return panel;
 }
 
@@ -269,8 +335,9 @@ PlotRequest BuildRequest(const Hl20Solution& s, const PlotOptions& o) {
            SchemeSparsity(s.problem, TwoTimescaleScheme(2, 12, 4))};
   r.page_title = "HL-20 approach and landing, " + s.data.scheme().Describe();
   r.page_notes = {
-      "solution " + o.solution_file + ": V(tf) = " + Format("%.4f", s.data.objective_value) +
-          " m/s, final time " + Format("%.3f", s.data.final_time) + " s, " +
+      "solution " + o.solution_file +
+          ": V(tf) = " + Format("%.4f", s.data.objective_value) + " m/s, final time " +
+          Format("%.3f", s.data.final_time) + " s, " +
           (s.data.status.converged ? "converged" : "NOT converged") + ", " +
           (s.data.status.feasible ? "feasible" : "NOT feasible") + ".",
       "Lines: the transcription's interpolants (each group's segment quintic, the "

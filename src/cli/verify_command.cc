@@ -43,9 +43,8 @@ int Run(const VerifyOptions& o) {
     j["final_time"] = s.data.final_time;
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << o.solution_file << ": " << s.data.scheme().Describe()
-              << ", final time " << s.data.final_time << " s, checked against "
-              << s.problem_source << "\n"
+    std::cout << o.solution_file << ": " << s.data.scheme().Describe() << ", final time "
+              << s.data.final_time << " s, checked against " << s.problem_source << "\n"
               << Describe(report);
   }
   return report.ok() ? kExitOk : kExitNotConverged;
