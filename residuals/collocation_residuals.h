@@ -222,30 +222,22 @@ class BoundViolationCost : public ceres::CostFunction {
 };
 
 // The homotopy's upper bound on the objective state at the final node:
-// r = max(x_k - target, 0) / scale, or r = (x_k - target) / scale while *pinned (the
-// bound as an equality: smooth, so Gauss-Newton does not chatter across the hinge's
-// kink). Target and mode are read through pointers so that they can change between
-// solves.
+// r = max(x_k - target, 0) / scale, target read through a pointer so that it can move
+// between solves.
 class ObjectiveBoundCost : public ceres::CostFunction {
  public:
-  ObjectiveBoundCost(int block_size, int component, const double* target,
-                     const bool* pinned, double scale)
-      : block_size_(block_size),
-        component_(component),
-        target_(target),
-        pinned_(pinned),
-        scale_(scale) {
+  ObjectiveBoundCost(int block_size, int component, const double* target, double scale)
+      : block_size_(block_size), component_(component), target_(target), scale_(scale) {
     set_num_residuals(1);
     mutable_parameter_block_sizes()->push_back(block_size_);
   }
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
     const double excess = parameters[0][component_] - *target_;
-    const bool active = excess > 0 || (pinned_ != nullptr && *pinned_);
-    residuals[0] = active ? excess / scale_ : 0.0;
+    residuals[0] = excess > 0 ? excess / scale_ : 0.0;
     if (jacobians != nullptr && jacobians[0] != nullptr) {
       std::fill(jacobians[0], jacobians[0] + block_size_, 0.0);
-      if (active) jacobians[0][component_] = 1.0 / scale_;
+      if (excess > 0) jacobians[0][component_] = 1.0 / scale_;
     }
     return true;
   }
@@ -253,7 +245,6 @@ class ObjectiveBoundCost : public ceres::CostFunction {
  private:
   int block_size_, component_;
   const double* target_;
-  const bool* pinned_;
   double scale_;
 };
 

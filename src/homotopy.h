@@ -43,8 +43,6 @@ struct HomotopySettings {
   // A step stops once feasible at this fraction of those tolerances: the margin keeps the
   // point feasible when it is restored and re-checked.
   double stop_margin = 0.1;
-  // Bound steps hold the objective at the target (an equality) instead of below it.
-  bool pin_objective = false;
 };
 
 struct HomotopyStep {
@@ -108,9 +106,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   const ProblemSpec& spec = problem.spec();
   double target = std::numeric_limits<double>::infinity();
   TranscriptionOptions options;
-  bool pinned = false;
   options.objective_upper_bound = &target;
-  options.objective_pinned = &pinned;
   Transcription t = BuildTranscription(problem, map, layout, options);
 
   // Not a structured binding: C++17 lambdas cannot capture those.
@@ -181,9 +177,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (std::isfinite(lo) && hi - lo <= settings.bracket) break;
     target = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - step;
     std::copy(best.begin(), best.end(), values);
-    pinned = settings.pin_objective;
     HomotopyStep s = solve("bound", settings.step_iterations);
-    pinned = false;
     if (!s.feasible && s.objective < hi - 0.1 * settings.bracket && s.cost < 1e-8) {
       // A step that moved V(tf) down but stalled short of the tolerances: hold the bound
       // where it got to and polish; the tail converges fast once the bound is inactive.

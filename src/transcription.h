@@ -32,9 +32,6 @@ struct TranscriptionOptions {
   // for the problem's objective state k (ProblemSpec::objective_state); the target can be
   // changed between solves without rebuilding.
   const double* objective_upper_bound = nullptr;
-  // While this points to true, that residual is (x_k(T) - *objective_upper_bound) / scale:
-  // the bound held as an equality.
-  const bool* objective_pinned = nullptr;
 };
 
 // What one residual block is, for reports and Jacobian row labels.

@@ -170,8 +170,7 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
                         {q.name + "(T)"},  {spec.objective_bound_scale}, nullptr};
     label.id = p.AddResidualBlock(
         new ObjectiveBoundCost(layout->num_states(group), component,
-                               options.objective_upper_bound, options.objective_pinned,
-                               spec.objective_bound_scale),
+                               options.objective_upper_bound, spec.objective_bound_scale),
         nullptr, layout->state(group, node));
     t.residuals.push_back(label);
   }
