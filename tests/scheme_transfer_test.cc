@@ -1,0 +1,66 @@
+// A multi-rate point carried onto the standard scheme of its fine grid keeps its
+// trajectory: exact for quintic states and quartic controls.
+#include "src/scheme_transfer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "src/scheme.h"
+#include "tests/polynomial_problem.h"
+
+namespace ttc {
+namespace {
+
+using testing_problems::PolynomialProblem;
+using testing_problems::Quartic;
+
+void FillExact(const PolynomialProblem& problem, double T, VariableLayout* layout) {
+  *layout->final_time() = T;
+  for (int g = 0; g < layout->num_groups(); ++g) {
+    const int first = problem.spec().first_state_of_group(g);
+    for (int n = 0; n < layout->grid(g).num_nodes(); ++n) {
+      for (int k = 0; k < layout->num_states(g); ++k) {
+        layout->state(g, n)[k] = problem.P(layout->grid(g).node_tau[n] * T, first + k);
+      }
+    }
+  }
+  for (int p = 0; p < layout->num_control_points(); ++p) {
+    layout->control(p)[0] = Quartic(layout->control_grid().control_tau[p] * T);
+  }
+}
+
+TEST(SchemeTransfer, QuinticStatesAndQuarticControlsArriveExactly) {
+  const PolynomialProblem problem;
+  const double T = 1.3;
+  auto from = MakeLayout(problem.spec(), TwoTimescaleScheme(2, 3, 4));
+  auto from_map = MakeCrossGridMap(*from);
+  FillExact(problem, T, from.get());
+  auto to = MakeLayout(problem.spec(), StandardScheme(2, 12));
+  TransferToFinestGrid(problem, *from, *from_map, to.get());
+
+  auto expected = MakeLayout(problem.spec(), StandardScheme(2, 12));
+  FillExact(problem, T, expected.get());
+  ASSERT_EQ(to->num_parameters(), expected->num_parameters());
+  double worst = 0;
+  for (int i = 0; i < to->num_parameters(); ++i) {
+    worst = std::max(worst, std::abs(to->state(0, 0)[i] - expected->state(0, 0)[i]));
+  }
+  EXPECT_LT(worst, 1e-12);
+  // The fine group is copied, not interpolated.
+  for (int n = 0; n < to->grid(1).num_nodes(); ++n) {
+    EXPECT_EQ(to->state(1, n)[0], from->state(1, n)[0]);
+  }
+}
+
+TEST(SchemeTransfer, RejectsATargetOffTheFineGrid) {
+  const PolynomialProblem problem;
+  auto from = MakeLayout(problem.spec(), TwoTimescaleScheme(2, 3, 4));
+  auto from_map = MakeCrossGridMap(*from);
+  auto to = MakeLayout(problem.spec(), StandardScheme(2, 6));
+  EXPECT_THROW(TransferToFinestGrid(problem, *from, *from_map, to.get()),
+               std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ttc
