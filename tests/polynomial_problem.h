@@ -6,6 +6,7 @@
 #include <array>
 
 #include "src/problem_spec.h"
+#include "src/variable_layout.h"
 
 namespace ttc::testing_problems {
 
@@ -35,6 +36,23 @@ struct PolynomialProblem {
 
 inline double Quartic(double t) {
   return 1.0 - 0.5 * t + 0.3 * t * t - 0.2 * t * t * t + 0.05 * t * t * t * t;
+}
+
+// Every node at the quintic, every control point at the quartic, final time T.
+inline void FillExact(const PolynomialProblem& problem, double T,
+                      VariableLayout* layout) {
+  *layout->final_time() = T;
+  for (int g = 0; g < layout->num_groups(); ++g) {
+    const int first = problem.spec().first_state_of_group(g);
+    for (int n = 0; n < layout->grid(g).num_nodes(); ++n) {
+      for (int k = 0; k < layout->num_states(g); ++k) {
+        layout->state(g, n)[k] = problem.P(layout->grid(g).node_tau[n] * T, first + k);
+      }
+    }
+  }
+  for (int p = 0; p < layout->num_control_points(); ++p) {
+    layout->control(p)[0] = Quartic(layout->control_grid().control_tau[p] * T);
+  }
 }
 
 }  // namespace ttc::testing_problems

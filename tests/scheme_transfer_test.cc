@@ -12,23 +12,8 @@
 namespace ttc {
 namespace {
 
+using testing_problems::FillExact;
 using testing_problems::PolynomialProblem;
-using testing_problems::Quartic;
-
-void FillExact(const PolynomialProblem& problem, double T, VariableLayout* layout) {
-  *layout->final_time() = T;
-  for (int g = 0; g < layout->num_groups(); ++g) {
-    const int first = problem.spec().first_state_of_group(g);
-    for (int n = 0; n < layout->grid(g).num_nodes(); ++n) {
-      for (int k = 0; k < layout->num_states(g); ++k) {
-        layout->state(g, n)[k] = problem.P(layout->grid(g).node_tau[n] * T, first + k);
-      }
-    }
-  }
-  for (int p = 0; p < layout->num_control_points(); ++p) {
-    layout->control(p)[0] = Quartic(layout->control_grid().control_tau[p] * T);
-  }
-}
 
 TEST(SchemeTransfer, QuinticStatesAndQuarticControlsArriveExactly) {
   const PolynomialProblem problem;
