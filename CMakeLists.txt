@@ -15,6 +15,17 @@ find_package(nlohmann_json 3 REQUIRED)
 
 option(TTC_BUILD_TESTS "Build the unit tests" ON)
 option(TTC_BUILD_BENCH "Build the benchmarks" ON)
+option(TTC_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (clang only)" OFF)
+
+# TTC_SANITIZE=address,undefined builds everything of this project (not Ceres, glog or
+# the other libraries, which stay uninstrumented) with those sanitizers, stopping at
+# the first report so that a test or CI run fails on it.
+set(TTC_SANITIZE "" CACHE STRING "Sanitizers for -fsanitize=, e.g. address,undefined")
+if(TTC_SANITIZE)
+  add_compile_options(-fsanitize=${TTC_SANITIZE} -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${TTC_SANITIZE})
+endif()
 
 # aero/: TM-4302 model and atmosphere, header-only templates with no Ceres dependency.
 add_library(ttc_aero INTERFACE)
@@ -39,6 +50,7 @@ add_library(ttc_core STATIC
   src/scheme.cc
   src/jacobian_structure.cc
   src/atomic_file.cc
+  src/interrupt.cc
   src/solver_options.cc
   src/solution_file.cc
   problems/hl20/hl20_problem_file.cc
@@ -90,4 +102,7 @@ if(TTC_BUILD_TESTS)
 endif()
 if(TTC_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(TTC_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()

@@ -11,6 +11,7 @@ packages=(
   libcli11-dev nlohmann-json3-dev
   libboost-dev
   python3 python3-scipy  # independent Matrix Market reader in the tests
+  clang libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes (a Recommends of clang)
 )
 
 SUDO=""

@@ -29,6 +29,10 @@ struct HomotopySettings {
   // Feasible means: max scaled defect and every violation (own units) at most these.
   double defect_tolerance = 1e-6;
   double violation_tolerance = 1e-6;
+  // Polled every solver iteration; true ends the solve there (the parameters hold its
+  // best iterate) and the homotopy after it, which returns the last feasible point
+  // (or, in the feasibility stage, that best iterate).
+  std::function<bool()> stop_requested;
 };
 
 struct HomotopyStep {
@@ -45,6 +49,8 @@ struct HomotopyStep {
 struct HomotopyResult {
   bool converged = false;  // optimum bracketed to `bracket`
   bool feasible = false;   // the returned point, checked
+  // Stopped by settings.stop_requested.
+  bool interrupted = false;
   double objective = 0;
   double lower_bracket = -std::numeric_limits<double>::infinity();
   int solver_iterations = 0;
@@ -81,6 +87,21 @@ class StopRule : public ceres::IterationCallback {
   int best_iteration_ = 0;
 };
 
+// Ends a solve when asked to, with the best iterate in the parameter blocks. Not
+// SOLVER_ABORT: Ceres 2.1 then leaves the blocks at the solve's starting point, even with
+// update_state_every_iteration (tests/interrupt_test.cc shows both).
+class StopRequest : public ceres::IterationCallback {
+ public:
+  explicit StopRequest(const std::function<bool()>& requested) : requested_(requested) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return requested_ && requested_() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+                                      : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::function<bool()>& requested_;
+};
+
 }  // namespace internal
 
 // `layout` holds the guess on entry and the best feasible point found on return.
@@ -109,11 +130,14 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     SolverSettings s = stage == "feasibility" ? settings.solver : settings.step_solver;
     s.max_iterations = max_iterations;
     ceres::Solver::Options o = MakeSolverOptions(s);
+    internal::StopRequest stop_request(settings.stop_requested);
     internal::StopRule stop(t, s.residual_tolerance, 100);
+    o.callbacks.push_back(&stop_request);
     o.callbacks.push_back(&stop);
     o.update_state_every_iteration = true;
     ceres::Solver::Summary summary;
     ceres::Solve(o, t.problem.get(), &summary);
+    if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
     HomotopyStep step;
     step.step = static_cast<int>(result.steps.size());
     step.stage = stage;
@@ -146,16 +170,19 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   best.assign(values, values + n);
   double hi = first.objective, lo = -std::numeric_limits<double>::infinity();
   double step = settings.first_step;
-  while (static_cast<int>(result.steps.size()) < settings.max_steps) {
+  while (!result.interrupted &&
+         static_cast<int>(result.steps.size()) < settings.max_steps) {
     if (std::isfinite(lo) && hi - lo <= settings.bracket) break;
     target = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - step;
     std::copy(best.begin(), best.end(), values);
     HomotopyStep s = solve("bound", settings.step_iterations);
+    if (result.interrupted) break;  // a step cut short says nothing about its bound
     if (!s.feasible && s.objective < hi - 0.1 * settings.bracket && s.cost < 1e-8) {
       // A step that moved V(tf) down but stalled short of the tolerances: hold the bound
       // where it got to and polish; the tail converges fast once the bound is inactive.
       target = s.objective + settings.violation_tolerance;
       s = solve("polish", settings.step_iterations);
+      if (result.interrupted) break;
     }
     if (s.feasible) {
       hi = std::min(s.objective, target);
@@ -172,7 +199,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       result.report.feasible(settings.defect_tolerance, settings.violation_tolerance);
   result.objective = objective();
   result.lower_bracket = lo;
-  result.converged = result.feasible && std::isfinite(lo) && hi - lo <= settings.bracket;
+  result.converged = result.feasible && !result.interrupted && std::isfinite(lo) &&
+                     hi - lo <= settings.bracket;
   char buffer[200];
   if (result.converged) {
     // "not reached": a step that did not converge within its iterations counts as

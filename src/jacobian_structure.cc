@@ -139,8 +139,9 @@ void WriteMatrixMarket(const JacobianStructure& s,
     labels.stream() << "row," << r + 1 << "," << CsvField(s.row_labels[r]) << "\n";
   for (int c = 0; c < s.cols; ++c)
     labels.stream() << "column," << c + 1 << "," << CsvField(s.col_labels[c]) << "\n";
-  mtx.Commit();
+  // The labels first: whoever sees the new matrix sees its labels too.
   labels.Commit();
+  mtx.Commit();
 }
 
 }  // namespace ttc

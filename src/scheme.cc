@@ -18,8 +18,11 @@ Scheme StandardScheme(int num_groups, int segments) {
 
 Scheme TwoTimescaleScheme(int num_groups, int segments, int ratio) {
   Scheme s{"two-timescale", {}};
-  int n = segments;
-  for (int g = 0; g < num_groups; ++g, n *= ratio) s.segments.push_back(n);
+  // No multiplication past the last group: it could overflow an int.
+  for (int g = 0, n = segments; g < num_groups; ++g) {
+    s.segments.push_back(n);
+    if (g + 1 < num_groups) n *= ratio;
+  }
   return s;
 }
 

@@ -130,8 +130,11 @@ void WriteSolution(const nlohmann::json& solution, const ProblemSpec& spec,
     }
     out << "\n";
   }
-  json_file.Commit();
+  // Each file is atomic, the set is not: the JSON goes last, so that whoever sees a new
+  // solution.json sees the CSVs of the same solve beside it (an interruption between
+  // renames leaves new CSVs beside the previous JSON, never a half-written file).
   for (auto& csv : csvs) csv->Commit();
+  json_file.Commit();
 }
 
 }  // namespace ttc

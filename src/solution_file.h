@@ -32,7 +32,8 @@ nlohmann::json SolutionJson(const ProblemSpec& spec, const Scheme& scheme,
                             const SolutionStatus& status, const SolutionSize& size);
 
 // Writes DIR/STEM.json and DIR/STEM_<group>.csv, DIR/STEM_controls.csv; angles in the
-// CSVs in degrees (columns *_deg, body rates *_deg_s).
+// CSVs in degrees (columns *_deg, body rates *_deg_s). Each file is written to a
+// temporary in DIR and renamed into place (src/atomic_file.h), the JSON last.
 void WriteSolution(const nlohmann::json& solution, const ProblemSpec& spec,
                    const VariableLayout& layout, const std::string& directory,
                    const std::string& stem);

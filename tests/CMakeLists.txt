@@ -4,14 +4,22 @@ include(GoogleTest)
 
 set(TTC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
-# ttc_add_test(NAME [LIBS ...]): tests/NAME.cc is one GoogleTest executable; every TEST in
-# it becomes its own ctest entry.
+# ttc_add_test(NAME [LIBS ...] [SLOW FILTER]): tests/NAME.cc is one GoogleTest
+# executable; every TEST in it becomes its own ctest entry. Those matching the gtest
+# filter SLOW (the long end-to-end solves) get the label "slow", which CI's sanitizer
+# build leaves out (ctest -LE slow) to stay within CI's time.
 function(ttc_add_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS" ${ARGN})
+  cmake_parse_arguments(ARG "" "SLOW" "LIBS" ${ARGN})
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE ttc_core GTest::gtest GTest::gtest_main ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE TTC_TEST_DATA_DIR="${TTC_TEST_DATA_DIR}")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_SLOW)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SLOW}"
+                         PROPERTIES LABELS slow)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SLOW}")
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 ttc_add_test(atmosphere_test)
@@ -28,9 +36,13 @@ ttc_add_test(transcription_test)
 ttc_add_test(cross_grid_map_test)
 ttc_add_test(collocation_residuals_test)
 ttc_add_test(hl20_point_mass_test)
+ttc_add_test(hl20_problem_file_test)
+target_compile_definitions(hl20_problem_file_test PRIVATE
+                           TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ttc_add_test(interrupt_test)
 ttc_add_test(cli_test)
 target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
-ttc_add_test(solve_test)
+ttc_add_test(solve_test SLOW "Solve.ReducedMesh*")
 target_compile_definitions(solve_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>"
                            TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            TTC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -1,13 +1,24 @@
 // End to end: `ttc solve` on a reduced mesh converges, and the returned point is checked
 // from the solution file alone, without the solver's own report.
+#include <fcntl.h>
 #include <gtest/gtest.h>
+#include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 #include <string>
+#include <thread>
+#include <vector>
 
 #include "problems/hl20/attitude.h"
 #include "problems/hl20/dynamics.h"
@@ -27,6 +38,163 @@ int RunTtc(const std::string& args) {
 nlohmann::json ReadJson(const std::string& path) {
   std::ifstream in(path);
   return nlohmann::json::parse(in);
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+std::string DefaultProblem() {
+  return std::string(TTC_SOURCE_DIR) + "/problems/hl20/hl20.json";
+}
+
+// A fresh, empty folder for one test's outputs.
+std::string FreshDir(const std::string& name) {
+  const std::string dir = std::string(TTC_TEST_OUTPUT_DIR) + "/" + name;
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// `ttc ARGS...` as a child process, its stderr to `stderr_path` (no shell between, so
+// that a signal reaches ttc itself).
+pid_t SpawnTtc(const std::vector<std::string>& args,
+               const std::string& stderr_path = "/dev/null") {
+  std::vector<char*> argv = {const_cast<char*>(TTC_BINARY)};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, stderr_path.c_str(),
+                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  pid_t pid = -1;
+  const int error =
+      posix_spawn(&pid, TTC_BINARY, &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return error == 0 ? pid : -1;
+}
+
+// The child's exit code, or -signal if a signal ended it.
+int WaitForExit(pid_t pid) {
+  int status = 0;
+  if (waitpid(pid, &status, 0) != pid) return -1000;
+  if (WIFSIGNALED(status)) return -WTERMSIG(status);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1000;
+}
+
+// Waits until the file at `path` has a line starting with `prefix`; returns that line.
+std::string WaitForLine(const std::string& path, const std::string& prefix,
+                        std::chrono::seconds timeout) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    std::istringstream lines(ReadText(path));
+    for (std::string line; std::getline(lines, line);) {
+      if (line.rfind(prefix, 0) == 0 && !lines.eof()) return line;  // a whole line
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return "";
+}
+
+std::vector<std::string> FilesIn(const std::string& dir) {
+  std::vector<std::string> names;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+struct Interruption {
+  int signal;
+  std::vector<std::string> mesh;  // --segments and --ratio
+  std::string after_line;         // progress line (prefix) after which to signal
+  std::chrono::milliseconds delay;
+};
+
+// Starts a solve, signals it once it has printed `after_line` and `delay` more has
+// passed, and checks what it left: complete files that hold a whole iterate.
+nlohmann::json InterruptSolve(const Interruption& how, int expected_exit) {
+  const std::string dir = FreshDir("interrupted_" + std::to_string(how.signal));
+  const std::string out = dir + "/out", progress = dir + "/stderr.txt";
+  std::vector<std::string> args = {"solve", DefaultProblem(), "--out", out};
+  args.insert(args.end(), how.mesh.begin(), how.mesh.end());
+  const pid_t pid = SpawnTtc(args, progress);
+  EXPECT_GT(pid, 0);
+  if (pid <= 0) return {};
+  const std::string line =
+      WaitForLine(progress, how.after_line, std::chrono::seconds(300));
+  EXPECT_FALSE(line.empty()) << "no line '" << how.after_line << "' in " << progress;
+  std::this_thread::sleep_for(how.delay);
+  EXPECT_EQ(kill(pid, how.signal), 0);
+  EXPECT_EQ(WaitForExit(pid), expected_exit) << ReadText(progress);
+
+  // Complete files only: the JSON and the three CSVs, no temporary left behind.
+  EXPECT_EQ(FilesIn(out), (std::vector<std::string>{
+                              "solution.json", "solution_controls.csv",
+                              "solution_rotational.csv", "solution_translational.csv"}));
+  const nlohmann::json s = ReadJson(out + "/solution.json");  // throws if cut short
+  EXPECT_FALSE(s["status"]["converged"].get<bool>());
+  const std::string message = s["status"]["message"].get<std::string>();
+  const std::string name = how.signal == SIGINT ? "SIGINT" : "SIGTERM";
+  EXPECT_EQ(message.rfind("interrupted by " + name + " in step ", 0), 0u) << message;
+  // A whole iterate: every node of both groups and every control point, finite.
+  const auto& groups = s["scheme"]["groups"];
+  for (const auto& g : groups) {
+    const auto& x = s["nodes"][g["name"].get<std::string>()]["x"];
+    EXPECT_EQ(x.size(), 2 * g["segments"].get<size_t>() + 1);
+    for (const auto& row : x) {
+      for (const auto& v : row) EXPECT_TRUE(std::isfinite(v.get<double>()));
+    }
+  }
+  EXPECT_EQ(s["control_points"]["u"].size(), 4 * groups[0]["segments"].get<size_t>() + 1);
+  return s;
+}
+
+TEST(Solve, SigintDuringTheDefaultSolveSavesTheIterateAndExits130) {
+  // The header line comes just before the solver starts; 3 s later it is at work in
+  // the feasibility stage of the 12/48 mesh (tens of seconds).
+  InterruptSolve({SIGINT, {}, "step stage", std::chrono::seconds(3)}, 130);
+}
+
+TEST(Solve, SigtermDuringTheHomotopySavesTheLastFeasiblePointAndExits143) {
+  // 3/6 is feasible after its first stage (step 0) and then takes several seconds of
+  // homotopy steps: the signal lands in one of them.
+  const nlohmann::json s = InterruptSolve({SIGTERM,
+                                           {"--segments", "3", "--ratio", "2"},
+                                           "   0 feasibility",
+                                           std::chrono::milliseconds(200)},
+                                          143);
+  const std::string message = s["status"]["message"].get<std::string>();
+  EXPECT_NE(message.find("saved the last feasible point"), std::string::npos) << message;
+  EXPECT_TRUE(s["status"]["feasible"].get<bool>());  // checked at the saved point
+  EXPECT_LE(s["status"]["max_scaled_defect"].get<double>(), 1e-6);
+}
+
+// With one thread (src/solver_options.cc) a solve is a pure function of its input:
+// two runs write the same bytes, apart from the wall time.
+TEST(Solve, TwoRunsWriteIdenticalFilesApartFromTheWallTime) {
+  const std::string dir = FreshDir("determinism");
+  std::vector<std::string> texts;
+  for (const char* run : {"a", "b"}) {
+    const std::string out = dir + "/" + run;
+    // 3/6 converges in 6 steps (feasible, infeasible and bisection steps), ~5 s.
+    const pid_t pid = SpawnTtc({"solve", DefaultProblem(), "--segments", "3", "--ratio",
+                                "2", "--quiet", "--out", out});
+    ASSERT_GT(pid, 0);
+    ASSERT_EQ(WaitForExit(pid), 0);
+    std::string json = ReadText(out + "/solution.json");
+    const std::regex wall_time("\"wall_time_s\": [^,\n]+");
+    ASSERT_TRUE(std::regex_search(json, wall_time));
+    texts.push_back(std::regex_replace(json, wall_time, "\"wall_time_s\": (masked)"));
+    for (const char* csv : {"translational", "rotational", "controls"})
+      texts.back() += ReadText(out + "/solution_" + std::string(csv) + ".csv");
+  }
+  EXPECT_GT(texts[0].size(), 1000u);
+  EXPECT_TRUE(texts[0] == texts[1]) << "the two runs differ";
+  EXPECT_GE(ReadJson(dir + "/a/solution.json")["status"]["homotopy_steps"].get<int>(), 3);
 }
 
 TEST(Solve, ReducedMeshConvergesAndIsFeasibleFromTheFile) {
@@ -140,8 +308,26 @@ TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
     const std::string out = dir + "/out_" + c.name;
     EXPECT_EQ(RunTtc("solve " + file + " --quiet --out " + out + " 2>/dev/null"), 2)
         << c.name;
-    std::ifstream written(out + "/solution.json");
-    EXPECT_FALSE(written.good()) << c.name << " wrote a solution file";
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.name << " created " << out;
+  }
+  // Text that no JSON value holds: a number beyond a double, a duplicate key.
+  std::string text = good.dump();
+  const std::string h_upper = "\"upper\":10000.0";
+  ASSERT_NE(text.find(h_upper), std::string::npos);
+  for (const auto& [name, replacement] :
+       {std::pair{"infinite", "\"upper\":1e999"},
+        std::pair{"duplicate", "\"upper\":10000.0,\"upper\":5.0"}}) {
+    const std::string file = dir + "/" + name + ".json";
+    std::ofstream(file) << std::string(text).replace(text.find(h_upper), h_upper.size(),
+                                                     replacement);
+    // An existing output folder is left as it was.
+    const std::string out = dir + "/out_" + name;
+    std::filesystem::create_directories(out);
+    std::ofstream(out + "/solution.json") << "previous";
+    EXPECT_EQ(RunTtc("solve " + file + " --quiet --out " + out + " 2>/dev/null"), 2)
+        << name;
+    EXPECT_EQ(ReadText(out + "/solution.json"), "previous") << name;
+    EXPECT_EQ(FilesIn(out).size(), 1u) << name;
   }
   std::ofstream(dir + "/not_json.json") << "{ this is not json";
   EXPECT_EQ(

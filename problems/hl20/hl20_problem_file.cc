@@ -1,20 +1,114 @@
 #include "problems/hl20/hl20_problem_file.h"
 
+#include <climits>
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
+#include <sstream>
+#include <vector>
 
 namespace ttc::hl20 {
 namespace {
 
 using nlohmann::json;
 
+// Problem files nest four deep; anything far deeper is not one, and is refused before
+// it costs memory.
+constexpr int kMaxDepth = 32;
+
+// Follows the parser through the document so that errors it cannot see in the parsed
+// tree (duplicate keys, which nlohmann::json resolves silently to the last value) and
+// errors raised while lexing (a number that overflows a double, a syntax error) name
+// the field where they happened.
+class PathTracker {
+ public:
+  bool operator()(int depth, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        if (depth >= kMaxDepth) throw ProblemFileError(Path(), "nested too deeply");
+        frames_.push_back({event == json::parse_event_t::object_start, NextName()});
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        frames_.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        Frame& f = frames_.back();
+        f.pending_key = parsed.get<std::string>();
+        if (!f.keys.insert(f.pending_key).second)
+          throw ProblemFileError(Path(), "duplicate key");
+        break;
+      }
+      case json::parse_event_t::value:
+        if (!frames_.empty() && !frames_.back().object) ++frames_.back().next_index;
+        break;
+    }
+    return true;
+  }
+
+  // Where the parser is: the enclosing keys and the key (or index) being read.
+  std::string Path() const {
+    std::string path;
+    for (const Frame& f : frames_) path += Join(f.name);
+    if (!frames_.empty()) {
+      const Frame& f = frames_.back();
+      path += Join(f.object ? f.pending_key : "[" + std::to_string(f.next_index) + "]");
+    }
+    std::string trimmed = path.empty() || path[0] != '.' ? path : path.substr(1);
+    return trimmed.empty() ? "(document)" : trimmed;
+  }
+
+ private:
+  struct Frame {
+    bool object;
+    std::string name;  // as a child of its parent: a key, "[i]", or "" for the root
+    std::set<std::string> keys{};
+    std::string pending_key{};
+    int next_index = 0;
+  };
+  static std::string Join(const std::string& name) {
+    if (name.empty() || name[0] == '[') return name;
+    return "." + name;
+  }
+  std::string NextName() {
+    if (frames_.empty()) return "";
+    Frame& parent = frames_.back();
+    if (parent.object) return parent.pending_key;
+    return "[" + std::to_string(parent.next_index++) + "]";
+  }
+  std::vector<Frame> frames_;
+};
+
+json ParseJson(const std::string& text) {
+  PathTracker tracker;
+  try {
+    return json::parse(text, std::ref(tracker));
+  } catch (const json::out_of_range& e) {
+    // nlohmann::json refuses numbers beyond a double's range (406) rather than
+    // reading them as infinity.
+    throw ProblemFileError(tracker.Path(),
+                           std::string("is not a finite number (") + e.what() + ")");
+  } catch (const json::exception& e) {
+    throw ProblemFileError(tracker.Path(),
+                           std::string("not valid JSON here: ") + e.what());
+  }
+}
+
+std::string Quoted(const json& v) {
+  return v.is_string() ? "\"" + v.get<std::string>() + "\"" : v.dump();
+}
+
 // A JSON object being read: unknown keys, missing keys and wrong types are errors.
 class Reader {
  public:
   Reader(const json& j, std::string path) : j_(j), path_(std::move(path)) {
-    if (!j_.is_object()) throw ProblemFileError(path_, "must be an object");
+    if (!j_.is_object()) {
+      throw ProblemFileError(
+          path_.empty() ? "(document)" : path_,
+          "must be an object (got " + std::string(j_.type_name()) + ")");
+    }
   }
   ~Reader() noexcept(false) {
     if (std::uncaught_exceptions() > 0) return;
@@ -34,29 +128,58 @@ class Reader {
   }
   double Number(const std::string& key) {
     const json& v = Get(key);
-    if (!v.is_number()) throw ProblemFileError(Path(key), "must be a number");
+    if (!v.is_number()) throw WrongType(key, v, "a number");
     const double d = v.get<double>();
     if (!std::isfinite(d)) throw ProblemFileError(Path(key), "must be finite");
     return d;
   }
-  int Integer(const std::string& key) {
+  // An integer in [lowest, highest]; 4.0 is not one (a count is written as a count).
+  int Integer(const std::string& key, int lowest, int highest) {
     const json& v = Get(key);
-    if (!v.is_number_integer()) throw ProblemFileError(Path(key), "must be an integer");
-    return v.get<int>();
+    if (!v.is_number_integer()) throw WrongType(key, v, "an integer");
+    // Non-negative integers parse as unsigned, and may not fit an int64_t.
+    const bool in_range =
+        v.is_number_unsigned()
+            ? v.get<uint64_t>() <= static_cast<uint64_t>(highest) &&
+                  (lowest <= 0 || v.get<uint64_t>() >= static_cast<uint64_t>(lowest))
+            : v.get<int64_t>() >= lowest && v.get<int64_t>() <= highest;
+    if (!in_range) {
+      throw ProblemFileError(Path(key), "must be from " + std::to_string(lowest) +
+                                            " to " + std::to_string(highest) + " (got " +
+                                            v.dump() + ")");
+    }
+    return static_cast<int>(v.get<int64_t>());
   }
   std::string String(const std::string& key) {
     const json& v = Get(key);
-    if (!v.is_string()) throw ProblemFileError(Path(key), "must be a string");
+    if (!v.is_string()) throw WrongType(key, v, "a string");
     return v.get<std::string>();
+  }
+  // A string that must be one of `allowed`.
+  std::string Choice(const std::string& key, const std::vector<std::string>& allowed) {
+    const std::string s = String(key);
+    std::string list;
+    for (const std::string& a : allowed) {
+      if (s == a) return s;
+      list += (list.empty() ? "\"" : ", \"") + a + "\"";
+    }
+    throw ProblemFileError(Path(key), "must be " + list + " (got " + Quoted(s) + ")");
   }
   bool Bool(const std::string& key) {
     const json& v = Get(key);
-    if (!v.is_boolean()) throw ProblemFileError(Path(key), "must be true or false");
+    if (!v.is_boolean()) throw WrongType(key, v, "true or false");
     return v.get<bool>();
   }
   Reader Object(const std::string& key) { return Reader(Get(key), Path(key)); }
 
  private:
+  ProblemFileError WrongType(const std::string& key, const json& v,
+                             const std::string& expected) const {
+    return ProblemFileError(Path(key), "must be " + expected + " (got " +
+                                           std::string(v.type_name()) + " " + Quoted(v) +
+                                           ")");
+  }
+
   const json& j_;
   std::string path_;
   std::set<std::string> used_;
@@ -77,10 +200,29 @@ Key KeyOf(const std::string& name) {
   return {name, 1.0};
 }
 
+std::string Number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
 ScalarBounds ReadBounds(Reader r, double factor) {
-  ScalarBounds b{r.Number("lower") * factor, r.Number("upper") * factor};
-  if (b.lower > b.upper) throw ProblemFileError(r.Path("lower"), "is above upper");
-  return b;
+  const double lower = r.Number("lower"), upper = r.Number("upper");
+  if (lower > upper) {
+    throw ProblemFileError(r.Path("lower"),
+                           Number(lower) + " is above upper (" + Number(upper) + ")");
+  }
+  return {lower * factor, upper * factor};
+}
+
+// `value` (internal units) inside `bounds`, else an error at `path` in file units.
+void CheckInside(double value, const ScalarBounds& bounds, double to_internal,
+                 const std::string& path, const std::string& bounds_name) {
+  if (value >= bounds.lower && value <= bounds.upper) return;
+  throw ProblemFileError(path, Number(value / to_internal) + " is outside " +
+                                   bounds_name + " [" +
+                                   Number(bounds.lower / to_internal) + ", " +
+                                   Number(bounds.upper / to_internal) + "]");
 }
 
 int StateIndex(const ProblemSpec& spec, const std::string& key, const std::string& path) {
@@ -98,12 +240,13 @@ std::vector<FixedState> ReadConditions(const json& j, const std::string& path,
     const std::string p = path + "." + item.key();
     const int k = StateIndex(spec, item.key(), p);
     if (!item.value().is_number() || !std::isfinite(item.value().get<double>())) {
-      throw ProblemFileError(p, "must be a finite number");
+      throw ProblemFileError(p, "must be a finite number (got " +
+                                    std::string(item.value().type_name()) + " " +
+                                    Quoted(item.value()) + ")");
     }
-    const double v = item.value().get<double>() * KeyOf(spec.state(k).name).to_internal;
-    const ScalarBounds& b = spec.state(k).bounds;
-    if (v < b.lower || v > b.upper)
-      throw ProblemFileError(p, "is outside the state's bounds");
+    const Key key = KeyOf(spec.state(k).name);
+    const double v = item.value().get<double>() * key.to_internal;
+    CheckInside(v, spec.state(k).bounds, key.to_internal, p, "state_bounds." + key.key);
     out.push_back({k, v});
   }
   return out;
@@ -112,22 +255,18 @@ std::vector<FixedState> ReadConditions(const json& j, const std::string& path,
 }  // namespace
 
 Hl20Setup ReadHl20ProblemFile(const std::string& file) {
-  std::ifstream in(file);
-  if (!in) throw std::runtime_error("cannot read " + file);
-  json j;
-  try {
-    j = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw ProblemFileError("(file)", std::string("not valid JSON: ") + e.what());
-  }
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  if (!in || !(text << in.rdbuf())) throw std::runtime_error("cannot read " + file);
+  return ParseHl20Problem(text.str());
+}
+
+Hl20Setup ParseHl20Problem(const std::string& text) {
+  const json j = ParseJson(text);
   Hl20Setup setup;
   Reader root(j, "");
-  if (root.String("format") != "ttc-problem/1") {
-    throw ProblemFileError("format", "must be \"ttc-problem/1\"");
-  }
-  if (root.String("problem") != "hl20-approach-landing") {
-    throw ProblemFileError("problem", "must be \"hl20-approach-landing\"");
-  }
+  root.Choice("format", {"ttc-problem/1"});
+  root.Choice("problem", {"hl20-approach-landing"});
   root.String("source");
 
   Vehicle vehicle;
@@ -180,48 +319,57 @@ Hl20Setup ReadHl20ProblemFile(const std::string& file) {
   spec.final_time.bounds = ReadBounds(root.Object("final_time"), 1.0);
   if (spec.final_time.bounds.lower <= 0)
     throw ProblemFileError("final_time.lower", "must be positive");
-  if (root.String("objective") != "touchdown_velocity") {
-    throw ProblemFileError("objective", "must be \"touchdown_velocity\"");
-  }
+  root.Choice("objective", {"touchdown_velocity"});
   {
     Reader g = root.Object("guess");
     g.String("rule");
     setup.guess.final_time = g.Number("final_time");
-    if (setup.guess.final_time < spec.final_time.bounds.lower ||
-        setup.guess.final_time > spec.final_time.bounds.upper) {
-      throw ProblemFileError("guess.final_time", "is outside final_time's bounds");
-    }
+    CheckInside(setup.guess.final_time, spec.final_time.bounds, 1.0, g.Path("final_time"),
+                "final_time");
     for (const auto& [name, values] : {std::pair{"initial", &setup.guess.initial},
                                        std::pair{"final", &setup.guess.final}}) {
       Reader end = g.Object(name);
       for (int k = 0; k < kNumTranslationalStates; ++k) {
         const Key key = KeyOf(spec.state(k).name);
         (*values)[k] = end.Number(key.key) * key.to_internal;
-        const ScalarBounds& b = spec.state(k).bounds;
-        if ((*values)[k] < b.lower || (*values)[k] > b.upper) {
-          throw ProblemFileError(end.Path(key.key), "is outside the state's bounds");
-        }
+        CheckInside((*values)[k], spec.state(k).bounds, key.to_internal,
+                    end.Path(key.key), "state_bounds." + key.key);
       }
     }
     Reader alpha = g.Object("alpha_deg");
-    setup.guess.alpha_initial = alpha.Number("initial") * kRadPerDeg;
-    setup.guess.alpha_final = alpha.Number("final") * kRadPerDeg;
+    const ScalarBounds& alpha_bounds =
+        spec.path_constraints[Hl20Problem::kPathAlpha].bounds;
+    for (const auto& [name, value] : {std::pair{"initial", &setup.guess.alpha_initial},
+                                      std::pair{"final", &setup.guess.alpha_final}}) {
+      *value = alpha.Number(name) * kRadPerDeg;
+      CheckInside(*value, alpha_bounds, kRadPerDeg, alpha.Path(name),
+                  "path_constraints.alpha_deg");
+    }
   }
   {
     Reader s = root.Object("scheme");
-    const std::string name = s.String("name");
-    const int segments = s.Integer("segments");
-    if (segments <= 0) throw ProblemFileError("scheme.segments", "must be positive");
+    const std::string name = s.Choice("name", {"standard", "two-timescale"});
+    const int segments = s.Integer("segments", 1, kMaxSegments);
     if (name == "standard") {
+      // Optional, and then 1: the standard scheme is the two-timescale one at ratio 1.
+      if (s.Has("ratio") && s.Integer("ratio", 1, kMaxRatio) != 1) {
+        throw ProblemFileError(s.Path("ratio"),
+                               "must be 1 (or absent) for the standard "
+                               "scheme (got " +
+                                   s.Get("ratio").dump() + ")");
+      }
       setup.scheme = StandardScheme(2, segments);
-    } else if (name == "two-timescale") {
-      const int ratio = s.Integer("ratio");
-      if (ratio <= 0) throw ProblemFileError("scheme.ratio", "must be positive");
-      setup.scheme = TwoTimescaleScheme(2, segments, ratio);
     } else {
-      throw ProblemFileError("scheme.name", "must be \"standard\" or \"two-timescale\"");
+      // An integer ratio is what makes each grid's segments nest in the next one's.
+      const int ratio = s.Integer("ratio", 1, kMaxRatio);
+      if (static_cast<int64_t>(segments) * ratio > kMaxSegments) {
+        throw ProblemFileError(s.Path("ratio"),
+                               "gives " + std::to_string(int64_t{segments} * ratio) +
+                                   " segments on the finest grid, above " +
+                                   std::to_string(kMaxSegments));
+      }
+      setup.scheme = TwoTimescaleScheme(2, segments, ratio);
     }
-    if (s.Has("ratio") && name == "standard") s.Integer("ratio");
   }
   {
     Reader h = root.Object("homotopy");

@@ -32,6 +32,18 @@ struct Hl20Setup {
   double first_step = 0.1;
 };
 
+// Limits on a problem file's scheme (the command line's overrides use the same): beyond
+// them a layout would not fit in memory, or the product would overflow an int.
+constexpr int kMaxSegments = 100000;  // coarse segments, and finest-grid segments
+constexpr int kMaxRatio = 1000;
+
+// Parses the text of a problem file. Throws ProblemFileError, whose path() names the
+// field (`state_bounds.h.lower`), for every bad content: invalid JSON, duplicate,
+// unknown or missing keys, wrong types, numbers that overflow a double, lower above
+// upper, a guess or boundary value outside its bounds, bad segment counts. Never
+// throws anything else for any input text (fuzz/problem_file_fuzzer.cc checks that).
+Hl20Setup ParseHl20Problem(const std::string& text);
+
 // Throws ProblemFileError (bad content) or std::runtime_error (unreadable file).
 Hl20Setup ReadHl20ProblemFile(const std::string& file);
 

@@ -15,6 +15,11 @@ void RegisterSolveCommand(CLI::App& app);
 constexpr int kExitOk = 0;
 constexpr int kExitBadInput = 2;
 constexpr int kExitNotConverged = 3;
+// A solve ended by a signal exits as a shell reports a process killed by it, after
+// writing the point reached: 130 for SIGINT, 143 for SIGTERM.
+constexpr int kExitSigint = 130;
+constexpr int kExitSigterm = 143;
+constexpr int ExitCodeForSignal(int signal) { return 128 + signal; }
 
 }  // namespace ttc::cli
 

@@ -1,21 +1,27 @@
 // `ttc solve PROBLEM.json`: feasibility, then the homotopy toward the minimum touchdown
 // velocity; writes the solution file and its CSVs; exit 0 only when converged and
-// feasible (checked at the returned point), 3 otherwise, 2 on bad input.
+// feasible (checked at the returned point), 3 otherwise, 2 on bad input (nothing
+// written), 128 + N on signal N (SIGINT, SIGTERM: the point reached is written first).
 #include <glog/logging.h>
 #include <sys/stat.h>
 
 #include <chrono>
+#include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "problems/hl20/hl20_problem_file.h"
 #include "src/cli/commands.h"
+#include "src/interrupt.h"
 #include "src/jacobian_structure.h"
 #include "src/solution_file.h"
 
 namespace ttc::cli {
 namespace {
+
+static_assert(ExitCodeForSignal(SIGINT) == kExitSigint &&
+              ExitCodeForSignal(SIGTERM) == kExitSigterm);
 
 struct SolveOptions {
   std::string problem_file;
@@ -24,18 +30,42 @@ struct SolveOptions {
   int ratio = 0;
   std::string out_dir = "out";
   bool quiet = false;
+  int max_steps = 0;  // 0: the homotopy's own limit
 };
+
+// The scheme to solve: the file's, with the command line's overrides.
+Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
+  const int segments = o.segments > 0 ? o.segments : from_file.segments.front();
+  const std::string name = o.scheme.empty() ? from_file.name : o.scheme;
+  const int ratio =
+      o.ratio > 0 ? o.ratio : from_file.segments.back() / from_file.segments.front();
+  if (name == "standard") return StandardScheme(2, segments);
+  if (static_cast<int64_t>(segments) * ratio > hl20::kMaxSegments) {
+    throw std::invalid_argument("--segments " + std::to_string(segments) + " --ratio " +
+                                std::to_string(ratio) +
+                                ": the finest grid would have more than " +
+                                std::to_string(hl20::kMaxSegments) + " segments");
+  }
+  return TwoTimescaleScheme(2, segments, ratio);
+}
+
+// What an interrupted solve left in the layout, for the solution file's message.
+std::string InterruptedMessage(int signal, const HomotopyResult& result) {
+  const HomotopyStep& last = result.steps.back();
+  std::string saved = result.steps.size() == 1
+                          ? "saved the feasibility stage's current iterate"
+                          : "saved the last feasible point of the homotopy";
+  return "interrupted by " + SignalName(signal) + " in step " +
+         std::to_string(last.step) + " (" + last.stage + "); " + saved;
+}
 
 int Run(const SolveOptions& o) {
   const auto start = std::chrono::steady_clock::now();
+  // From here on SIGINT and SIGTERM are polled by the solver instead of ending the
+  // process, so that the point reached is saved (complete files only) before exiting.
+  const ScopedInterruptHandler interrupt_handler;
   hl20::Hl20Setup setup = hl20::ReadHl20ProblemFile(o.problem_file);
-  const int segments = o.segments > 0 ? o.segments : setup.scheme.segments.front();
-  const std::string name = o.scheme.empty() ? setup.scheme.name : o.scheme;
-  const int ratio = o.ratio > 0
-                        ? o.ratio
-                        : setup.scheme.segments.back() / setup.scheme.segments.front();
-  setup.scheme = name == "standard" ? StandardScheme(2, segments)
-                                    : TwoTimescaleScheme(2, segments, ratio);
+  setup.scheme = ChooseScheme(o, setup.scheme);
   const ProblemSpec& spec = setup.problem.spec();
   std::unique_ptr<VariableLayout> layout = MakeLayout(spec, setup.scheme);
   std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(*layout);
@@ -48,6 +78,8 @@ int Run(const SolveOptions& o) {
   HomotopySettings settings;
   settings.bracket = setup.bracket;
   settings.first_step = setup.first_step;
+  if (o.max_steps > 0) settings.max_steps = o.max_steps;
+  settings.stop_requested = InterruptRequested;
   if (!o.quiet) {
     std::fprintf(stderr, "ttc solve %s, scheme %s\n", o.problem_file.c_str(),
                  setup.scheme.Describe().c_str());
@@ -90,7 +122,8 @@ int Run(const SolveOptions& o) {
   status.solver_iterations = result.solver_iterations;
   status.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  status.message = result.message;
+  status.message =
+      result.interrupted ? InterruptedMessage(InterruptSignal(), result) : result.message;
   const nlohmann::json solution =
       SolutionJson(spec, setup.scheme, *layout, setup.problem.vehicle().rate_damping,
                    "touchdown_velocity", status, size);
@@ -98,7 +131,7 @@ int Run(const SolveOptions& o) {
   if (!o.quiet) {
     std::fprintf(stderr,
                  "%s\nworst: defect %.3e at %s; path %.3e at %s; bound %.3e at %s\n",
-                 result.message.c_str(), result.report.defect.value,
+                 status.message.c_str(), result.report.defect.value,
                  result.report.defect.where.c_str(), result.report.path.value,
                  result.report.path.where.c_str(), result.report.bound.value,
                  result.report.bound.where.c_str());
@@ -109,6 +142,7 @@ int Run(const SolveOptions& o) {
       setup.scheme.Describe().c_str(), result.objective, *layout->final_time(),
       result.converged ? "converged" : "NOT converged",
       result.feasible ? "feasible" : "NOT feasible", o.out_dir.c_str());
+  if (result.interrupted) return ExitCodeForSignal(InterruptSignal());
   return result.converged && result.feasible ? kExitOk : kExitNotConverged;
 }
 
@@ -130,6 +164,10 @@ void RegisterSolveCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--out", options->out_dir, "output folder (default: out)");
   cmd->add_flag("--quiet", options->quiet, "no progress lines on stderr");
+  cmd->add_option("--max-steps", options->max_steps,
+                  "stop the homotopy after this many solver stages, feasibility "
+                  "included (default 40); a run stopped by it is not converged")
+      ->check(CLI::Range(1, 1000));
   cmd->final_callback([options]() {
     int code;
     try {
