@@ -52,8 +52,11 @@ add_test(NAME MatrixMarket.ReadBySciPy
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mtx_roundtrip.sh $<TARGET_FILE:ttc>
                  ${CMAKE_CURRENT_BINARY_DIR})
 
-# The library consumed from outside: install, find_package(ttc), build, run.
-add_test(NAME Install.ConsumerProject
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)
+# The library consumed from outside: install, find_package(ttc), build, run. Not in a
+# sanitizer build: the consumer would need the sanitizer flags too.
+if(NOT TTC_SANITIZE)
+  add_test(NAME Install.ConsumerProject
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)
+endif()

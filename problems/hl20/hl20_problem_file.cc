@@ -96,8 +96,18 @@ json ParseJson(const std::string& text) {
   }
 }
 
+// A scalar as it was written, a long string shortened.
 std::string Quoted(const json& v) {
-  return v.is_string() ? "\"" + v.get<std::string>() + "\"" : v.dump();
+  if (!v.is_string()) return v.dump();
+  const std::string& s = v.get_ref<const std::string&>();
+  return "\"" + (s.size() <= 60 ? s : s.substr(0, 60) + "...") + "\"";
+}
+
+// What was found instead, for an error: the type, and the value if it is a scalar (a
+// whole object would make a message of any size).
+std::string Found(const json& v) {
+  if (v.is_null() || v.is_structured()) return v.type_name();
+  return std::string(v.type_name()) + " " + Quoted(v);
 }
 
 // A JSON object being read: unknown keys, missing keys and wrong types are errors.
@@ -175,9 +185,7 @@ class Reader {
  private:
   ProblemFileError WrongType(const std::string& key, const json& v,
                              const std::string& expected) const {
-    return ProblemFileError(Path(key), "must be " + expected + " (got " +
-                                           std::string(v.type_name()) + " " + Quoted(v) +
-                                           ")");
+    return ProblemFileError(Path(key), "must be " + expected + " (got " + Found(v) + ")");
   }
 
   const json& j_;
@@ -240,9 +248,8 @@ std::vector<FixedState> ReadConditions(const json& j, const std::string& path,
     const std::string p = path + "." + item.key();
     const int k = StateIndex(spec, item.key(), p);
     if (!item.value().is_number() || !std::isfinite(item.value().get<double>())) {
-      throw ProblemFileError(p, "must be a finite number (got " +
-                                    std::string(item.value().type_name()) + " " +
-                                    Quoted(item.value()) + ")");
+      throw ProblemFileError(p,
+                             "must be a finite number (got " + Found(item.value()) + ")");
     }
     const Key key = KeyOf(spec.state(k).name);
     const double v = item.value().get<double>() * key.to_internal;
