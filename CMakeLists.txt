@@ -25,6 +25,12 @@ if(TTC_SANITIZE)
   add_compile_options(-fsanitize=${TTC_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${TTC_SANITIZE})
+  # Under AddressSanitizer Eigen stops trusting glibc's 16-byte malloc alignment and
+  # stores a header before each block; libceres, built without it, frees and allocates
+  # headerless blocks. Matrices crossing that boundary (GradientChecker's results) were
+  # then freed 8 bytes early: heap-buffer-overflow in handmade_aligned_free. Keep the
+  # uninstrumented libraries' choice, which is right for glibc on x86-64.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
 # aero/: TM-4302 model and atmosphere, header-only templates with no Ceres dependency.

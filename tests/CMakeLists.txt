@@ -6,8 +6,8 @@ set(TTC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # ttc_add_test(NAME [LIBS ...] [SLOW FILTER]): tests/NAME.cc is one GoogleTest
 # executable; every TEST in it becomes its own ctest entry. Those matching the gtest
-# filter SLOW (the long end-to-end solves) get the label "slow", which CI's sanitizer
-# build leaves out (ctest -LE slow) to stay within CI's time.
+# filter SLOW (the long end-to-end solves: 10x slower under the sanitizers) get the label
+# "slow", which CI's sanitizer build leaves out (ctest -LE slow) to stay within CI's time.
 function(ttc_add_test name)
   cmake_parse_arguments(ARG "" "SLOW" "LIBS" ${ARGN})
   add_executable(${name} ${name}.cc)
@@ -42,7 +42,7 @@ target_compile_definitions(hl20_problem_file_test PRIVATE
 ttc_add_test(interrupt_test)
 ttc_add_test(cli_test)
 target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
-ttc_add_test(solve_test SLOW "Solve.ReducedMesh*")
+ttc_add_test(solve_test SLOW "Solve.ReducedMesh*:Solve.TwoRuns*")
 target_compile_definitions(solve_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>"
                            TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            TTC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -53,7 +53,7 @@ Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
 std::string InterruptedMessage(int signal, const HomotopyResult& result) {
   const HomotopyStep& last = result.steps.back();
   std::string saved = result.steps.size() == 1
-                          ? "saved the feasibility stage's current iterate"
+                          ? "saved the feasibility stage's best iterate"
                           : "saved the last feasible point of the homotopy";
   return "interrupted by " + SignalName(signal) + " in step " +
          std::to_string(last.step) + " (" + last.stage + "); " + saved;
@@ -166,7 +166,8 @@ void RegisterSolveCommand(CLI::App& app) {
   cmd->add_flag("--quiet", options->quiet, "no progress lines on stderr");
   cmd->add_option("--max-steps", options->max_steps,
                   "stop the homotopy after this many solver stages, feasibility "
-                  "included (default 40); a run stopped by it is not converged")
+                  "included (default 40); not converged unless the optimum was "
+                  "bracketed by then")
       ->check(CLI::Range(1, 1000));
   cmd->final_callback([options]() {
     int code;
