@@ -4,17 +4,27 @@ include(GoogleTest)
 
 set(TTC_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
 
-# ttc_add_test(NAME [LIBS ...] [PROPERTIES ...]): tests/NAME.cc is one GoogleTest
-# executable; every TEST in it becomes its own ctest entry, with the ctest PROPERTIES.
+# ttc_add_test(NAME [LIBS ...] [SLOW FILTER] [PROPERTIES ...]): tests/NAME.cc is one
+# GoogleTest executable; every TEST in it becomes its own ctest entry, with the ctest
+# PROPERTIES. Those matching the gtest filter SLOW (the long end-to-end solves, and what
+# needs their output: 10x slower under the sanitizers) get the label "slow", which CI's
+# sanitizer build leaves out (ctest -LE slow) to stay within CI's time.
 function(ttc_add_test name)
-  cmake_parse_arguments(ARG "" "" "LIBS;PROPERTIES" ${ARGN})
+  cmake_parse_arguments(ARG "" "SLOW" "LIBS;PROPERTIES" ${ARGN})
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE ttc_core GTest::gtest GTest::gtest_main ${ARG_LIBS})
   target_compile_definitions(${name} PRIVATE TTC_TEST_DATA_DIR="${TTC_TEST_DATA_DIR}")
+  set(properties)
   if(ARG_PROPERTIES)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${ARG_PROPERTIES})
+    set(properties PROPERTIES ${ARG_PROPERTIES})
+  endif()
+  if(ARG_SLOW)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "${ARG_SLOW}"
+                         PROPERTIES LABELS slow ${ARG_PROPERTIES})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${ARG_SLOW}"
+                         ${properties})
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 ${properties})
   endif()
 endfunction()
 
@@ -40,18 +50,23 @@ ttc_add_test(cross_grid_map_test)
 ttc_add_test(scheme_transfer_test)
 ttc_add_test(collocation_residuals_test)
 ttc_add_test(hl20_point_mass_test)
+ttc_add_test(hl20_problem_file_test)
+target_compile_definitions(hl20_problem_file_test PRIVATE
+                           TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+ttc_add_test(interrupt_test)
 ttc_add_test(cli_test)
 target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
 # The 6/24 solve writes solve_6_24/solution.json, which the verify and plot command
 # tests read (a ctest fixture, so the ~40 s solve runs once).
-ttc_add_test(solve_test PROPERTIES FIXTURES_SETUP hl20_solution_6_24)
+ttc_add_test(solve_test SLOW "Solve.ReducedMesh*:Solve.TwoRuns*"
+             PROPERTIES FIXTURES_SETUP hl20_solution_6_24)
 ttc_binary_test_definitions(solve_test)
 ttc_add_test(solution_reader_test)
 ttc_add_test(verify_test)
 ttc_add_test(plot_test)
-ttc_add_test(verify_command_test PROPERTIES FIXTURES_REQUIRED hl20_solution_6_24)
+ttc_add_test(verify_command_test SLOW "*" PROPERTIES FIXTURES_REQUIRED hl20_solution_6_24)
 ttc_binary_test_definitions(verify_command_test)
-ttc_add_test(plot_command_test PROPERTIES FIXTURES_REQUIRED hl20_solution_6_24)
+ttc_add_test(plot_command_test SLOW "*" PROPERTIES FIXTURES_REQUIRED hl20_solution_6_24)
 ttc_binary_test_definitions(plot_command_test)
 
 # Matrix Market export read back by SciPy (installed by scripts/install-deps.sh).
@@ -59,8 +74,11 @@ add_test(NAME MatrixMarket.ReadBySciPy
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mtx_roundtrip.sh $<TARGET_FILE:ttc>
                  ${CMAKE_CURRENT_BINARY_DIR})
 
-# The library consumed from outside: install, find_package(ttc), build, run.
-add_test(NAME Install.ConsumerProject
-         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
-                 ${CMAKE_CURRENT_BINARY_DIR})
-set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)
+# The library consumed from outside: install, find_package(ttc), build, run. Not in a
+# sanitizer build: the consumer would need the sanitizer flags too.
+if(NOT TTC_SANITIZE)
+  add_test(NAME Install.ConsumerProject
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.sh ${CMAKE_BINARY_DIR}
+                   ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)
+endif()
