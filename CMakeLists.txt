@@ -65,6 +65,7 @@ add_library(ttc_core STATIC
   problems/hl20/hl20_guess.cc
   problems/hl20/hl20_solve.cc
   src/solution_reader.cc
+  src/json_fields.cc
   src/verify.cc
   src/plot.cc
 )

@@ -17,6 +17,7 @@ add_library(ttc_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/src/cross_grid_map.cc
   ${PROJECT_SOURCE_DIR}/src/problem_size.cc
   ${PROJECT_SOURCE_DIR}/src/solution_reader.cc
+  ${PROJECT_SOURCE_DIR}/src/json_fields.cc
 )
 target_include_directories(ttc_fuzz_readers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ttc_fuzz_readers PUBLIC ttc_hl20 Ceres::ceres

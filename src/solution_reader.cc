@@ -3,8 +3,10 @@
 #include <cmath>
 #include <fstream>
 #include <set>
+#include <sstream>
 
 #include "src/grid.h"
+#include "src/json_fields.h"
 
 namespace ttc {
 namespace {
@@ -272,11 +274,13 @@ SolutionData ParseSolution(const json& document) {
 SolutionData ReadSolutionFile(const std::string& file) {
   std::ifstream in(file);
   if (!in) throw SolutionFileError("", "cannot read " + file);
+  std::stringstream text;
+  text << in.rdbuf();
   json document;
   try {
-    document = json::parse(in);
-  } catch (const json::parse_error& e) {
-    throw SolutionFileError("", std::string("not JSON: ") + e.what());
+    document = ParseJsonNamingFields(text.str());
+  } catch (const JsonFieldError& e) {
+    throw SolutionFileError(e.path() == "(document)" ? "" : e.path(), e.what_here());
   }
   return ParseSolution(document);
 }
