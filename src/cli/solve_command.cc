@@ -54,9 +54,9 @@ Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
 // What an interrupted solve left in the layout, for the solution file's message.
 std::string InterruptedMessage(int signal, const HomotopyResult& result) {
   const HomotopyStep& last = result.steps.back();
-  std::string saved = result.steps.size() == 1
-                          ? "saved the feasibility stage's best iterate"
-                          : "saved the last feasible point of the homotopy";
+  const bool first_stage = last.stage == "feasibility" || last.stage == "seeded";
+  std::string saved = first_stage ? "saved the feasibility stage's best iterate"
+                                  : "saved the last feasible point of the homotopy";
   return "interrupted by " + SignalName(signal) + " in step " +
          std::to_string(last.step) + " (" + last.stage + "); " + saved;
 }
@@ -101,8 +101,6 @@ int Run(const SolveOptions& o) {
   {
     TranscriptionOptions probe_options;
     probe_options.constraint_functions = true;
-    std::vector<double> saved(layout->state(0, 0),
-                              layout->state(0, 0) + layout->num_parameters());
     Transcription probe = BuildTranscription(setup.problem, *map, layout, probe_options);
     const JacobianStructure s =
         ProbeJacobianStructure(&probe, layout, ParameterScales(spec, *layout), 3, 1);
