@@ -49,8 +49,7 @@ ceres::CallbackReturnType FeasibleStopCallback::operator()(
   // Checking every block costs about one residual evaluation: only near feasibility.
   if (summary.cost > cost_threshold_) return ceres::SOLVER_CONTINUE;
   const FeasibilityReport r = CheckFeasibility(t_);
-  return r.feasible(defect_tolerance_, violation_tolerance_) &&
-                 r.objective_bound.value <= violation_tolerance_
+  return r.feasible_under_bound(defect_tolerance_, violation_tolerance_)
              ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
              : ceres::SOLVER_CONTINUE;
 }

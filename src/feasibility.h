@@ -28,6 +28,11 @@ struct FeasibilityReport {
     return defect.value <= defect_tolerance && path.value <= violation_tolerance &&
            terminal.value <= violation_tolerance && bound.value <= violation_tolerance;
   }
+  // Feasible and within the homotopy's current bound on the objective.
+  bool feasible_under_bound(double defect_tolerance, double violation_tolerance) const {
+    return feasible(defect_tolerance, violation_tolerance) &&
+           objective_bound.value <= violation_tolerance;
+  }
 };
 
 // Constraint violations are reported in their own units (scaled residual x row scale).

@@ -29,12 +29,13 @@ struct HomotopySettings {
   double step_growth = 1.5;  // factor on that decrease after each success
   int max_steps = 40;
   bool ceres_reports = false;  // print Ceres' FullReport of every step to stderr
-  // When the first stage does not reach feasibility from the guess: refills the layout
-  // with another start and says what it was (`from` empty when it has none); the first
-  // stage then runs once more from there.
+  // When the first stage does not reach feasibility from the guess: tries another start,
+  // says what it was and whether it refilled the layout; if so, the first stage runs
+  // once more from there. The messages name it either way.
   struct Start {
-    std::string from;
-    int solver_iterations = 0;  // spent finding it
+    std::string from;           // what was tried ("" when nothing was)
+    bool found = false;         // the layout now holds it
+    int solver_iterations = 0;  // spent on it
   };
   std::function<Start(VariableLayout*)> fallback_start;
   // Feasible means: max scaled defect and every violation (own units) at most these.
@@ -168,8 +169,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     step.cost = r.cost;
     step.max_scaled_defect = r.defect.value;
     step.max_path_violation = r.path.value;
-    step.feasible = r.feasible(settings.defect_tolerance, settings.violation_tolerance) &&
-                    r.objective_bound.value <= settings.violation_tolerance;
+    step.feasible =
+        r.feasible_under_bound(settings.defect_tolerance, settings.violation_tolerance);
     step.objective = objective();
     result.solver_iterations += step.iterations;
     result.steps.push_back(step);
@@ -178,11 +179,15 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   };
 
   HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
-  std::string started_from;
+  std::string started_from, tried_from;  // a fallback start that was used, or failed
   if (!first.feasible && !result.interrupted && settings.fallback_start) {
     const HomotopySettings::Start start = settings.fallback_start(layout);
-    started_from = start.from;
     result.solver_iterations += start.solver_iterations;
+    if (start.found) {
+      started_from = start.from;
+    } else if (!start.from.empty()) {
+      tried_from = start.from;
+    }
     if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
     if (!started_from.empty() && !result.interrupted) {
       first = solve("seeded", settings.feasibility_iterations);
@@ -195,6 +200,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         "no feasible point found from the guess (worst: " + result.report.defect.where +
         " " + std::to_string(result.report.defect.value) + ")";
     if (!started_from.empty()) result.message += ", nor from " + started_from;
+    if (!tried_from.empty())
+      result.message += "; " + tried_from + " was not feasible either";
     return result;
   }
   best.assign(values, values + n);

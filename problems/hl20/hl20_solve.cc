@@ -47,11 +47,11 @@ Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
       std::unique_ptr<CrossGridMap> seed_map = MakeCrossGridMap(*seed);
       const HomotopyResult r =
           RunHomotopy(setup.problem, *seed_map, seed.get(), first_stage_only, nullptr);
-      if (!r.feasible) return HomotopySettings::Start{"", r.solver_iterations};
+      const std::string from = "the " + seed_scheme.Describe() + " first stage";
+      if (!r.feasible) return HomotopySettings::Start{from, false, r.solver_iterations};
       TransferToFinestGrid(setup.problem, *seed, *seed_map, to);
       ApplyBoundaryConditions(setup.problem.spec(), to);
-      return HomotopySettings::Start{"the " + seed_scheme.Describe() + " first stage",
-                                     r.solver_iterations};
+      return HomotopySettings::Start{from, true, r.solver_iterations};
     };
   }
   solution.result = RunHomotopy(setup.problem, *solution.map, solution.layout.get(),
