@@ -12,6 +12,7 @@ packages=(
   libboost-dev  # header-only Boost.Odeint: `ttc verify` propagates with it
   gnuplot-nox  # `ttc plot` (pngcairo terminal)
   python3 python3-scipy  # independent Matrix Market reader in the tests
+  coinor-libipopt-dev  # `ttc solve --solver ipopt` (IPOPT 3.11 with MUMPS)
   clang libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes (a Recommends of clang)
 )
 
