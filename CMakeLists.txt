@@ -13,6 +13,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Boost REQUIRED)  # header-only Boost.Odeint, for `verify`'s propagation
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)  # coinor-libipopt-dev
 
 option(TTC_BUILD_TESTS "Build the unit tests" ON)
 option(TTC_BUILD_BENCH "Build the benchmarks" ON)
@@ -68,11 +70,12 @@ add_library(ttc_core STATIC
   src/json_fields.cc
   src/verify.cc
   src/plot.cc
+  src/ipopt_solver.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(ttc_core PUBLIC ttc_hl20 Ceres::ceres nlohmann_json::nlohmann_json
-                      Boost::headers)
+                      Boost::headers PRIVATE PkgConfig::IPOPT)
 
 set_target_properties(ttc_aero PROPERTIES EXPORT_NAME aero)
 set_target_properties(ttc_hl20 PROPERTIES EXPORT_NAME hl20)

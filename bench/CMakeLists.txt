@@ -5,3 +5,11 @@ add_executable(transcription_bench transcription_bench.cc)
 target_link_libraries(transcription_bench PRIVATE ttc_core benchmark::benchmark)
 add_executable(solve_bench solve_bench.cc)
 target_link_libraries(solve_bench PRIVATE ttc_core)
+# The race of issue 6: runs the ttc binary itself, so every number is what a user gets.
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(race_bench race_bench.cc)
+target_link_libraries(race_bench PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(race_bench PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>"
+                           TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(race_bench ttc)

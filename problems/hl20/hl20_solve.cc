@@ -1,5 +1,7 @@
 #include "problems/hl20/hl20_solve.h"
 
+#include <limits>
+
 #include "src/scheme_transfer.h"
 
 namespace ttc::hl20 {
@@ -9,6 +11,22 @@ std::unique_ptr<VariableLayout> GuessLayout(const Hl20Setup& setup,
                                             const Scheme& scheme) {
   std::unique_ptr<VariableLayout> layout = MakeLayout(setup.problem.spec(), scheme);
   FillGuess(setup.guess, layout.get());
+  ApplyBoundaryConditions(setup.problem.spec(), layout.get());
+  return layout;
+}
+
+std::unique_ptr<VariableLayout> StartLayout(const Hl20Setup& setup,
+                                            const Hl20Start& start) {
+  if (start.warm_start == nullptr) return GuessLayout(setup, setup.scheme);
+  const Scheme file_scheme = start.warm_start->scheme();
+  if (file_scheme.segments != setup.scheme.segments) {
+    throw std::invalid_argument("--warm-start " + start.warm_start_name + ": its scheme (" +
+                                file_scheme.Describe() + ") is not the one to solve (" +
+                                setup.scheme.Describe() + ")");
+  }
+  std::unique_ptr<VariableLayout> layout = MakeLayout(setup.problem.spec(), setup.scheme);
+  LoadIntoLayout(*start.warm_start, setup.problem.spec(), layout.get());
+  // The problem file's boundary values are what is solved, whatever the file held.
   ApplyBoundaryConditions(setup.problem.spec(), layout.get());
   return layout;
 }
@@ -23,16 +41,18 @@ bool IsSingleGrid(const Scheme& scheme) {
 }  // namespace
 
 Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
-                       const std::function<void(const HomotopyStep&)>& progress) {
+                       const std::function<void(const HomotopyStep&)>& progress,
+                       const Hl20Start& start) {
   Hl20Solution solution;
-  solution.layout = GuessLayout(setup, setup.scheme);
+  solution.layout = StartLayout(setup, start);
   solution.map = MakeCrossGridMap(*solution.layout);
   settings.bracket = setup.bracket;
   settings.first_step = setup.first_step;
 
   const int segments = setup.scheme.segments.front();
   constexpr int kSeedRatio = 4;  // the paper's
-  if (IsSingleGrid(setup.scheme) && segments % kSeedRatio == 0 && segments > kSeedRatio) {
+  if (start.warm_start == nullptr && IsSingleGrid(setup.scheme) &&
+      segments % kSeedRatio == 0 && segments > kSeedRatio) {
     const HomotopySettings first_stage_only = [&] {
       HomotopySettings s = settings;
       s.max_steps = 1;
@@ -56,6 +76,54 @@ Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
   }
   solution.result = RunHomotopy(setup.problem, *solution.map, solution.layout.get(),
                                 settings, progress);
+  return solution;
+}
+
+Hl20Solution SolveHl20WithIpopt(const Hl20Setup& setup, const IpoptSettings& settings,
+                                const Hl20Start& start, IpoptOutcome* outcome) {
+  const ProblemSpec& spec = setup.problem.spec();
+  Hl20Solution solution;
+  solution.layout = StartLayout(setup, start);
+  solution.map = MakeCrossGridMap(*solution.layout);
+  IpoptOutcome o;
+  {
+    TranscriptionOptions options;
+    options.bounds = BoundsMode::kCeresBounds;
+    options.constraint_functions = true;
+    const Transcription nlp =
+        BuildTranscription(setup.problem, *solution.map, solution.layout.get(), options);
+    o = SolveWithIpopt(nlp, spec, solution.layout.get(), settings);
+  }
+  // The acceptance test of the homotopy, on its own residuals (hinges, bound rows).
+  const HomotopySettings acceptance;
+  const Transcription check =
+      BuildTranscription(setup.problem, *solution.map, solution.layout.get(), {});
+  HomotopyResult& r = solution.result;
+  r.report = CheckFeasibility(check);
+  r.feasible = r.report.feasible(acceptance.defect_tolerance,
+                                 acceptance.violation_tolerance);
+  r.converged = o.succeeded;
+  r.interrupted = o.interrupted;
+  r.objective = o.objective;
+  r.solver_iterations = o.iterations;
+  HomotopyStep step;
+  step.stage = "ipopt";
+  step.target = std::numeric_limits<double>::infinity();
+  step.cost = r.report.cost;
+  step.max_scaled_defect = r.report.defect.value;
+  step.max_path_violation = r.report.path.value;
+  step.iterations = o.iterations;
+  step.seconds = o.seconds;
+  step.feasible = r.feasible;
+  step.objective = o.objective;
+  r.steps.push_back(step);
+  const std::string from = start.warm_start == nullptr
+                               ? "cold from the guess"
+                               : "warm from " + start.warm_start_name;
+  r.message = "IPOPT " + o.status + " after " + std::to_string(o.iterations) +
+              " iterations, " + from + " (limited-memory Hessian, MUMPS)";
+  if (o.timed_out) r.message += "; stopped at its wall-time limit";
+  if (outcome != nullptr) *outcome = o;
   return solution;
 }
 

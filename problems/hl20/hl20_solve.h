@@ -9,6 +9,8 @@
 #include "problems/hl20/hl20_problem_file.h"
 #include "src/cross_grid_map.h"
 #include "src/homotopy.h"
+#include "src/ipopt_solver.h"
+#include "src/solution_reader.h"
 #include "src/variable_layout.h"
 
 namespace ttc::hl20 {
@@ -19,12 +21,28 @@ struct Hl20Solution {
   HomotopyResult result;
 };
 
+// Where a solve starts: the documented guess (setup.guess), or the point of a solution
+// file, whose scheme must be setup.scheme (std::invalid_argument otherwise).
+struct Hl20Start {
+  const SolutionData* warm_start = nullptr;
+  std::string warm_start_name;  // for messages: the file
+};
+
 // `settings` as given, with the file's bracket and first step. A standard scheme whose
-// segment count divides by 4 gets a fallback start: if its first stage stalls from the
-// guess, the two-timescale n/4 x 4 first stage (same fine grid) is solved from the guess
-// and carried over (src/scheme_transfer.h).
+// segment count divides by 4 gets a fallback start when it starts from the guess: if its
+// first stage stalls, the two-timescale n/4 x 4 first stage (same fine grid) is solved
+// from the guess and carried over (src/scheme_transfer.h).
 Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
-                       const std::function<void(const HomotopyStep&)>& progress);
+                       const std::function<void(const HomotopyStep&)>& progress,
+                       const Hl20Start& start = {});
+
+// The same NLP solved by IPOPT (src/ipopt_solver.h) from the same start. The result is
+// reported as a one-step homotopy (stage "ipopt"): converged means IPOPT's status is
+// Solve_Succeeded or Solved_To_Acceptable_Level, feasible is checked at the returned
+// point with the homotopy's acceptance test (CheckFeasibility, same tolerances).
+Hl20Solution SolveHl20WithIpopt(const Hl20Setup& setup, const IpoptSettings& settings,
+                                const Hl20Start& start = {},
+                                IpoptOutcome* outcome = nullptr);
 
 }  // namespace ttc::hl20
 

@@ -17,6 +17,7 @@
 #include "src/interrupt.h"
 #include "src/jacobian_structure.h"
 #include "src/solution_file.h"
+#include "src/solution_reader.h"
 
 namespace ttc::cli {
 namespace {
@@ -33,9 +34,15 @@ struct SolveOptions {
   bool quiet = false;
   bool ceres_reports = false;
   int max_steps = 0;  // 0: the homotopy's own limit
+  std::string solver = "ceres";  // ceres (the homotopy) or ipopt
+  std::string warm_start;        // a solution file to start from, "" for the guess
+  int ipopt_print_level = 0;
+  int ipopt_max_iterations = 3000;  // IPOPT's own default
+  double time_limit = 0;            // s, 0: none
 };
 
-// The scheme to solve: the file's, with the command line's overrides.
+// The scheme to solve: the problem file's (or the warm start's), with the command
+// line's overrides.
 Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
   const int segments = o.segments > 0 ? o.segments : from_file.segments.front();
   const std::string name = o.scheme.empty() ? from_file.name : o.scheme;
@@ -55,8 +62,9 @@ Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
 std::string InterruptedMessage(int signal, const HomotopyResult& result) {
   const HomotopyStep& last = result.steps.back();
   const bool first_stage = last.stage == "feasibility" || last.stage == "seeded";
-  std::string saved = first_stage ? "saved the feasibility stage's best iterate"
-                                  : "saved the last feasible point of the homotopy";
+  std::string saved = last.stage == "ipopt" ? "saved IPOPT's last iterate"
+                      : first_stage         ? "saved the feasibility stage's best iterate"
+                                            : "saved the last feasible point of the homotopy";
   return "interrupted by " + SignalName(signal) + " in step " +
          std::to_string(last.step) + " (" + last.stage + "); " + saved;
 }
@@ -67,6 +75,18 @@ int Run(const SolveOptions& o) {
   // process, so that the point reached is saved (complete files only) before exiting.
   const ScopedInterruptHandler interrupt_handler;
   hl20::Hl20Setup setup = hl20::ReadHl20ProblemFile(o.problem_file);
+  SolutionData warm_start;
+  hl20::Hl20Start from;
+  if (!o.warm_start.empty()) {
+    try {
+      warm_start = ReadSolutionFile(o.warm_start);
+    } catch (const SolutionFileError& e) {
+      throw std::invalid_argument("--warm-start " + o.warm_start + ": " + e.what());
+    }
+    from.warm_start = &warm_start;
+    from.warm_start_name = o.warm_start;
+    setup.scheme = warm_start.scheme();  // unless the command line says otherwise
+  }
   setup.scheme = ChooseScheme(o, setup.scheme);
   const ProblemSpec& spec = setup.problem.spec();
   if (mkdir(o.out_dir.c_str(), 0755) != 0 && errno != EEXIST) {
@@ -76,21 +96,44 @@ int Run(const SolveOptions& o) {
   HomotopySettings settings;
   settings.ceres_reports = o.ceres_reports;
   if (o.max_steps > 0) settings.max_steps = o.max_steps;
-  settings.stop_requested = InterruptRequested;
+  // A time limit ends the solve like a signal does, the point reached saved, but exits 3.
+  bool timed_out = false;
+  settings.stop_requested = [&timed_out, &o, start] {
+    if (InterruptRequested()) return true;
+    if (o.time_limit > 0 && std::chrono::duration<double>(
+                                std::chrono::steady_clock::now() - start)
+                                    .count() > o.time_limit) {
+      timed_out = true;
+    }
+    return timed_out;
+  };
   if (!o.quiet) {
-    std::fprintf(stderr, "ttc solve %s, scheme %s\n", o.problem_file.c_str(),
-                 setup.scheme.Describe().c_str());
+    std::fprintf(stderr, "ttc solve %s, scheme %s, solver %s, start %s\n",
+                 o.problem_file.c_str(), setup.scheme.Describe().c_str(),
+                 o.solver.c_str(),
+                 o.warm_start.empty() ? "the guess" : o.warm_start.c_str());
     std::fprintf(stderr, "%4s %-11s %10s %10s %11s %11s %6s %8s %s\n", "step", "stage",
                  "target", "cost", "max_defect", "max_path", "iters", "seconds", "V(tf)");
   }
-  hl20::Hl20Solution solved =
-      hl20::SolveHl20(setup, settings, [&](const HomotopyStep& s) {
-        if (o.quiet) return;
-        std::fprintf(stderr, "%4d %-11s %10.4f %10.3e %11.3e %11.3e %6d %8.2f %.4f %s\n",
-                     s.step, s.stage.c_str(), s.target, s.cost, s.max_scaled_defect,
-                     s.max_path_violation, s.iterations, s.seconds, s.objective,
-                     s.feasible ? "feasible" : "not feasible");
-      });
+  auto progress = [&](const HomotopyStep& s) {
+    if (o.quiet) return;
+    std::fprintf(stderr, "%4d %-11s %10.4f %10.3e %11.3e %11.3e %6d %8.2f %.4f %s\n",
+                 s.step, s.stage.c_str(), s.target, s.cost, s.max_scaled_defect,
+                 s.max_path_violation, s.iterations, s.seconds, s.objective,
+                 s.feasible ? "feasible" : "not feasible");
+  };
+  hl20::Hl20Solution solved;
+  if (o.solver == "ipopt") {
+    IpoptSettings ipopt;
+    ipopt.warm = from.warm_start != nullptr;
+    ipopt.print_level = o.ipopt_print_level;
+    ipopt.stop_requested = settings.stop_requested;
+    ipopt.max_iterations = o.ipopt_max_iterations;
+    solved = hl20::SolveHl20WithIpopt(setup, ipopt, from);
+    progress(solved.result.steps.back());
+  } else {
+    solved = hl20::SolveHl20(setup, settings, progress, from);
+  }
   const HomotopyResult& result = solved.result;
   VariableLayout* layout = solved.layout.get();
   const CrossGridMap* map = solved.map.get();
@@ -119,8 +162,16 @@ int Run(const SolveOptions& o) {
   status.solver_iterations = result.solver_iterations;
   status.wall_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  status.message =
-      result.interrupted ? InterruptedMessage(InterruptSignal(), result) : result.message;
+  status.message = result.message;
+  if (result.interrupted && !timed_out) {
+    status.message = InterruptedMessage(InterruptSignal(), result);
+  } else if (timed_out) {
+    char buffer[120];
+    std::snprintf(buffer, sizeof buffer, "stopped at the time limit (%g s) in step %d (%s); ",
+                  o.time_limit, result.steps.back().step,
+                  result.steps.back().stage.c_str());
+    status.message = buffer + result.message;
+  }
   const nlohmann::json solution =
       SolutionJson(spec, setup.scheme, *layout, setup.problem.vehicle().rate_damping,
                    "touchdown_velocity", status, size);
@@ -139,7 +190,7 @@ int Run(const SolveOptions& o) {
       setup.scheme.Describe().c_str(), result.objective, *layout->final_time(),
       result.converged ? "converged" : "NOT converged",
       result.feasible ? "feasible" : "NOT feasible", o.out_dir.c_str());
-  if (result.interrupted) return ExitCodeForSignal(InterruptSignal());
+  if (result.interrupted && !timed_out) return ExitCodeForSignal(InterruptSignal());
   return result.converged && result.feasible ? kExitOk : kExitNotConverged;
 }
 
@@ -168,6 +219,24 @@ void RegisterSolveCommand(CLI::App& app) {
                   "included (default 40); not converged unless the optimum was "
                   "bracketed by then")
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--solver", options->solver,
+                  "ceres: the feasibility homotopy (default); ipopt: IPOPT on the same "
+                  "NLP (limited-memory Hessian, MUMPS)")
+      ->check(CLI::IsMember({"ceres", "ipopt"}));
+  cmd->add_option("--warm-start", options->warm_start,
+                  "start from this solution file instead of the guess; its scheme is "
+                  "solved unless --scheme/--segments/--ratio say otherwise (they must "
+                  "then agree with it)");
+  cmd->add_option("--ipopt-print-level", options->ipopt_print_level,
+                  "IPOPT's own log on stdout (0-12, 5 = a line per iteration)")
+      ->check(CLI::Range(0, 12));
+  cmd->add_option("--ipopt-max-iterations", options->ipopt_max_iterations,
+                  "IPOPT's max_iter (default 3000)")
+      ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--time-limit", options->time_limit,
+                  "stop either solver after this many seconds of wall time, saving the "
+                  "point reached (exit 3, not converged)")
+      ->check(CLI::Range(0.0, 1e9));
   cmd->final_callback([options]() {
     int code;
     try {

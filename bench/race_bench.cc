@@ -1,0 +1,237 @@
+// The race (issue 6): for each mesh, our homotopy from the documented guess, IPOPT cold
+// from the same guess, and IPOPT warm-started from our result, each run as the user runs
+// it (`ttc solve ...` in a child process, one thread), repeated; medians of wall time,
+// iterations and V(tf), how many runs were feasible, IPOPT's status, the child's peak
+// resident memory (wait4's ru_maxrss) and the Jacobian's structural nonzeros.
+//
+//   ./build/bench/race_bench [--runs 3] [--meshes 12/48,std48,...] [--time-limit 900]
+//                            [--csv race.csv] [--markdown race.md] [--work DIR]
+//
+// Meshes: std48 (standard 48), 12/48 (the paper's), the ladder 24/96, 48/192, 96/384,
+// and ratios 1, 2, 4, 8 at 48 fine segments: 48/48, 24/48, 12/48, 6/48.
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+struct Mesh {
+  std::string name;  // as in the table
+  std::vector<std::string> args;
+};
+
+Mesh MeshFromName(const std::string& name) {
+  if (name.rfind("std", 0) == 0) {
+    const std::string n = name.substr(3);
+    return {"standard " + n, {"--scheme", "standard", "--segments", n}};
+  }
+  const size_t slash = name.find('/');
+  if (slash == std::string::npos) throw CLI::ValidationError("mesh " + name);
+  const int coarse = std::stoi(name.substr(0, slash)),
+            fine = std::stoi(name.substr(slash + 1));
+  if (coarse <= 0 || fine % coarse != 0) throw CLI::ValidationError("mesh " + name);
+  return {"two-timescale " + name,
+          {"--scheme", "two-timescale", "--segments", std::to_string(coarse), "--ratio",
+           std::to_string(fine / coarse)}};
+}
+
+struct Run {
+  std::string mesh, solver;
+  int run = 0;
+  double wall_s = 0;
+  int exit_code = 0;
+  int iterations = 0;
+  double objective = 0;
+  bool feasible = false, converged = false;
+  std::string status;
+  double peak_rss_mb = 0;
+  long jacobian_nonzeros = 0;
+};
+
+// Runs `ttc solve` with `args` in a child; fills wall time, exit code and peak memory.
+void RunChild(const std::vector<std::string>& args, Run* r) {
+  std::vector<char*> argv;
+  argv.push_back(const_cast<char*>(TTC_BINARY));
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  const auto start = std::chrono::steady_clock::now();
+  const pid_t pid = fork();
+  if (pid == 0) {
+    // Progress lines and IPOPT's output would drown the table.
+    std::freopen("/dev/null", "w", stdout);
+    std::freopen("/dev/null", "w", stderr);
+    execv(TTC_BINARY, argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  rusage usage{};
+  wait4(pid, &status, 0, &usage);
+  r->wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  r->exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  r->peak_rss_mb = usage.ru_maxrss / 1024.0;  // kB on Linux
+}
+
+bool ReadSolution(const std::string& file, Run* r) {
+  std::ifstream in(file);
+  if (!in) return false;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded()) return false;
+  const auto& s = j.at("status");
+  r->iterations = s.at("solver_iterations").get<int>();
+  r->feasible = s.at("feasible").get<bool>();
+  r->converged = s.at("converged").get<bool>();
+  r->objective = j.at("objective").at("value").get<double>();
+  r->jacobian_nonzeros = j.at("size").at("jacobian_structural_nonzeros").get<long>();
+  r->status = s.at("message").get<std::string>();
+  return true;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// IPOPT's status word from the solution message ("IPOPT Solve_Succeeded after ...").
+std::string ShortStatus(const Run& r) {
+  if (r.solver == "ours") {
+    if (r.status.rfind("stopped at the time limit", 0) == 0) return "time limit";
+    return r.converged ? "bracketed" : "not converged";
+  }
+  const size_t at = r.status.find("IPOPT ");
+  if (at == std::string::npos) return "exit " + std::to_string(r.exit_code);
+  std::string word = r.status.substr(at + 6);
+  word = word.substr(0, word.find(' '));
+  if (r.status.find("time limit") != std::string::npos) word += " (time limit)";
+  return word;
+}
+
+std::string Csv(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Race: our homotopy against IPOPT cold and IPOPT warm-started from it"};
+  int runs = 3;
+  std::vector<std::string> meshes = {"12/48", "std48", "24/96", "48/192", "96/384",
+                                     "48/48", "24/48", "6/48"};
+  double time_limit = 900;
+  std::string csv_file = "race.csv", markdown_file = "race.md", work = "race_work";
+  std::string problem = TTC_SOURCE_DIR "/problems/hl20/hl20.json";
+  app.add_option("--runs", runs, "runs per mesh and solver (median)")->check(CLI::Range(1, 100));
+  app.add_option("--meshes", meshes, "meshes: std48, 12/48, 24/96, ...")->delimiter(',');
+  app.add_option("--time-limit", time_limit, "wall seconds per solve (ttc solve --time-limit)");
+  app.add_option("--csv", csv_file, "every run, one row each");
+  app.add_option("--markdown", markdown_file, "the table of medians");
+  app.add_option("--work", work, "folder for the solution files of the runs");
+  app.add_option("--problem", problem, "problem file");
+  CLI11_PARSE(app, argc, argv);
+  mkdir(work.c_str(), 0755);
+
+  std::vector<Run> all;
+  std::ofstream csv(csv_file);
+  csv << "mesh,solver,run,wall_s,exit_code,iterations,objective,feasible,converged,"
+         "peak_rss_mb,jacobian_nonzeros,status\n";
+  for (const std::string& name : meshes) {
+    const Mesh mesh = MeshFromName(name);
+    std::string dir_name = name;
+    std::replace(dir_name.begin(), dir_name.end(), '/', '_');
+    for (int k = 0; k < runs; ++k) {
+      const std::string base = work + "/" + dir_name + "_run" + std::to_string(k);
+      const std::string ours_dir = base + "_ours";
+      struct Solver {
+        std::string name, dir;
+        std::vector<std::string> extra;
+      };
+      const std::vector<Solver> solvers = {
+          {"ours", ours_dir, {}},
+          {"ipopt cold", base + "_ipopt_cold", {"--solver", "ipopt"}},
+          {"ipopt warm", base + "_ipopt_warm",
+           {"--solver", "ipopt", "--warm-start", ours_dir + "/solution.json"}},
+      };
+      for (const Solver& s : solvers) {
+        std::vector<std::string> args = {"solve", problem, "--quiet", "--out", s.dir,
+                                         "--time-limit", std::to_string(time_limit)};
+        args.insert(args.end(), mesh.args.begin(), mesh.args.end());
+        args.insert(args.end(), s.extra.begin(), s.extra.end());
+        Run r;
+        r.mesh = mesh.name;
+        r.solver = s.name;
+        r.run = k;
+        RunChild(args, &r);
+        if (!ReadSolution(s.dir + "/solution.json", &r)) r.status = "no solution file";
+        std::fprintf(stderr, "%-22s %-11s run %d: %8.1f s %6d its V(tf) %.4f %s %s\n",
+                     r.mesh.c_str(), r.solver.c_str(), k, r.wall_s, r.iterations,
+                     r.objective, r.feasible ? "feasible" : "NOT feasible",
+                     ShortStatus(r).c_str());
+        csv << Csv(r.mesh) << "," << Csv(r.solver) << "," << r.run << "," << r.wall_s
+            << "," << r.exit_code << "," << r.iterations << "," << r.objective << ","
+            << r.feasible << "," << r.converged << "," << r.peak_rss_mb << ","
+            << r.jacobian_nonzeros << "," << Csv(r.status) << "\n";
+        csv.flush();
+        all.push_back(r);
+      }
+    }
+  }
+
+  // Medians per (mesh, solver), in the order run.
+  std::ostringstream md;
+  md << "| mesh | solver | wall s | iterations | V(tf) m/s | feasible | status | peak MB "
+        "| Jacobian nonzeros |\n| --- | --- | ---: | ---: | ---: | ---: | --- | ---: | "
+        "---: |\n";
+  std::vector<std::pair<std::string, std::string>> keys;
+  for (const Run& r : all) {
+    if (std::find(keys.begin(), keys.end(), std::make_pair(r.mesh, r.solver)) ==
+        keys.end())
+      keys.emplace_back(r.mesh, r.solver);
+  }
+  for (const auto& [mesh, solver] : keys) {
+    std::vector<double> wall, its, objective, rss;
+    int feasible = 0, n = 0;
+    long nonzeros = 0;
+    std::map<std::string, int> statuses;
+    for (const Run& r : all) {
+      if (r.mesh != mesh || r.solver != solver) continue;
+      ++n;
+      wall.push_back(r.wall_s);
+      its.push_back(r.iterations);
+      objective.push_back(r.objective);
+      rss.push_back(r.peak_rss_mb);
+      feasible += r.feasible;
+      nonzeros = r.jacobian_nonzeros;
+      ++statuses[ShortStatus(r)];
+    }
+    std::string status;
+    for (const auto& [word, count] : statuses) {
+      if (!status.empty()) status += ", ";
+      status += word + (count == n ? "" : " (" + std::to_string(count) + ")");
+    }
+    char line[400];
+    std::snprintf(line, sizeof line, "| %s | %s | %.1f | %.0f | %.4f | %d of %d | %s | %.0f | %ld |\n",
+                  mesh.c_str(), solver.c_str(), Median(wall), Median(its),
+                  Median(objective), feasible, n, status.c_str(), Median(rss), nonzeros);
+    md << line;
+  }
+  std::ofstream(markdown_file) << md.str();
+  std::printf("%s", md.str().c_str());
+  std::fprintf(stderr, "wrote %s and %s\n", csv_file.c_str(), markdown_file.c_str());
+  return 0;
+}
