@@ -131,14 +131,16 @@ std::string Csv(const std::string& s) {
 int main(int argc, char** argv) {
   CLI::App app{"Race: our homotopy against IPOPT cold and IPOPT warm-started from it"};
   int runs = 3;
-  std::vector<std::string> meshes = {"12/48", "std48", "24/96", "48/192", "96/384",
-                                     "48/48", "24/48", "6/48"};
+  std::vector<std::string> meshes = {"12/48",  "std48", "24/96", "48/192",
+                                     "96/384", "48/48", "24/48", "6/48"};
   double time_limit = 900;
   std::string csv_file = "race.csv", markdown_file = "race.md", work = "race_work";
   std::string problem = TTC_SOURCE_DIR "/problems/hl20/hl20.json";
-  app.add_option("--runs", runs, "runs per mesh and solver (median)")->check(CLI::Range(1, 100));
+  app.add_option("--runs", runs, "runs per mesh and solver (median)")
+      ->check(CLI::Range(1, 100));
   app.add_option("--meshes", meshes, "meshes: std48, 12/48, 24/96, ...")->delimiter(',');
-  app.add_option("--time-limit", time_limit, "wall seconds per solve (ttc solve --time-limit)");
+  app.add_option("--time-limit", time_limit,
+                 "wall seconds per solve (ttc solve --time-limit)");
   app.add_option("--csv", csv_file, "every run, one row each");
   app.add_option("--markdown", markdown_file, "the table of medians");
   app.add_option("--work", work, "folder for the solution files of the runs");
@@ -164,12 +166,18 @@ int main(int argc, char** argv) {
       const std::vector<Solver> solvers = {
           {"ours", ours_dir, {}},
           {"ipopt cold", base + "_ipopt_cold", {"--solver", "ipopt"}},
-          {"ipopt warm", base + "_ipopt_warm",
+          {"ipopt warm",
+           base + "_ipopt_warm",
            {"--solver", "ipopt", "--warm-start", ours_dir + "/solution.json"}},
       };
       for (const Solver& s : solvers) {
-        std::vector<std::string> args = {"solve", problem, "--quiet", "--out", s.dir,
-                                         "--time-limit", std::to_string(time_limit)};
+        std::vector<std::string> args = {"solve",
+                                         problem,
+                                         "--quiet",
+                                         "--out",
+                                         s.dir,
+                                         "--time-limit",
+                                         std::to_string(time_limit)};
         args.insert(args.end(), mesh.args.begin(), mesh.args.end());
         args.insert(args.end(), s.extra.begin(), s.extra.end());
         Run r;
@@ -225,7 +233,8 @@ int main(int argc, char** argv) {
       status += word + (count == n ? "" : " (" + std::to_string(count) + ")");
     }
     char line[400];
-    std::snprintf(line, sizeof line, "| %s | %s | %.1f | %.0f | %.4f | %d of %d | %s | %.0f | %ld |\n",
+    std::snprintf(line, sizeof line,
+                  "| %s | %s | %.1f | %.0f | %.4f | %d of %d | %s | %.0f | %ld |\n",
                   mesh.c_str(), solver.c_str(), Median(wall), Median(its),
                   Median(objective), feasible, n, status.c_str(), Median(rss), nonzeros);
     md << line;

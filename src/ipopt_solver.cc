@@ -79,7 +79,8 @@ class TranscriptionNlp : public Ipopt::TNLP {
                                     "with kCeresBounds and no objective bound)");
       }
       BlockRows r;
-      r.cost = const_cast<ceres::CostFunction*>(p.GetCostFunctionForResidualBlock(label.id));
+      r.cost =
+          const_cast<ceres::CostFunction*>(p.GetCostFunctionForResidualBlock(label.id));
       p.GetParameterBlocksForResidualBlock(label.id, &r.parameters);
       for (double* block : r.parameters) {
         std::vector<int> cols(p.ParameterBlockSize(block));
@@ -277,24 +278,40 @@ class TranscriptionNlp : public Ipopt::TNLP {
 
 std::string StatusName(Ipopt::ApplicationReturnStatus s) {
   switch (s) {
-    case Ipopt::Solve_Succeeded: return "Solve_Succeeded";
-    case Ipopt::Solved_To_Acceptable_Level: return "Solved_To_Acceptable_Level";
-    case Ipopt::Infeasible_Problem_Detected: return "Infeasible_Problem_Detected";
+    case Ipopt::Solve_Succeeded:
+      return "Solve_Succeeded";
+    case Ipopt::Solved_To_Acceptable_Level:
+      return "Solved_To_Acceptable_Level";
+    case Ipopt::Infeasible_Problem_Detected:
+      return "Infeasible_Problem_Detected";
     case Ipopt::Search_Direction_Becomes_Too_Small:
       return "Search_Direction_Becomes_Too_Small";
-    case Ipopt::Diverging_Iterates: return "Diverging_Iterates";
-    case Ipopt::User_Requested_Stop: return "User_Requested_Stop";
-    case Ipopt::Feasible_Point_Found: return "Feasible_Point_Found";
-    case Ipopt::Maximum_Iterations_Exceeded: return "Maximum_Iterations_Exceeded";
-    case Ipopt::Restoration_Failed: return "Restoration_Failed";
-    case Ipopt::Error_In_Step_Computation: return "Error_In_Step_Computation";
-    case Ipopt::Maximum_CpuTime_Exceeded: return "Maximum_CpuTime_Exceeded";
-    case Ipopt::Not_Enough_Degrees_Of_Freedom: return "Not_Enough_Degrees_Of_Freedom";
-    case Ipopt::Invalid_Problem_Definition: return "Invalid_Problem_Definition";
-    case Ipopt::Invalid_Option: return "Invalid_Option";
-    case Ipopt::Invalid_Number_Detected: return "Invalid_Number_Detected";
-    case Ipopt::Insufficient_Memory: return "Insufficient_Memory";
-    default: return "IPOPT status " + std::to_string(static_cast<int>(s));
+    case Ipopt::Diverging_Iterates:
+      return "Diverging_Iterates";
+    case Ipopt::User_Requested_Stop:
+      return "User_Requested_Stop";
+    case Ipopt::Feasible_Point_Found:
+      return "Feasible_Point_Found";
+    case Ipopt::Maximum_Iterations_Exceeded:
+      return "Maximum_Iterations_Exceeded";
+    case Ipopt::Restoration_Failed:
+      return "Restoration_Failed";
+    case Ipopt::Error_In_Step_Computation:
+      return "Error_In_Step_Computation";
+    case Ipopt::Maximum_CpuTime_Exceeded:
+      return "Maximum_CpuTime_Exceeded";
+    case Ipopt::Not_Enough_Degrees_Of_Freedom:
+      return "Not_Enough_Degrees_Of_Freedom";
+    case Ipopt::Invalid_Problem_Definition:
+      return "Invalid_Problem_Definition";
+    case Ipopt::Invalid_Option:
+      return "Invalid_Option";
+    case Ipopt::Invalid_Number_Detected:
+      return "Invalid_Number_Detected";
+    case Ipopt::Insufficient_Memory:
+      return "Insufficient_Memory";
+    default:
+      return "IPOPT status " + std::to_string(static_cast<int>(s));
   }
 }
 
@@ -320,6 +337,9 @@ IpoptOutcome SolveWithIpopt(const Transcription& t, const ProblemSpec& spec,
   // altitude bound be missed by 1e-5 m, beyond the 1e-6 acceptance.
   o.SetNumericValue("bound_relax_factor", 0.0);
   if (settings.warm) {
+    // Monotone: this IPOPT's adaptive barrier update raised mu from 1e-6 to ~0.4 in the
+    // second iteration of a warm HL-20 start and walked away from the feasible point.
+    o.SetStringValue("mu_strategy", "monotone");
     o.SetNumericValue("mu_init", 1e-6);
     o.SetNumericValue("bound_push", 1e-8);
     o.SetNumericValue("bound_frac", 1e-8);

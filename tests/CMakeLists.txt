@@ -58,10 +58,11 @@ ttc_add_test(cli_test)
 target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
 # The 6/24 solve writes solve_6_24/solution.json, which the verify and plot command
 # tests read (a ctest fixture, so the ~40 s solve runs once).
-ttc_add_test(solve_test SLOW "Solve.ReducedMesh*:Solve.TwoRuns*"
+ttc_add_test(solve_test SLOW "Solve.ReducedMesh*:Solve.TwoRuns*:Solve.WarmStart*"
              PROPERTIES FIXTURES_SETUP hl20_solution_6_24)
 ttc_binary_test_definitions(solve_test)
 ttc_add_test(solution_reader_test)
+ttc_add_test(ipopt_solver_test)
 ttc_add_test(verify_test)
 ttc_add_test(plot_test)
 ttc_add_test(verify_command_test SLOW "*" PROPERTIES FIXTURES_REQUIRED hl20_solution_6_24)

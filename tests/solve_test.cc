@@ -338,5 +338,73 @@ TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
       2);
 }
 
+// A warm start from a solution file written by hand (same numbers, another layout of
+// the text) for both solvers: the homotopy needs fewer iterations than from the guess.
+TEST(Solve, WarmStartFromAHandWrittenSolutionFileForEitherSolver) {
+  const std::string dir = FreshDir("warm_start");
+  ASSERT_EQ(RunTtc("solve " + DefaultProblem() +
+                   " --segments 3 --ratio 2 --quiet --out " + dir + "/cold"),
+            0);
+  const nlohmann::json cold = ReadJson(dir + "/cold/solution.json");
+  const std::string hand = dir + "/by_hand.json";
+  std::ofstream(hand) << cold.dump(1, '\t');  // another text, the same document
+
+  ASSERT_EQ(RunTtc("solve " + DefaultProblem() + " --warm-start " + hand +
+                   " --quiet --out " + dir + "/warm"),
+            0);
+  const nlohmann::json warm = ReadJson(dir + "/warm/solution.json");
+  EXPECT_EQ(warm["scheme"], cold["scheme"]);  // the file's scheme, none given
+  EXPECT_TRUE(warm["status"]["feasible"].get<bool>());
+  EXPECT_LT(warm["status"]["solver_iterations"].get<int>(),
+            cold["status"]["solver_iterations"].get<int>());
+  EXPECT_NEAR(warm["objective"]["value"].get<double>(),
+              cold["objective"]["value"].get<double>(), 0.1);  // the bracket
+
+  const int exit_code =
+      RunTtc("solve " + DefaultProblem() + " --solver ipopt --warm-start " + hand +
+             " --ipopt-max-iterations 20 --quiet --out " + dir + "/ipopt");
+  EXPECT_TRUE(exit_code == 0 || exit_code == 3) << exit_code;
+  const nlohmann::json ipopt = ReadJson(dir + "/ipopt/solution.json");
+  const std::string message = ipopt["status"]["message"].get<std::string>();
+  EXPECT_EQ(message.rfind("IPOPT ", 0), 0u) << message;
+  EXPECT_NE(message.find("warm from " + hand), std::string::npos) << message;
+  EXPECT_LE(ipopt["status"]["solver_iterations"].get<int>(), 20);
+  EXPECT_EQ(ipopt["scheme"], cold["scheme"]);
+}
+
+TEST(Solve, BadWarmStartFilesExitWithTwoNameTheFieldAndWriteNothing) {
+  const std::string dir = FreshDir("bad_warm_start");
+  RunTtc("solve " + DefaultProblem() +
+         " --segments 3 --ratio 2 --max-steps 1 --quiet --out " + dir + "/start");
+  nlohmann::json good = ReadJson(dir + "/start/solution.json");
+  nlohmann::json bad = good;
+  bad["nodes"]["rotational"]["x"][0][2] = "fast";
+  std::ofstream(dir + "/bad_field.json") << bad.dump();
+  struct Case {
+    std::string name, args, expected;
+  };
+  const std::vector<Case> cases = {
+      {"missing", "--warm-start " + dir + "/none.json", "none.json"},
+      {"bad_field", "--warm-start " + dir + "/bad_field.json",
+       "nodes.rotational.x[0][2]"},
+      {"other_scheme",
+       "--warm-start " + dir + "/start/solution.json --segments 6 --ratio 2", "scheme"},
+      {"other_scheme_ipopt",
+       "--solver ipopt --warm-start " + dir + "/start/solution.json --scheme standard",
+       "scheme"},
+  };
+  for (const Case& c : cases) {
+    const std::string out = dir + "/out_" + c.name, err = dir + "/" + c.name + ".err";
+    EXPECT_EQ(RunTtc("solve " + DefaultProblem() + " " + c.args + " --quiet --out " +
+                     out + " 2>" + err),
+              2)
+        << c.name;
+    EXPECT_FALSE(std::filesystem::exists(out)) << c.name << " created " << out;
+    const std::string text = ReadText(err);
+    EXPECT_NE(text.find("--warm-start"), std::string::npos) << c.name << ": " << text;
+    EXPECT_NE(text.find(c.expected), std::string::npos) << c.name << ": " << text;
+  }
+}
+
 }  // namespace
 }  // namespace ttc

@@ -15,14 +15,17 @@ std::unique_ptr<VariableLayout> GuessLayout(const Hl20Setup& setup,
   return layout;
 }
 
-std::unique_ptr<VariableLayout> StartLayout(const Hl20Setup& setup,
-                                            const Hl20Start& start) {
+}  // namespace
+
+std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
+                                                const Hl20Start& start) {
   if (start.warm_start == nullptr) return GuessLayout(setup, setup.scheme);
   const Scheme file_scheme = start.warm_start->scheme();
   if (file_scheme.segments != setup.scheme.segments) {
-    throw std::invalid_argument("--warm-start " + start.warm_start_name + ": its scheme (" +
-                                file_scheme.Describe() + ") is not the one to solve (" +
-                                setup.scheme.Describe() + ")");
+    throw std::invalid_argument("--warm-start " + start.warm_start_name +
+                                ": its scheme (" + file_scheme.Describe() +
+                                ") is not the one to solve (" + setup.scheme.Describe() +
+                                ")");
   }
   std::unique_ptr<VariableLayout> layout = MakeLayout(setup.problem.spec(), setup.scheme);
   LoadIntoLayout(*start.warm_start, setup.problem.spec(), layout.get());
@@ -30,6 +33,8 @@ std::unique_ptr<VariableLayout> StartLayout(const Hl20Setup& setup,
   ApplyBoundaryConditions(setup.problem.spec(), layout.get());
   return layout;
 }
+
+namespace {
 
 bool IsSingleGrid(const Scheme& scheme) {
   for (int n : scheme.segments) {
@@ -44,7 +49,7 @@ Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
                        const std::function<void(const HomotopyStep&)>& progress,
                        const Hl20Start& start) {
   Hl20Solution solution;
-  solution.layout = StartLayout(setup, start);
+  solution.layout = MakeStartLayout(setup, start);
   solution.map = MakeCrossGridMap(*solution.layout);
   settings.bracket = setup.bracket;
   settings.first_step = setup.first_step;
@@ -83,7 +88,7 @@ Hl20Solution SolveHl20WithIpopt(const Hl20Setup& setup, const IpoptSettings& set
                                 const Hl20Start& start, IpoptOutcome* outcome) {
   const ProblemSpec& spec = setup.problem.spec();
   Hl20Solution solution;
-  solution.layout = StartLayout(setup, start);
+  solution.layout = MakeStartLayout(setup, start);
   solution.map = MakeCrossGridMap(*solution.layout);
   IpoptOutcome o;
   {
@@ -100,8 +105,8 @@ Hl20Solution SolveHl20WithIpopt(const Hl20Setup& setup, const IpoptSettings& set
       BuildTranscription(setup.problem, *solution.map, solution.layout.get(), {});
   HomotopyResult& r = solution.result;
   r.report = CheckFeasibility(check);
-  r.feasible = r.report.feasible(acceptance.defect_tolerance,
-                                 acceptance.violation_tolerance);
+  r.feasible =
+      r.report.feasible(acceptance.defect_tolerance, acceptance.violation_tolerance);
   r.converged = o.succeeded;
   r.interrupted = o.interrupted;
   r.objective = o.objective;

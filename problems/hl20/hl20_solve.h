@@ -28,6 +28,11 @@ struct Hl20Start {
   std::string warm_start_name;  // for messages: the file
 };
 
+// The layout a solve starts from; throws std::invalid_argument (scheme mismatch) or
+// SolutionFileError (a file that does not fit the problem) before anything is solved.
+std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
+                                                const Hl20Start& start);
+
 // `settings` as given, with the file's bracket and first step. A standard scheme whose
 // segment count divides by 4 gets a fallback start when it starts from the guess: if its
 // first stage stalls, the two-timescale n/4 x 4 first stage (same fine grid) is solved

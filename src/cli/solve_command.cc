@@ -33,7 +33,7 @@ struct SolveOptions {
   std::string out_dir = "out";
   bool quiet = false;
   bool ceres_reports = false;
-  int max_steps = 0;  // 0: the homotopy's own limit
+  int max_steps = 0;             // 0: the homotopy's own limit
   std::string solver = "ceres";  // ceres (the homotopy) or ipopt
   std::string warm_start;        // a solution file to start from, "" for the guess
   int ipopt_print_level = 0;
@@ -64,7 +64,7 @@ std::string InterruptedMessage(int signal, const HomotopyResult& result) {
   const bool first_stage = last.stage == "feasibility" || last.stage == "seeded";
   std::string saved = last.stage == "ipopt" ? "saved IPOPT's last iterate"
                       : first_stage         ? "saved the feasibility stage's best iterate"
-                                            : "saved the last feasible point of the homotopy";
+                                    : "saved the last feasible point of the homotopy";
   return "interrupted by " + SignalName(signal) + " in step " +
          std::to_string(last.step) + " (" + last.stage + "); " + saved;
 }
@@ -88,6 +88,13 @@ int Run(const SolveOptions& o) {
     setup.scheme = warm_start.scheme();  // unless the command line says otherwise
   }
   setup.scheme = ChooseScheme(o, setup.scheme);
+  if (from.warm_start != nullptr) {
+    try {
+      hl20::MakeStartLayout(setup, from);  // fails here, before --out is created
+    } catch (const SolutionFileError& e) {
+      throw std::invalid_argument("--warm-start " + o.warm_start + ": " + e.what());
+    }
+  }
   const ProblemSpec& spec = setup.problem.spec();
   if (mkdir(o.out_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     throw std::runtime_error("cannot create " + o.out_dir);
@@ -100,9 +107,9 @@ int Run(const SolveOptions& o) {
   bool timed_out = false;
   settings.stop_requested = [&timed_out, &o, start] {
     if (InterruptRequested()) return true;
-    if (o.time_limit > 0 && std::chrono::duration<double>(
-                                std::chrono::steady_clock::now() - start)
-                                    .count() > o.time_limit) {
+    if (o.time_limit > 0 &&
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() >
+            o.time_limit) {
       timed_out = true;
     }
     return timed_out;
@@ -167,9 +174,9 @@ int Run(const SolveOptions& o) {
     status.message = InterruptedMessage(InterruptSignal(), result);
   } else if (timed_out) {
     char buffer[120];
-    std::snprintf(buffer, sizeof buffer, "stopped at the time limit (%g s) in step %d (%s); ",
-                  o.time_limit, result.steps.back().step,
-                  result.steps.back().stage.c_str());
+    std::snprintf(buffer, sizeof buffer,
+                  "stopped at the time limit (%g s) in step %d (%s); ", o.time_limit,
+                  result.steps.back().step, result.steps.back().stage.c_str());
     status.message = buffer + result.message;
   }
   const nlohmann::json solution =
