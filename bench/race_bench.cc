@@ -4,7 +4,8 @@
 // iterations and V(tf), how many runs were feasible, IPOPT's status, the child's peak
 // resident memory (wait4's ru_maxrss) and the Jacobian's structural nonzeros.
 //
-//   ./build/bench/race_bench [--runs 3] [--meshes 12/48,std48,...] [--time-limit 900]
+//   ./build/bench/race_bench [--runs 3] [--meshes 12/48,std48,...] [--time-limit 1800]
+//                            [--ipopt-time-limit 900]
 //                            [--csv race.csv] [--markdown race.md] [--work DIR]
 //
 // Meshes: std48 (standard 48), 12/48 (the paper's), the ladder 24/96, 48/192, 96/384,
@@ -133,12 +134,14 @@ int main(int argc, char** argv) {
   int runs = 3;
   std::vector<std::string> meshes = {"12/48",  "std48", "24/96", "48/192",
                                      "96/384", "48/48", "24/48", "6/48"};
-  double time_limit = 900;
+  double time_limit = 1800, ipopt_time_limit = 900;
   std::string csv_file = "race.csv", markdown_file = "race.md", work = "race_work";
   std::string problem = TTC_SOURCE_DIR "/problems/hl20/hl20.json";
   app.add_option("--runs", runs, "runs per mesh and solver (median)")
       ->check(CLI::Range(1, 100));
   app.add_option("--meshes", meshes, "meshes: std48, 12/48, 24/96, ...")->delimiter(',');
+  app.add_option("--ipopt-time-limit", ipopt_time_limit,
+                 "wall seconds per IPOPT solve (besides its 3000 iterations)");
   app.add_option("--time-limit", time_limit,
                  "wall seconds per solve (ttc solve --time-limit)");
   app.add_option("--csv", csv_file, "every run, one row each");
