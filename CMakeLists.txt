@@ -54,6 +54,7 @@ add_library(ttc_core STATIC
   src/variable_layout.cc
   src/cross_grid_map.cc
   src/transcription.cc
+  src/local_derivative_cache.cc
   src/scheme.cc
   src/jacobian_structure.cc
   src/atomic_file.cc

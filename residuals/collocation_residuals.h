@@ -103,7 +103,8 @@ void ComputePathViolations(TrajectoryEvaluator<T, Problem>& ev, const Problem& p
   in.insert(in.end(), u, u + nu);
   in.push_back(tau * ev.FinalTime());
   std::vector<T> g(spec.path_constraints.size());
-  LocalChainRule(
+  CachedLocalChainRule(
+      ev.cache(), LocalDerivativeCache::kPathConstraints,
       [&problem, ns, nu](const auto* v, auto* out) {
         problem.PathConstraints(v, v + ns, v[ns + nu], out);
       },
@@ -134,14 +135,18 @@ template <class Problem, class Computation>
 class CollocationFunctor {
  public:
   CollocationFunctor(const Problem& problem, const CrossGridMap& map, BlockTable table,
-                     Computation compute)
-      : problem_(problem), map_(map), table_(std::move(table)), compute_(compute) {}
+                     Computation compute, LocalDerivativeCache* cache)
+      : problem_(problem),
+        map_(map),
+        table_(std::move(table)),
+        compute_(compute),
+        cache_(cache) {}
 
   template <typename T>
   bool operator()(T const* const* parameters, T* residuals) const {
-    TrajectoryEvaluator<T, Problem> ev(problem_, map_, [&](const BlockRef& b) {
-      return parameters[table_.Position(b)];
-    });
+    TrajectoryEvaluator<T, Problem> ev(
+        problem_, map_, [&](const BlockRef& b) { return parameters[table_.Position(b)]; },
+        cache_);
     compute_(ev, residuals);
     return true;
   }
@@ -151,15 +156,18 @@ class CollocationFunctor {
   const CrossGridMap& map_;
   BlockTable table_;
   Computation compute_;
+  LocalDerivativeCache* cache_;
 };
 
 // Finds the blocks `compute` reads by running it in double over `values`, then wraps it
 // as a cost function with `num_residuals` residuals. Returns the blocks in order.
+// `cache` (optional, must outlive the cost function) shares local derivatives.
 template <class Problem, class Computation>
 ceres::CostFunction* CreateCollocationCost(
     const Problem& problem, const CrossGridMap& map, int num_residuals,
     Computation compute, const std::function<double*(const BlockRef&)>& values,
-    const std::function<int(const BlockRef&)>& size, std::vector<BlockRef>* blocks) {
+    const std::function<int(const BlockRef&)>& size, std::vector<BlockRef>* blocks,
+    LocalDerivativeCache* cache = nullptr) {
   BlockTable table;
   {
     TrajectoryEvaluator<double, Problem> planner(problem, map, [&](const BlockRef& b) {
@@ -172,7 +180,7 @@ ceres::CostFunction* CreateCollocationCost(
   *blocks = table.blocks();
   using Functor = CollocationFunctor<Problem, Computation>;
   auto* cost = new ceres::DynamicAutoDiffCostFunction<Functor, kJetStride>(
-      new Functor(problem, map, table, compute));
+      new Functor(problem, map, table, compute, cache));
   for (const BlockRef& b : *blocks) cost->AddParameterBlock(size(b));
   cost->SetNumResiduals(num_residuals);
   return cost;

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "src/cross_grid_map.h"
+#include "src/local_derivative_cache.h"
 
 namespace ttc {
 
@@ -51,6 +52,52 @@ void LocalChainRule(const F& f, const ceres::Jet<double, N>* in, int n_in,
   }
 }
 
+// LocalChainRule with the local Jacobian dy/dx shared through `cache` (null or
+// disabled: plain LocalChainRule). It depends only on the input values, so it is looked
+// up by them, or computed once and stored; the chain rule is the same loop over the same
+// numbers, so the result is bit-identical to LocalChainRule's.
+template <class F>
+void CachedLocalChainRule(LocalDerivativeCache* /*cache*/, int /*function*/, const F& f,
+                          const double* in, int n_in, double* out, int n_out) {
+  LocalChainRule(f, in, n_in, out, n_out);
+}
+template <class F, int N>
+void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
+                          const ceres::Jet<double, N>* in, int n_in,
+                          ceres::Jet<double, N>* out, int n_out) {
+  if (cache == nullptr || !cache->enabled()) {
+    LocalChainRule(f, in, n_in, out, n_out);
+    return;
+  }
+  using Local = ceres::Jet<double, kLocalJetWidth>;
+  if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
+  double point[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k) point[k] = in[k].a;
+  std::shared_ptr<const LocalDerivativeCache::Entry> entry =
+      cache->Find(function, point, n_in);
+  if (entry == nullptr) {
+    Local local_in[kLocalJetWidth];
+    for (int k = 0; k < n_in; ++k) local_in[k] = Local(point[k], k);
+    std::vector<Local> local_out(n_out);
+    f(local_in, local_out.data());
+    std::vector<double> value(n_out), jacobian(n_out * n_in);
+    for (int i = 0; i < n_out; ++i) {
+      value[i] = local_out[i].a;
+      for (int k = 0; k < n_in; ++k) jacobian[i * n_in + k] = local_out[i].v[k];
+    }
+    entry = cache->Insert(function, point, n_in, std::move(value), std::move(jacobian));
+  }
+  const double* dy_dx = entry->jacobian.data();
+  for (int i = 0; i < n_out; ++i) {
+    out[i].a = entry->value[i];
+    out[i].v.setZero();
+    for (int k = 0; k < n_in; ++k) {
+      const double d = dy_dx[i * n_in + k];
+      if (d != 0.0) out[i].v += d * in[k].v;
+    }
+  }
+}
+
 // A parameter block of the layout, by role.
 struct BlockRef {
   enum Kind { kState = 0, kControl = 1, kFinalTime = 2 };
@@ -66,8 +113,10 @@ class TrajectoryEvaluator {
  public:
   using Fetch = std::function<const T*(const BlockRef&)>;
 
-  TrajectoryEvaluator(const Problem& problem, const CrossGridMap& map, Fetch fetch)
-      : problem_(problem), map_(map), fetch_(std::move(fetch)) {
+  // `cache` (optional) shares the local derivatives with other evaluators.
+  TrajectoryEvaluator(const Problem& problem, const CrossGridMap& map, Fetch fetch,
+                      LocalDerivativeCache* cache = nullptr)
+      : problem_(problem), map_(map), fetch_(std::move(fetch)), cache_(cache) {
     const auto& spec = problem_.spec();
     num_states_ = spec.num_states();
     num_controls_ = static_cast<int>(spec.controls.size());
@@ -78,6 +127,7 @@ class TrajectoryEvaluator {
   }
 
   int first_state(int k) const { return first_state_[k]; }
+  LocalDerivativeCache* cache() const { return cache_; }
   int group_size(int k) const { return group_size_[k]; }
 
   const T& FinalTime() { return *fetch_({BlockRef::kFinalTime, 0, 0}); }
@@ -186,7 +236,8 @@ class TrajectoryEvaluator {
     in.push_back(tau * FinalTime());
     std::vector<T> f(num_states_);
     const int ns = num_states_, nu = num_controls_;
-    LocalChainRule(
+    CachedLocalChainRule(
+        cache_, LocalDerivativeCache::kRates,
         [this, ns, nu](const auto* v, auto* out) {
           problem_.Rates(v, v + ns, v[ns + nu], out);
         },
@@ -197,6 +248,7 @@ class TrajectoryEvaluator {
   const Problem& problem_;
   const CrossGridMap& map_;
   Fetch fetch_;
+  LocalDerivativeCache* cache_;
   int num_states_ = 0, num_controls_ = 0;
   std::vector<int> first_state_, group_size_;
   std::map<int64_t, std::vector<T>> group_state_lattice_, state_lattice_,

@@ -13,6 +13,7 @@
 
 #include "residuals/collocation_residuals.h"
 #include "src/cross_grid_map.h"
+#include "src/local_derivative_cache.h"
 #include "src/problem_spec.h"
 #include "src/variable_layout.h"
 
@@ -28,9 +29,9 @@ struct TranscriptionOptions {
   // For sparsity probes: residuals are the scaled constraint functions themselves, not
   // their violations, so that inactive constraints still show their structure.
   bool constraint_functions = false;
-  // When set, adds the homotopy's residual max(x_k(T) - *objective_upper_bound, 0) / scale
-  // for the problem's objective state k (ProblemSpec::objective_state); the target can be
-  // changed between solves without rebuilding.
+  // When set, adds the homotopy's residual max(x_k(T) - *objective_upper_bound, 0) /
+  // scale for the problem's objective state k (ProblemSpec::objective_state); the target
+  // can be changed between solves without rebuilding.
   const double* objective_upper_bound = nullptr;
 };
 
@@ -39,13 +40,16 @@ struct ResidualLabel {
   std::string kind;   // defect, path, terminal, bound
   std::string group;  // state group (defect, bound of states), "controls", "T" or ""
   int index = 0;      // segment, path point or node/control point
-  std::vector<std::string> rows;  // one name per residual
+  std::vector<std::string> rows;   // one name per residual
   std::vector<double> row_scales;  // the scale each residual was divided by
   ceres::ResidualBlockId id = nullptr;
   std::string Name() const;
 };
 
 struct Transcription {
+  // The cost functions' shared local derivatives, also the problem's evaluation
+  // callback; declared first so that it outlives the problem.
+  std::unique_ptr<LocalDerivativeCache> local_derivatives;
   std::unique_ptr<ceres::Problem> problem;
   std::vector<ResidualLabel> residuals;
   std::vector<double*> parameter_blocks;  // layout order

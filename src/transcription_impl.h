@@ -35,7 +35,14 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
   using internal::BlockValues;
   const ProblemSpec& spec = problem.spec();
   Transcription t;
+  // Room for the rates and path constraints at every lattice and collocation point
+  // twice over: one evaluation needs at most half of it.
+  int num_points = map.num_lattice_points();
+  for (int g = 0; g < map.num_groups(); ++g) num_points += 2 * map.grid(g).segments;
+  t.local_derivatives = std::make_unique<LocalDerivativeCache>(4 * num_points);
+  LocalDerivativeCache* cache = t.local_derivatives.get();
   ceres::Problem::Options problem_options;
+  problem_options.evaluation_callback = cache;
   t.problem = std::make_unique<ceres::Problem>(problem_options);
   ceres::Problem& p = *t.problem;
 
@@ -108,8 +115,8 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
         ComputeDefects(ev, map, g, i, inverse_scale, r);
       };
       std::vector<BlockRef> blocks;
-      ceres::CostFunction* cost =
-          CreateCollocationCost(problem, map, 2 * n, compute, values, size, &blocks);
+      ceres::CostFunction* cost = CreateCollocationCost(problem, map, 2 * n, compute,
+                                                        values, size, &blocks, cache);
       ResidualLabel label{"defect", spec.groups[g].name, i, {}, {}, nullptr};
       for (const char* c : {"a", "b"}) {
         for (const NamedQuantity& s : spec.groups[g].states) {
@@ -133,8 +140,8 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
         ComputePathViolations(ev, *problem_ptr, map, point, r, probe);
       };
       std::vector<BlockRef> blocks;
-      ceres::CostFunction* cost =
-          CreateCollocationCost(problem, map, num_path, compute, values, size, &blocks);
+      ceres::CostFunction* cost = CreateCollocationCost(problem, map, num_path, compute,
+                                                        values, size, &blocks, cache);
       ResidualLabel label{"path", "", k, {}, {}, nullptr};
       for (const NamedQuantity& q : spec.path_constraints) {
         label.rows.push_back(q.name);
@@ -151,8 +158,8 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
       ComputeTerminalViolations(ev, *problem_ptr, map, r, probe);
     };
     std::vector<BlockRef> blocks;
-    ceres::CostFunction* cost =
-        CreateCollocationCost(problem, map, num_terminal, compute, values, size, &blocks);
+    ceres::CostFunction* cost = CreateCollocationCost(problem, map, num_terminal, compute,
+                                                      values, size, &blocks, cache);
     ResidualLabel label{"terminal", "", 0, {}, {}, nullptr};
     for (const NamedQuantity& q : spec.terminal_constraints) {
       label.rows.push_back(q.name);
