@@ -10,6 +10,7 @@
 
 #include <ceres/jet.h>
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -87,13 +88,30 @@ void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
     }
     entry = cache->Insert(function, point, n_in, std::move(value), std::move(jacobian));
   }
+  // The outer derivatives are sparse (a node's own state is a unit vector): only the
+  // span where in[k].v is nonzero can change out[i].v. Outside it each term is d * (+-0),
+  // and adding that to a sum that started at +0 changes no bit when d is finite (the sum
+  // can never become -0), so skipping it keeps the result identical.
+  int first[kLocalJetWidth], length[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k) {
+    int lo = 0, hi = N;
+    while (lo < N && in[k].v[lo] == 0.0) ++lo;
+    while (hi > lo && in[k].v[hi - 1] == 0.0) --hi;
+    first[k] = lo;
+    length[k] = hi - lo;
+  }
   const double* dy_dx = entry->jacobian.data();
   for (int i = 0; i < n_out; ++i) {
     out[i].a = entry->value[i];
     out[i].v.setZero();
     for (int k = 0; k < n_in; ++k) {
       const double d = dy_dx[i * n_in + k];
-      if (d != 0.0) out[i].v += d * in[k].v;
+      if (d == 0.0) continue;
+      if (std::isfinite(d)) {
+        out[i].v.segment(first[k], length[k]) += d * in[k].v.segment(first[k], length[k]);
+      } else {
+        out[i].v += d * in[k].v;  // inf * 0 is NaN: every entry, as LocalChainRule
+      }
     }
   }
 }
