@@ -116,6 +116,29 @@ void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
   }
 }
 
+// *x += value * xj + h * (slope * fj) and *x += w * y, with Jets evaluated in one pass
+// without temporaries: the same IEEE operations in the same order as Ceres' Jet
+// operators (a * s, (f.a * g.a, f.a * g.v + f.v * g.a), then the sums), so the results
+// are bit-identical to the plain expressions, which the double versions are.
+inline void AddHermiteTerm(double value, double xj, double h, double slope, double fj,
+                           double* x) {
+  *x += value * xj + h * (slope * fj);
+}
+template <int N>
+void AddHermiteTerm(double value, const ceres::Jet<double, N>& xj,
+                    const ceres::Jet<double, N>& h, double slope,
+                    const ceres::Jet<double, N>& fj, ceres::Jet<double, N>* x) {
+  const double slope_fa = slope * fj.a;
+  x->a += value * xj.a + h.a * slope_fa;
+  x->v += value * xj.v + (h.a * (slope * fj.v) + slope_fa * h.v);
+}
+inline void AddScaled(double w, double y, double* x) { *x += w * y; }
+template <int N>
+void AddScaled(double w, const ceres::Jet<double, N>& y, ceres::Jet<double, N>* x) {
+  x->a += w * y.a;
+  x->v += w * y.v;
+}
+
 // A parameter block of the layout, by role.
 struct BlockRef {
   enum Kind { kState = 0, kControl = 1, kFinalTime = 2 };
@@ -231,7 +254,8 @@ class TrajectoryEvaluator {
       const T* xj = fetch_({BlockRef::kState, k, node});
       const T* fj = RatesAtLattice(map_.LatticeOfNode(k, node)) + first_state_[k];
       for (int i = 0; i < group_size_[k]; ++i) {
-        x[i] += loc.hermite.value[j] * xj[i] + h * (loc.hermite.slope[j] * fj[i]);
+        AddHermiteTerm(loc.hermite.value[j], xj[i], h, loc.hermite.slope[j], fj[i],
+                       &x[i]);
       }
     }
     return x;
@@ -242,7 +266,7 @@ class TrajectoryEvaluator {
     std::vector<T> u(num_controls_, T(0.0));
     for (int j = 0; j < 5; ++j) {
       const T* uj = fetch_({BlockRef::kControl, 0, 4 * loc.segment + j});
-      for (int i = 0; i < num_controls_; ++i) u[i] += loc.quartic[j] * uj[i];
+      for (int i = 0; i < num_controls_; ++i) AddScaled(loc.quartic[j], uj[i], &u[i]);
     }
     return u;
   }

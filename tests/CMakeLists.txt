@@ -50,6 +50,7 @@ ttc_add_test(cross_grid_map_test)
 ttc_add_test(scheme_transfer_test)
 ttc_add_test(collocation_residuals_test)
 ttc_add_test(local_derivative_cache_test)
+ttc_add_test(trajectory_evaluator_test)
 ttc_add_test(hl20_point_mass_test)
 ttc_add_test(hl20_problem_file_test)
 target_compile_definitions(hl20_problem_file_test PRIVATE
