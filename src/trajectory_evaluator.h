@@ -10,6 +10,7 @@
 
 #include <ceres/jet.h>
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -17,6 +18,7 @@
 #include <vector>
 
 #include "src/cross_grid_map.h"
+#include "src/local_derivative_cache.h"
 
 namespace ttc {
 
@@ -51,6 +53,92 @@ void LocalChainRule(const F& f, const ceres::Jet<double, N>* in, int n_in,
   }
 }
 
+// LocalChainRule with the local Jacobian dy/dx shared through `cache` (null or
+// disabled: plain LocalChainRule). It depends only on the input values, so it is looked
+// up by them, or computed once and stored; the chain rule is the same loop over the same
+// numbers, so the result is bit-identical to LocalChainRule's.
+template <class F>
+void CachedLocalChainRule(LocalDerivativeCache* /*cache*/, int /*function*/, const F& f,
+                          const double* in, int n_in, double* out, int n_out) {
+  LocalChainRule(f, in, n_in, out, n_out);
+}
+template <class F, int N>
+void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
+                          const ceres::Jet<double, N>* in, int n_in,
+                          ceres::Jet<double, N>* out, int n_out) {
+  if (cache == nullptr || !cache->enabled()) {
+    LocalChainRule(f, in, n_in, out, n_out);
+    return;
+  }
+  using Local = ceres::Jet<double, kLocalJetWidth>;
+  if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
+  double point[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k) point[k] = in[k].a;
+  std::shared_ptr<const LocalDerivativeCache::Entry> entry =
+      cache->Find(function, point, n_in);
+  if (entry == nullptr) {
+    Local local_in[kLocalJetWidth];
+    for (int k = 0; k < n_in; ++k) local_in[k] = Local(point[k], k);
+    std::vector<Local> local_out(n_out);
+    f(local_in, local_out.data());
+    std::vector<double> value(n_out), jacobian(n_out * n_in);
+    for (int i = 0; i < n_out; ++i) {
+      value[i] = local_out[i].a;
+      for (int k = 0; k < n_in; ++k) jacobian[i * n_in + k] = local_out[i].v[k];
+    }
+    entry = cache->Insert(function, point, n_in, std::move(value), std::move(jacobian));
+  }
+  // The outer derivatives are sparse (a node's own state is a unit vector): only the
+  // span where in[k].v is nonzero can change out[i].v. Outside it each term is d * (+-0),
+  // and adding that to a sum that started at +0 changes no bit when d is finite (the sum
+  // can never become -0), so skipping it keeps the result identical.
+  int first[kLocalJetWidth], length[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k) {
+    int lo = 0, hi = N;
+    while (lo < N && in[k].v[lo] == 0.0) ++lo;
+    while (hi > lo && in[k].v[hi - 1] == 0.0) --hi;
+    first[k] = lo;
+    length[k] = hi - lo;
+  }
+  const double* dy_dx = entry->jacobian.data();
+  for (int i = 0; i < n_out; ++i) {
+    out[i].a = entry->value[i];
+    out[i].v.setZero();
+    for (int k = 0; k < n_in; ++k) {
+      const double d = dy_dx[i * n_in + k];
+      if (d == 0.0) continue;
+      if (std::isfinite(d)) {
+        out[i].v.segment(first[k], length[k]) += d * in[k].v.segment(first[k], length[k]);
+      } else {
+        out[i].v += d * in[k].v;  // inf * 0 is NaN: every entry, as LocalChainRule
+      }
+    }
+  }
+}
+
+// *x += value * xj + h * (slope * fj) and *x += w * y, with Jets evaluated in one pass
+// without temporaries: the same IEEE operations in the same order as Ceres' Jet
+// operators (a * s, (f.a * g.a, f.a * g.v + f.v * g.a), then the sums), so the results
+// are bit-identical to the plain expressions, which the double versions are.
+inline void AddHermiteTerm(double value, double xj, double h, double slope, double fj,
+                           double* x) {
+  *x += value * xj + h * (slope * fj);
+}
+template <int N>
+void AddHermiteTerm(double value, const ceres::Jet<double, N>& xj,
+                    const ceres::Jet<double, N>& h, double slope,
+                    const ceres::Jet<double, N>& fj, ceres::Jet<double, N>* x) {
+  const double slope_fa = slope * fj.a;
+  x->a += value * xj.a + h.a * slope_fa;
+  x->v += value * xj.v + (h.a * (slope * fj.v) + slope_fa * h.v);
+}
+inline void AddScaled(double w, double y, double* x) { *x += w * y; }
+template <int N>
+void AddScaled(double w, const ceres::Jet<double, N>& y, ceres::Jet<double, N>* x) {
+  x->a += w * y.a;
+  x->v += w * y.v;
+}
+
 // A parameter block of the layout, by role.
 struct BlockRef {
   enum Kind { kState = 0, kControl = 1, kFinalTime = 2 };
@@ -66,8 +154,10 @@ class TrajectoryEvaluator {
  public:
   using Fetch = std::function<const T*(const BlockRef&)>;
 
-  TrajectoryEvaluator(const Problem& problem, const CrossGridMap& map, Fetch fetch)
-      : problem_(problem), map_(map), fetch_(std::move(fetch)) {
+  // `cache` (optional) shares the local derivatives with other evaluators.
+  TrajectoryEvaluator(const Problem& problem, const CrossGridMap& map, Fetch fetch,
+                      LocalDerivativeCache* cache = nullptr)
+      : problem_(problem), map_(map), fetch_(std::move(fetch)), cache_(cache) {
     const auto& spec = problem_.spec();
     num_states_ = spec.num_states();
     num_controls_ = static_cast<int>(spec.controls.size());
@@ -78,6 +168,7 @@ class TrajectoryEvaluator {
   }
 
   int first_state(int k) const { return first_state_[k]; }
+  LocalDerivativeCache* cache() const { return cache_; }
   int group_size(int k) const { return group_size_[k]; }
 
   const T& FinalTime() { return *fetch_({BlockRef::kFinalTime, 0, 0}); }
@@ -163,7 +254,8 @@ class TrajectoryEvaluator {
       const T* xj = fetch_({BlockRef::kState, k, node});
       const T* fj = RatesAtLattice(map_.LatticeOfNode(k, node)) + first_state_[k];
       for (int i = 0; i < group_size_[k]; ++i) {
-        x[i] += loc.hermite.value[j] * xj[i] + h * (loc.hermite.slope[j] * fj[i]);
+        AddHermiteTerm(loc.hermite.value[j], xj[i], h, loc.hermite.slope[j], fj[i],
+                       &x[i]);
       }
     }
     return x;
@@ -174,7 +266,7 @@ class TrajectoryEvaluator {
     std::vector<T> u(num_controls_, T(0.0));
     for (int j = 0; j < 5; ++j) {
       const T* uj = fetch_({BlockRef::kControl, 0, 4 * loc.segment + j});
-      for (int i = 0; i < num_controls_; ++i) u[i] += loc.quartic[j] * uj[i];
+      for (int i = 0; i < num_controls_; ++i) AddScaled(loc.quartic[j], uj[i], &u[i]);
     }
     return u;
   }
@@ -186,7 +278,8 @@ class TrajectoryEvaluator {
     in.push_back(tau * FinalTime());
     std::vector<T> f(num_states_);
     const int ns = num_states_, nu = num_controls_;
-    LocalChainRule(
+    CachedLocalChainRule(
+        cache_, LocalDerivativeCache::kRates,
         [this, ns, nu](const auto* v, auto* out) {
           problem_.Rates(v, v + ns, v[ns + nu], out);
         },
@@ -197,6 +290,7 @@ class TrajectoryEvaluator {
   const Problem& problem_;
   const CrossGridMap& map_;
   Fetch fetch_;
+  LocalDerivativeCache* cache_;
   int num_states_ = 0, num_controls_ = 0;
   std::vector<int> first_state_, group_size_;
   std::map<int64_t, std::vector<T>> group_state_lattice_, state_lattice_,
