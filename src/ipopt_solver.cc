@@ -34,7 +34,7 @@ class TranscriptionNlp : public Ipopt::TNLP {
   TranscriptionNlp(const Transcription& t, const ProblemSpec& spec,
                    VariableLayout* layout, const IpoptSettings& settings,
                    IpoptOutcome* outcome)
-      : layout_(layout), settings_(settings), outcome_(outcome) {
+      : transcription_(t), layout_(layout), settings_(settings), outcome_(outcome) {
     double* base = layout->state(0, 0);
     const std::vector<double> scales = ParameterScales(spec, *layout);
     // Columns: the free components of every parameter block, layout order.
@@ -194,6 +194,10 @@ class TranscriptionNlp : public Ipopt::TNLP {
     }
     SetPoint(x);
     ++outcome_->jacobian_evaluations;
+    // Entries are keyed on exact inputs, so those of earlier points can never hit again;
+    // Ceres clears the cache at each new point through its evaluation callback, which
+    // direct Evaluate calls bypass.
+    if (transcription_.local_derivatives) transcription_.local_derivatives->Clear();
     std::vector<double> residuals;
     std::vector<std::vector<double>> jacobians;
     std::vector<double*> jacobian_pointers;
@@ -263,6 +267,7 @@ class TranscriptionNlp : public Ipopt::TNLP {
     return true;
   }
 
+  const Transcription& transcription_;
   VariableLayout* layout_;
   const IpoptSettings& settings_;
   IpoptOutcome* outcome_;
