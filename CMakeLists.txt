@@ -56,6 +56,7 @@ add_library(ttc_core STATIC
   src/transcription.cc
   src/scheme.cc
   src/jacobian_structure.cc
+  src/normal_equations.cc
   src/atomic_file.cc
   src/interrupt.cc
   src/solver_options.cc
