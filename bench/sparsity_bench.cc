@@ -1,0 +1,372 @@
+// Where the two-timescale scheme's saving shows: per scheme and mesh, the time to
+// evaluate the residuals, the Jacobian (autodiff), and to factor the Levenberg-Marquardt
+// normal matrix J^T J + D once with each sparse back end of this libceres (CHOLMOD,
+// Eigen's simplicial LDL^T, CXSparse), with the structural nonzeros and fill-in as
+// counters. docs/sparsity.md has the table and the command that made it.
+//
+// Ceres 2.1's sparse Cholesky classes are internal, so the libraries are called here the
+// way Ceres calls them: the library's AMD on the scalar matrix, one symbolic analysis
+// (BM_Analyze) and a numeric refactorization per iteration (BM_Factor). Ceres itself
+// preorders by parameter blocks; BM_CeresLinearSolver measures that path end to end.
+#include <benchmark/benchmark.h>
+#include <cholmod.h>
+#include <cs.h>
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCholesky>
+#include <map>
+#include <memory>
+#include <stdexcept>
+#include <utility>
+
+#include "problems/hl20/hl20_guess.h"
+#include "problems/hl20/hl20_problem.h"
+#include "src/jacobian_structure.h"
+#include "src/normal_equations.h"
+#include "src/scheme.h"
+#include "src/transcription.h"
+
+namespace {
+
+// The Jacobian pattern a factorization sees.
+enum Pattern {
+  kStructural = 0,  // true nonzeros of the constraint functions (ttc size's count)
+  kCeresStored = 1  // what Ceres stores and factors: every residual x parameter block
+};
+
+struct Setup {
+  ttc::hl20::Hl20Problem problem;
+  std::unique_ptr<ttc::VariableLayout> layout;
+  std::unique_ptr<ttc::CrossGridMap> map;
+  ttc::Transcription transcription;  // the solver's (hinge residuals)
+  ttc::PaperSize paper;
+  int64_t structural_nonzeros = 0;
+  ceres::CRSMatrix jacobian[2];
+  ttc::UpperMatrix normal[2];
+
+  explicit Setup(const ttc::Scheme& scheme) {
+    layout = ttc::MakeLayout(problem.spec(), scheme);
+    map = ttc::MakeCrossGridMap(*layout);
+    ttc::hl20::FillGuess(ttc::hl20::Hl20Guess{}, layout.get());
+    ttc::ApplyBoundaryConditions(problem.spec(), layout.get());
+    transcription = ttc::BuildTranscription(problem, *map, layout.get(), {});
+    paper = ttc::CountPaperSize(problem.spec(), scheme);
+
+    ttc::TranscriptionOptions probe_options;
+    probe_options.constraint_functions = true;
+    ttc::Transcription probe =
+        ttc::BuildTranscription(problem, *map, layout.get(), probe_options);
+    const ttc::JacobianStructure s = ttc::ProbeJacobianStructure(
+        &probe, layout.get(), ttc::ParameterScales(problem.spec(), *layout), 3, 1);
+    structural_nonzeros = s.nonzeros();
+    jacobian[kStructural] = ttc::ToCrs(s);
+    transcription.problem->Evaluate({}, nullptr, nullptr, nullptr,
+                                    &jacobian[kCeresStored]);
+    if (jacobian[kCeresStored].num_rows != s.rows ||
+        jacobian[kCeresStored].num_cols != s.cols) {
+      throw std::logic_error("the probe and the solver's Jacobian differ in shape");
+    }
+    for (int p : {kStructural, kCeresStored}) {
+      normal[p] = ttc::NormalMatrixUpper(jacobian[p]);
+    }
+  }
+};
+
+// Built once per mesh: the probe of the largest meshes takes seconds.
+Setup& SetupOf(const benchmark::State& state) {
+  static std::map<std::pair<int, int>, std::unique_ptr<Setup>> cache;
+  const int slow = static_cast<int>(state.range(0)),
+            ratio = static_cast<int>(state.range(1));
+  std::unique_ptr<Setup>& s = cache[{slow, ratio}];
+  if (!s) s = std::make_unique<Setup>(ttc::TwoTimescaleScheme(2, slow, ratio));
+  return *s;
+}
+
+void SizeCounters(const Setup& s, benchmark::State& state) {
+  const ceres::CRSMatrix& j = s.jacobian[kStructural];
+  state.counters["rows"] = j.num_rows;
+  state.counters["cols"] = j.num_cols;
+  state.counters["jac_nnz"] = static_cast<double>(s.structural_nonzeros);
+  state.counters["jac_stored"] =
+      static_cast<double>(s.jacobian[kCeresStored].values.size());
+  state.counters["paper_dense"] = static_cast<double>(s.paper.jacobian_dense_elements);
+}
+
+void FactorCounters(const Setup& s, int pattern, int64_t factor_nonzeros,
+                    int64_t independent_count, benchmark::State& state) {
+  SizeCounters(s, state);
+  const double jtj = static_cast<double>(s.normal[pattern].nonZeros());
+  state.counters["jtj_nnz"] = jtj;
+  state.counters["L_nnz"] = static_cast<double>(factor_nonzeros);
+  state.counters["fill"] = static_cast<double>(factor_nonzeros) / jtj;
+  // The library's own count of its factor against src/normal_equations' count for the
+  // same ordering: a bench whose fill numbers are wrong says so.
+  if (factor_nonzeros != independent_count) {
+    state.SkipWithError("factor nonzeros differ from the independent count");
+  }
+}
+
+void BM_Residuals(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  std::vector<double> r;
+  for (auto _ : state) {
+    s.transcription.problem->Evaluate({}, nullptr, &r, nullptr, nullptr);
+    benchmark::DoNotOptimize(r.data());
+  }
+  SizeCounters(s, state);
+}
+
+void BM_Jacobian(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  std::vector<double> r;
+  ceres::CRSMatrix jacobian;
+  ceres::Problem::EvaluateOptions options;
+  options.num_threads = 1;
+  for (auto _ : state) {
+    s.transcription.problem->Evaluate(options, nullptr, &r, nullptr, &jacobian);
+    benchmark::DoNotOptimize(jacobian.values.data());
+  }
+  SizeCounters(s, state);
+}
+
+// A non-owning CHOLMOD view of the upper triangle (stype 1, as Ceres passes it).
+cholmod_sparse CholmodView(ttc::UpperMatrix& a) {
+  cholmod_sparse m{};
+  m.nrow = m.ncol = static_cast<size_t>(a.cols());
+  m.nzmax = static_cast<size_t>(a.nonZeros());
+  m.p = a.outerIndexPtr();
+  m.i = a.innerIndexPtr();
+  m.x = a.valuePtr();
+  m.stype = 1;
+  m.itype = CHOLMOD_INT;
+  m.xtype = CHOLMOD_REAL;
+  m.dtype = CHOLMOD_DOUBLE;
+  m.sorted = 1;
+  m.packed = 1;
+  return m;
+}
+
+struct Cholmod {
+  cholmod_common cc;
+  cholmod_factor* factor = nullptr;
+  Cholmod() {
+    cholmod_start(&cc);
+    // Ceres' SuiteSparse::AnalyzeCholesky: AMD only, supernodal when CHOLMOD thinks so.
+    cc.nmethods = 1;
+    cc.method[0].ordering = CHOLMOD_AMD;
+    cc.supernodal = CHOLMOD_AUTO;
+  }
+  ~Cholmod() {
+    if (factor) cholmod_free_factor(&factor, &cc);
+    cholmod_finish(&cc);
+  }
+  void Analyze(cholmod_sparse* a) {
+    if (factor) cholmod_free_factor(&factor, &cc);
+    factor = cholmod_analyze(a, &cc);
+    if (!factor || cc.status != CHOLMOD_OK) throw std::runtime_error("cholmod_analyze");
+  }
+  void Factorize(cholmod_sparse* a) {
+    if (!cholmod_factorize(a, factor, &cc) || cc.status != CHOLMOD_OK) {
+      throw std::runtime_error("cholmod_factorize: not positive definite");
+    }
+  }
+  std::vector<int> Order() const {
+    const int* perm = static_cast<const int*>(factor->Perm);
+    return std::vector<int>(perm, perm + factor->n);
+  }
+};
+
+struct CxSparse {
+  cs_di a{};
+  cs_dis* symbolic = nullptr;
+  cs_din* numeric = nullptr;
+  explicit CxSparse(ttc::UpperMatrix& m) {
+    a.nzmax = static_cast<int>(m.nonZeros());
+    a.m = a.n = static_cast<int>(m.cols());
+    a.p = m.outerIndexPtr();
+    a.i = m.innerIndexPtr();
+    a.x = m.valuePtr();
+    a.nz = -1;
+  }
+  ~CxSparse() {
+    cs_di_nfree(numeric);
+    cs_di_sfree(symbolic);
+  }
+  void Analyze() {
+    cs_di_sfree(symbolic);
+    symbolic = cs_di_schol(1, &a);  // 1: AMD on A + A^T, as Ceres' CXSparse
+    if (!symbolic) throw std::runtime_error("cs_schol");
+  }
+  void Factorize() {
+    cs_di_nfree(numeric);
+    numeric = cs_di_chol(&a, symbolic);
+    if (!numeric) throw std::runtime_error("cs_chol: not positive definite");
+  }
+  int64_t FactorNonzeros() const { return symbolic->cp[a.n]; }
+  std::vector<int> Order() const {  // pinv is old -> new
+    std::vector<int> order(a.n);
+    for (int old = 0; old < a.n; ++old) order[symbolic->pinv[old]] = old;
+    return order;
+  }
+};
+
+// Ceres' EIGEN_SPARSE default for SPARSE_NORMAL_CHOLESKY.
+using EigenLdlt =
+    Eigen::SimplicialLDLT<ttc::UpperMatrix, Eigen::Upper, Eigen::AMDOrdering<int>>;
+
+int64_t EigenFactorNonzeros(const EigenLdlt& ldlt, int n) {
+  // L is unit lower triangular and stored without its diagonal.
+  return ldlt.matrixL().nestedExpression().nonZeros() + n;
+}
+
+std::vector<int> EigenOrder(const EigenLdlt& ldlt) {
+  const auto& pinv = ldlt.permutationPinv().indices();
+  return std::vector<int>(pinv.data(), pinv.data() + pinv.size());
+}
+
+void BM_AnalyzeSuiteSparse(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  const int pattern = static_cast<int>(state.range(2));
+  cholmod_sparse a = CholmodView(s.normal[pattern]);
+  Cholmod cholmod;
+  for (auto _ : state) cholmod.Analyze(&a);
+  FactorCounters(s, pattern, static_cast<int64_t>(cholmod.cc.lnz),
+                 ttc::CholeskyFactorNonzeros(s.normal[pattern], cholmod.Order()), state);
+}
+
+void BM_FactorSuiteSparse(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  const int pattern = static_cast<int>(state.range(2));
+  cholmod_sparse a = CholmodView(s.normal[pattern]);
+  Cholmod cholmod;
+  cholmod.Analyze(&a);
+  for (auto _ : state) cholmod.Factorize(&a);
+  FactorCounters(s, pattern, static_cast<int64_t>(cholmod.cc.lnz),
+                 ttc::CholeskyFactorNonzeros(s.normal[pattern], cholmod.Order()), state);
+  // Supernodal storage holds explicit zeros of the relaxed supernodes too.
+  state.counters["L_stored"] = static_cast<double>(
+      cholmod.factor->is_super ? cholmod.factor->xsize : cholmod.factor->nzmax);
+  state.counters["supernodal"] = cholmod.factor->is_super;
+}
+
+void BM_AnalyzeEigen(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  const int pattern = static_cast<int>(state.range(2));
+  const ttc::UpperMatrix& a = s.normal[pattern];
+  EigenLdlt ldlt;
+  for (auto _ : state) ldlt.analyzePattern(a);
+  ldlt.factorize(a);
+  FactorCounters(s, pattern, EigenFactorNonzeros(ldlt, static_cast<int>(a.cols())),
+                 ttc::CholeskyFactorNonzeros(a, EigenOrder(ldlt)), state);
+}
+
+void BM_FactorEigen(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  const int pattern = static_cast<int>(state.range(2));
+  const ttc::UpperMatrix& a = s.normal[pattern];
+  EigenLdlt ldlt;
+  ldlt.analyzePattern(a);
+  for (auto _ : state) {
+    ldlt.factorize(a);
+    if (ldlt.info() != Eigen::Success) state.SkipWithError("Eigen LDLT failed");
+  }
+  FactorCounters(s, pattern, EigenFactorNonzeros(ldlt, static_cast<int>(a.cols())),
+                 ttc::CholeskyFactorNonzeros(a, EigenOrder(ldlt)), state);
+}
+
+void BM_AnalyzeCXSparse(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  const int pattern = static_cast<int>(state.range(2));
+  CxSparse cx(s.normal[pattern]);
+  for (auto _ : state) cx.Analyze();
+  FactorCounters(s, pattern, cx.FactorNonzeros(),
+                 ttc::CholeskyFactorNonzeros(s.normal[pattern], cx.Order()), state);
+}
+
+void BM_FactorCXSparse(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  const int pattern = static_cast<int>(state.range(2));
+  CxSparse cx(s.normal[pattern]);
+  cx.Analyze();
+  for (auto _ : state) cx.Factorize();
+  FactorCounters(s, pattern, cx.FactorNonzeros(),
+                 ttc::CholeskyFactorNonzeros(s.normal[pattern], cx.Order()), state);
+}
+
+// Cross-check: Ceres' own SPARSE_NORMAL_CHOLESKY, linear_solver_time per
+// Levenberg-Marquardt iteration over a fixed number of iterations from the guess (forming
+// J^T J, one block-AMD ordering and symbolic analysis, factor and solve each time).
+void BM_CeresLinearSolver(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  const auto library = static_cast<ceres::SparseLinearAlgebraLibraryType>(state.range(2));
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.sparse_linear_algebra_library_type = library;
+  options.num_threads = 1;
+  options.max_num_iterations = 10;
+  options.function_tolerance = options.gradient_tolerance = options.parameter_tolerance =
+      0;
+  options.logging_type = ceres::SILENT;
+  double* values = s.layout->state(0, 0);
+  const std::vector<double> saved(values, values + s.layout->num_parameters());
+  int solves = 0;
+  for (auto _ : state) {
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, s.transcription.problem.get(), &summary);
+    std::copy(saved.begin(), saved.end(), values);
+    solves = summary.num_successful_steps + summary.num_unsuccessful_steps;
+    if (solves == 0) {
+      state.SkipWithError(summary.message.c_str());
+      break;
+    }
+    state.SetIterationTime(summary.linear_solver_time_in_seconds / solves);
+  }
+  SizeCounters(s, state);
+  state.counters["lm_iterations"] = solves;
+}
+
+// (segments of the translational grid, ratio): the paper's 12/48 and its standard 48;
+// ratios 1, 2, 4, 8 at 48 rotational segments; the ladder 24/96 .. 96/384 with standard
+// 96/192/384 beside it.
+const std::vector<std::pair<int, int>> kMeshes = {{48, 1},  {12, 4}, {24, 2}, {6, 8},
+                                                  {24, 4},  {48, 4}, {96, 4}, {96, 1},
+                                                  {192, 1}, {384, 1}};
+
+void Meshes(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"slow", "ratio"});
+  for (auto [slow, ratio] : kMeshes) b->Args({slow, ratio});
+  b->Unit(benchmark::kMillisecond);
+}
+
+void MeshesByPattern(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"slow", "ratio", "pattern"});
+  for (auto [slow, ratio] : kMeshes) {
+    for (int pattern : {kStructural, kCeresStored}) b->Args({slow, ratio, pattern});
+  }
+  b->Unit(benchmark::kMillisecond);
+}
+
+void MeshesByLibrary(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"slow", "ratio", "library"});
+  for (auto [slow, ratio] : kMeshes) {
+    for (int library : {ceres::SUITE_SPARSE, ceres::EIGEN_SPARSE, ceres::CX_SPARSE}) {
+      b->Args({slow, ratio, library});
+    }
+  }
+  // One Solve per repetition: its time is already a mean over its iterations.
+  b->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+}
+
+}  // namespace
+
+BENCHMARK(BM_Residuals)->Apply(Meshes);
+BENCHMARK(BM_Jacobian)->Apply(Meshes);
+BENCHMARK(BM_AnalyzeSuiteSparse)->Apply(MeshesByPattern);
+BENCHMARK(BM_FactorSuiteSparse)->Apply(MeshesByPattern);
+BENCHMARK(BM_AnalyzeEigen)->Apply(MeshesByPattern);
+BENCHMARK(BM_FactorEigen)->Apply(MeshesByPattern);
+BENCHMARK(BM_AnalyzeCXSparse)->Apply(MeshesByPattern);
+BENCHMARK(BM_FactorCXSparse)->Apply(MeshesByPattern);
+BENCHMARK(BM_CeresLinearSolver)->Apply(MeshesByLibrary);
+
+BENCHMARK_MAIN();
