@@ -93,8 +93,10 @@ void SizeCounters(const Setup& s, benchmark::State& state) {
 }
 
 void FactorCounters(const Setup& s, int pattern, int64_t factor_nonzeros,
-                    int64_t independent_count, benchmark::State& state) {
+                    const std::vector<int>& order, benchmark::State& state) {
   SizeCounters(s, state);
+  const int64_t independent_count = ttc::CholeskyFactorNonzeros(s.normal[pattern], order);
+  state.counters["flops"] = ttc::CholeskyFactorFlops(s.normal[pattern], order);
   const double jtj = static_cast<double>(s.normal[pattern].nonZeros());
   state.counters["jtj_nnz"] = jtj;
   state.counters["L_nnz"] = static_cast<double>(factor_nonzeros);
@@ -230,8 +232,8 @@ void BM_AnalyzeSuiteSparse(benchmark::State& state) {
   cholmod_sparse a = CholmodView(s.normal[pattern]);
   Cholmod cholmod;
   for (auto _ : state) cholmod.Analyze(&a);
-  FactorCounters(s, pattern, static_cast<int64_t>(cholmod.cc.lnz),
-                 ttc::CholeskyFactorNonzeros(s.normal[pattern], cholmod.Order()), state);
+  FactorCounters(s, pattern, static_cast<int64_t>(cholmod.cc.lnz), cholmod.Order(),
+                 state);
 }
 
 void BM_FactorSuiteSparse(benchmark::State& state) {
@@ -241,8 +243,8 @@ void BM_FactorSuiteSparse(benchmark::State& state) {
   Cholmod cholmod;
   cholmod.Analyze(&a);
   for (auto _ : state) cholmod.Factorize(&a);
-  FactorCounters(s, pattern, static_cast<int64_t>(cholmod.cc.lnz),
-                 ttc::CholeskyFactorNonzeros(s.normal[pattern], cholmod.Order()), state);
+  FactorCounters(s, pattern, static_cast<int64_t>(cholmod.cc.lnz), cholmod.Order(),
+                 state);
   // Supernodal storage holds explicit zeros of the relaxed supernodes too.
   state.counters["L_stored"] = static_cast<double>(
       cholmod.factor->is_super ? cholmod.factor->xsize : cholmod.factor->nzmax);
@@ -257,7 +259,7 @@ void BM_AnalyzeEigen(benchmark::State& state) {
   for (auto _ : state) ldlt.analyzePattern(a);
   ldlt.factorize(a);
   FactorCounters(s, pattern, EigenFactorNonzeros(ldlt, static_cast<int>(a.cols())),
-                 ttc::CholeskyFactorNonzeros(a, EigenOrder(ldlt)), state);
+                 EigenOrder(ldlt), state);
 }
 
 void BM_FactorEigen(benchmark::State& state) {
@@ -271,7 +273,7 @@ void BM_FactorEigen(benchmark::State& state) {
     if (ldlt.info() != Eigen::Success) state.SkipWithError("Eigen LDLT failed");
   }
   FactorCounters(s, pattern, EigenFactorNonzeros(ldlt, static_cast<int>(a.cols())),
-                 ttc::CholeskyFactorNonzeros(a, EigenOrder(ldlt)), state);
+                 EigenOrder(ldlt), state);
 }
 
 void BM_AnalyzeCXSparse(benchmark::State& state) {
@@ -279,8 +281,7 @@ void BM_AnalyzeCXSparse(benchmark::State& state) {
   const int pattern = static_cast<int>(state.range(2));
   CxSparse cx(s.normal[pattern]);
   for (auto _ : state) cx.Analyze();
-  FactorCounters(s, pattern, cx.FactorNonzeros(),
-                 ttc::CholeskyFactorNonzeros(s.normal[pattern], cx.Order()), state);
+  FactorCounters(s, pattern, cx.FactorNonzeros(), cx.Order(), state);
 }
 
 void BM_FactorCXSparse(benchmark::State& state) {
@@ -289,8 +290,7 @@ void BM_FactorCXSparse(benchmark::State& state) {
   CxSparse cx(s.normal[pattern]);
   cx.Analyze();
   for (auto _ : state) cx.Factorize();
-  FactorCounters(s, pattern, cx.FactorNonzeros(),
-                 ttc::CholeskyFactorNonzeros(s.normal[pattern], cx.Order()), state);
+  FactorCounters(s, pattern, cx.FactorNonzeros(), cx.Order(), state);
 }
 
 // Cross-check: Ceres' own SPARSE_NORMAL_CHOLESKY, linear_solver_time per

@@ -2,6 +2,7 @@
 
 #include <Eigen/OrderingMethods>
 #include <algorithm>
+#include <numeric>
 #include <stdexcept>
 
 namespace ttc {
@@ -38,15 +39,16 @@ UpperMatrix NormalMatrixUpper(const ceres::CRSMatrix& jacobian, double radius,
   return upper;
 }
 
-int64_t CholeskyFactorNonzeros(const UpperMatrix& upper, const std::vector<int>& order) {
+std::vector<int64_t> CholeskyColumnCounts(const UpperMatrix& upper,
+                                          const std::vector<int>& order) {
   const int n = static_cast<int>(upper.cols());
   if (static_cast<int>(order.size()) != n || upper.rows() != n) {
-    throw std::invalid_argument("CholeskyFactorNonzeros: order does not fit the matrix");
+    throw std::invalid_argument("CholeskyColumnCounts: order does not fit the matrix");
   }
   std::vector<int> position(n, -1);  // new index of each original column
   for (int k = 0; k < n; ++k) {
     if (order[k] < 0 || order[k] >= n || position[order[k]] >= 0) {
-      throw std::invalid_argument("CholeskyFactorNonzeros: order is no permutation");
+      throw std::invalid_argument("CholeskyColumnCounts: order is no permutation");
     }
     position[order[k]] = k;
   }
@@ -61,7 +63,7 @@ int64_t CholeskyFactorNonzeros(const UpperMatrix& upper, const std::vector<int>&
     }
   }
   std::vector<int> parent(n, -1), mark(n, -1);
-  int64_t nonzeros = n;
+  std::vector<int64_t> counts(n, 1);
   for (int k = 0; k < n; ++k) {
     mark[k] = k;
     for (int i : above[k]) {
@@ -69,7 +71,7 @@ int64_t CholeskyFactorNonzeros(const UpperMatrix& upper, const std::vector<int>&
       // row already reached; a root found on the way becomes a child of k.
       for (int j = i; mark[j] != k; j = parent[j]) {
         mark[j] = k;
-        ++nonzeros;
+        ++counts[j];
         if (parent[j] < 0) {
           parent[j] = k;
           break;
@@ -77,7 +79,18 @@ int64_t CholeskyFactorNonzeros(const UpperMatrix& upper, const std::vector<int>&
       }
     }
   }
-  return nonzeros;
+  return counts;
+}
+
+int64_t CholeskyFactorNonzeros(const UpperMatrix& upper, const std::vector<int>& order) {
+  const std::vector<int64_t> counts = CholeskyColumnCounts(upper, order);
+  return std::accumulate(counts.begin(), counts.end(), int64_t{0});
+}
+
+double CholeskyFactorFlops(const UpperMatrix& upper, const std::vector<int>& order) {
+  double flops = 0;
+  for (int64_t c : CholeskyColumnCounts(upper, order)) flops += double(c) * double(c);
+  return flops;
 }
 
 std::vector<int> AmdOrder(const UpperMatrix& upper) {

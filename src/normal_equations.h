@@ -33,6 +33,14 @@ UpperMatrix NormalMatrixUpper(const ceres::CRSMatrix& jacobian, double radius = 
 // of the permuted A up to i.
 int64_t CholeskyFactorNonzeros(const UpperMatrix& upper, const std::vector<int>& order);
 
+// Multiply-adds of a left- or up-looking factorization, sum over columns j of c_j^2 with
+// c_j the nonzeros of column j of L: a cost that, unlike a time, has no noise.
+double CholeskyFactorFlops(const UpperMatrix& upper, const std::vector<int>& order);
+
+// Nonzeros of each column of L, diagonal included, in the permuted order.
+std::vector<int64_t> CholeskyColumnCounts(const UpperMatrix& upper,
+                                          const std::vector<int>& order);
+
 // A fill-reducing ordering of A's columns by Eigen's AMD on the pattern of A.
 std::vector<int> AmdOrder(const UpperMatrix& upper);
 

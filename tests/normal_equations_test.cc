@@ -37,8 +37,10 @@ ceres::CRSMatrix RandomCrs(int rows, int cols, double density, std::mt19937* rng
   return crs;
 }
 
-// Symbolic elimination on a dense boolean matrix: the definition of fill.
-int64_t DenseFactorNonzeros(const UpperMatrix& upper, const std::vector<int>& order) {
+// Symbolic elimination on a dense boolean matrix: the definition of fill. Returns the
+// nonzeros of each column of L.
+std::vector<int64_t> DenseColumnCounts(const UpperMatrix& upper,
+                                       const std::vector<int>& order) {
   const int n = static_cast<int>(upper.cols());
   std::vector<int> position(n);
   for (int k = 0; k < n; ++k) position[order[k]] = k;
@@ -49,10 +51,10 @@ int64_t DenseFactorNonzeros(const UpperMatrix& upper, const std::vector<int>& or
       nz[a][b] = nz[b][a] = true;
     }
   }
-  int64_t count = 0;
+  std::vector<int64_t> counts(n, 0);
   for (int k = 0; k < n; ++k) {
     nz[k][k] = true;
-    for (int i = k; i < n; ++i) count += nz[i][k];
+    for (int i = k; i < n; ++i) counts[k] += nz[i][k];
     for (int i = k + 1; i < n; ++i) {
       if (!nz[i][k]) continue;
       for (int j = k + 1; j < n; ++j) {
@@ -60,7 +62,12 @@ int64_t DenseFactorNonzeros(const UpperMatrix& upper, const std::vector<int>& or
       }
     }
   }
-  return count;
+  return counts;
+}
+
+int64_t DenseFactorNonzeros(const UpperMatrix& upper, const std::vector<int>& order) {
+  const std::vector<int64_t> c = DenseColumnCounts(upper, order);
+  return std::accumulate(c.begin(), c.end(), int64_t{0});
 }
 
 TEST(NormalEquations, NormalMatrixIsUpperTriangleOfJtJPlusLmDiagonal) {
@@ -104,6 +111,10 @@ TEST(NormalEquations, FactorNonzerosMatchDenseSymbolicElimination) {
     EXPECT_EQ(CholeskyFactorNonzeros(upper, order), DenseFactorNonzeros(upper, order));
     std::shuffle(order.begin(), order.end(), rng);
     EXPECT_EQ(CholeskyFactorNonzeros(upper, order), DenseFactorNonzeros(upper, order));
+    EXPECT_EQ(CholeskyColumnCounts(upper, order), DenseColumnCounts(upper, order));
+    double flops = 0;
+    for (int64_t c : DenseColumnCounts(upper, order)) flops += double(c) * double(c);
+    EXPECT_EQ(CholeskyFactorFlops(upper, order), flops);
   }
 }
 
