@@ -4,10 +4,11 @@
 // Eigen's simplicial LDL^T, CXSparse), with the structural nonzeros and fill-in as
 // counters. docs/sparsity.md has the table and the command that made it.
 //
-// Ceres 2.1's sparse Cholesky classes are internal, so the libraries are called here the
-// way Ceres calls them: the library's AMD on the scalar matrix, one symbolic analysis
-// (BM_Analyze) and a numeric refactorization per iteration (BM_Factor). Ceres itself
-// preorders by parameter blocks; BM_CeresLinearSolver measures that path end to end.
+// Ceres 2.1's sparse Cholesky classes are internal, so the libraries are called here
+// with the settings of Ceres' wrappers, each with its own AMD on the scalar matrix: one
+// symbolic analysis (BM_Analyze), then a numeric refactorization per iteration
+// (BM_Factor). Ceres itself preorders by parameter blocks and factors in that order;
+// BM_CeresLinearSolver measures that path end to end.
 #include <benchmark/benchmark.h>
 #include <cholmod.h>
 #include <cs.h>
