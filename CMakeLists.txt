@@ -59,6 +59,7 @@ add_library(ttc_core STATIC
   src/local_derivative_cache.cc
   src/scheme.cc
   src/jacobian_structure.cc
+  src/normal_equations.cc
   src/atomic_file.cc
   src/interrupt.cc
   src/solver_options.cc
