@@ -5,7 +5,7 @@
 // resident memory (wait4's ru_maxrss) and the Jacobian's structural nonzeros.
 //
 //   ./build/bench/race_bench [--runs 3] [--meshes 12/48,std48,...] [--time-limit 1800]
-//                            [--ipopt-time-limit 900]
+//                            [--ipopt-time-limit 900] [--solvers ours,ipopt-cold,...]
 //                            [--csv race.csv] [--markdown race.md] [--work DIR]
 //
 // Meshes: std48 (standard 48), 12/48 (the paper's), the ladder 24/96, 48/192, 96/384,
@@ -137,6 +137,7 @@ int main(int argc, char** argv) {
   double time_limit = 1800, ipopt_time_limit = 900;
   std::string csv_file = "race.csv", markdown_file = "race.md", work = "race_work";
   std::string problem = TTC_SOURCE_DIR "/problems/hl20/hl20.json";
+  std::vector<std::string> only = {"ours", "ipopt cold", "ipopt warm"};
   app.add_option("--runs", runs, "runs per mesh and solver (median)")
       ->check(CLI::Range(1, 100));
   app.add_option("--meshes", meshes, "meshes: std48, 12/48, 24/96, ...")->delimiter(',');
@@ -148,6 +149,12 @@ int main(int argc, char** argv) {
   app.add_option("--markdown", markdown_file, "the table of medians");
   app.add_option("--work", work, "folder for the solution files of the runs");
   app.add_option("--problem", problem, "problem file");
+  app.add_option("--solvers", only, "a subset of: ours, ipopt-cold, ipopt-warm")
+      ->delimiter(',')
+      ->transform([](std::string s) {
+        std::replace(s.begin(), s.end(), '-', ' ');
+        return s;
+      });
   CLI11_PARSE(app, argc, argv);
   mkdir(work.c_str(), 0755);
 
@@ -174,6 +181,7 @@ int main(int argc, char** argv) {
            {"--solver", "ipopt", "--warm-start", ours_dir + "/solution.json"}},
       };
       for (const Solver& s : solvers) {
+        if (std::find(only.begin(), only.end(), s.name) == only.end()) continue;
         std::vector<std::string> args = {"solve",
                                          problem,
                                          "--quiet",
