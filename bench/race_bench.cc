@@ -182,13 +182,14 @@ int main(int argc, char** argv) {
       };
       for (const Solver& s : solvers) {
         if (std::find(only.begin(), only.end(), s.name) == only.end()) continue;
-        std::vector<std::string> args = {"solve",
-                                         problem,
-                                         "--quiet",
-                                         "--out",
-                                         s.dir,
-                                         "--time-limit",
-                                         std::to_string(time_limit)};
+        std::vector<std::string> args = {
+            "solve",
+            problem,
+            "--quiet",
+            "--out",
+            s.dir,
+            "--time-limit",
+            std::to_string(s.name == "ours" ? time_limit : ipopt_time_limit)};
         args.insert(args.end(), mesh.args.begin(), mesh.args.end());
         args.insert(args.end(), s.extra.begin(), s.extra.end());
         Run r;
