@@ -29,3 +29,15 @@ target_link_libraries(race_bench PRIVATE CLI11::CLI11 nlohmann_json::nlohmann_js
 target_compile_definitions(race_bench PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>"
                            TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(race_bench ttc)
+
+# The race bench end to end on a tiny mesh: every solver runs and the table says what
+# happened (ours feasible and bracketed; IPOPT's row present with its status).
+if(TTC_BUILD_TESTS)
+  add_test(NAME RaceBench.RunsEverySolverOnATinyMesh
+           COMMAND race_bench --runs 1 --meshes 3/6 --ipopt-time-limit 5
+                   --work ${CMAKE_CURRENT_BINARY_DIR}/race_smoke
+                   --csv ${CMAKE_CURRENT_BINARY_DIR}/race_smoke.csv
+                   --markdown ${CMAKE_CURRENT_BINARY_DIR}/race_smoke.md)
+  set_tests_properties(RaceBench.RunsEverySolverOnATinyMesh PROPERTIES LABELS slow
+    PASS_REGULAR_EXPRESSION "3/6 \\| ours \\|[^\n]*\\| 1 of 1 \\| bracketed \\|[^\n]*\n[^\n]*ipopt cold[^\n]*\n[^\n]*ipopt warm")
+endif()
