@@ -34,7 +34,7 @@ class TranscriptionNlp : public Ipopt::TNLP {
   TranscriptionNlp(const Transcription& t, const ProblemSpec& spec,
                    VariableLayout* layout, const IpoptSettings& settings,
                    IpoptOutcome* outcome)
-      : transcription_(t), layout_(layout), settings_(settings), outcome_(outcome) {
+      : transcription_(t), settings_(settings), outcome_(outcome) {
     double* base = layout->state(0, 0);
     const std::vector<double> scales = ParameterScales(spec, *layout);
     // Columns: the free components of every parameter block, layout order.
@@ -247,12 +247,6 @@ class TranscriptionNlp : public Ipopt::TNLP {
       outcome_->interrupted = true;
       return false;
     }
-    const double elapsed =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-    if (settings_.max_wall_seconds > 0 && elapsed > settings_.max_wall_seconds) {
-      outcome_->timed_out = true;
-      return false;
-    }
     return true;
   }
 
@@ -268,10 +262,8 @@ class TranscriptionNlp : public Ipopt::TNLP {
   }
 
   const Transcription& transcription_;
-  VariableLayout* layout_;
   const IpoptSettings& settings_;
   IpoptOutcome* outcome_;
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::vector<double*> values_;  // NLP column -> layout entry
   std::vector<double> lower_, upper_, scale_;
   std::vector<double> row_lower_, row_upper_;

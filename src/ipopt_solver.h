@@ -28,16 +28,15 @@ struct IpoptSettings {
   // Starting from a converged point: barrier parameter and bound push small, so that
   // IPOPT does not first move the point away from where it is.
   bool warm = false;
-  int print_level = 0;          // IPOPT's own log on stdout (5 = one line per iteration)
-  double max_wall_seconds = 0;  // 0: no limit
-  std::function<bool()> stop_requested;  // polled every iteration
+  int print_level = 0;  // IPOPT's own log on stdout (5 = one line per iteration)
+  // Polled every iteration (signals, and the command line's time limit).
+  std::function<bool()> stop_requested;
 };
 
 struct IpoptOutcome {
   std::string status;        // IPOPT's return status, e.g. "Solve_Succeeded"
   bool succeeded = false;    // Solve_Succeeded or Solved_To_Acceptable_Level
   bool interrupted = false;  // stopped by stop_requested
-  bool timed_out = false;    // stopped by max_wall_seconds
   int iterations = 0;
   int jacobian_evaluations = 0;
   double objective = 0;  // x_obj(T) in its own units at the returned point

@@ -127,7 +127,6 @@ Hl20Solution SolveHl20WithIpopt(const Hl20Setup& setup, const IpoptSettings& set
                                : "warm from " + start.warm_start_name;
   r.message = "IPOPT " + o.status + " after " + std::to_string(o.iterations) +
               " iterations, " + from + " (limited-memory Hessian, MUMPS)";
-  if (o.timed_out) r.message += "; stopped at its wall-time limit";
   if (outcome != nullptr) *outcome = o;
   return solution;
 }
