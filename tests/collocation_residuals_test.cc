@@ -4,12 +4,12 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
 #include "src/scheme.h"
 #include "src/transcription.h"
+#include "tests/perturb.h"
 
 namespace ttc {
 namespace {
@@ -29,12 +29,7 @@ std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed) {
   s->map = MakeCrossGridMap(*s->layout);
   hl20::FillGuess(hl20::Hl20Guess{}, s->layout.get());
   ApplyBoundaryConditions(s->problem.spec(), s->layout.get());
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> normal(0, 1);
-  const std::vector<double> scales = ParameterScales(s->problem.spec(), *s->layout);
-  double* v = s->layout->state(0, 0);
-  for (int k = 0; k < s->layout->num_parameters(); ++k)
-    v[k] += 0.01 * scales[k] * normal(rng);
+  PerturbByScales(s->problem.spec(), seed, s->layout.get());
   s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), {});
   return s;
 }

@@ -6,13 +6,13 @@
 
 #include <cstdio>
 #include <cstring>
-#include <random>
 #include <thread>
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
 #include "src/scheme.h"
 #include "src/transcription.h"
+#include "tests/perturb.h"
 
 namespace ttc {
 namespace {
@@ -95,12 +95,7 @@ std::unique_ptr<Setup> MakeSetup(const Scheme& scheme) {
 }
 
 void Perturb(Setup* s, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> normal(0, 1);
-  const std::vector<double> scales = ParameterScales(s->problem.spec(), *s->layout);
-  double* v = s->layout->state(0, 0);
-  for (int k = 0; k < s->layout->num_parameters(); ++k)
-    v[k] += 0.01 * scales[k] * normal(rng);
+  PerturbByScales(s->problem.spec(), seed, s->layout.get());
 }
 
 struct Evaluation {
