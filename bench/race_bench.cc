@@ -7,9 +7,12 @@
 //   ./build/bench/race_bench [--runs 3] [--meshes 12/48,std48,...] [--time-limit 1800]
 //                            [--ipopt-time-limit 900] [--solvers ours,ipopt-cold,...]
 //                            [--csv race.csv] [--markdown race.md] [--work DIR]
+//                            [--ipopt-hessian limited-memory|exact]
 //
 // Meshes: std48 (standard 48), 12/48 (the paper's), the ladder 24/96, 48/192, 96/384,
-// and ratios 1, 2, 4, 8 at 48 fine segments: 48/48, 24/48, 12/48, 6/48.
+// and ratios 1, 2, 4, 8 at 48 fine segments: 48/48, 24/48, 12/48, 6/48. Below the table:
+// the exponent p of wall ~ (fine segments)^p along the ratio-4 ladder, per solver, fitted
+// by least squares in log-log over the meshes whose every run finished on its own.
 #include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
@@ -18,6 +21,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -31,12 +35,14 @@ namespace {
 struct Mesh {
   std::string name;  // as in the table
   std::vector<std::string> args;
+  int fine_segments = 0;
+  int ratio = 1;
 };
 
 Mesh MeshFromName(const std::string& name) {
   if (name.rfind("std", 0) == 0) {
     const std::string n = name.substr(3);
-    return {"standard " + n, {"--scheme", "standard", "--segments", n}};
+    return {"standard " + n, {"--scheme", "standard", "--segments", n}, std::stoi(n), 1};
   }
   const size_t slash = name.find('/');
   if (slash == std::string::npos) throw CLI::ValidationError("mesh " + name);
@@ -45,7 +51,9 @@ Mesh MeshFromName(const std::string& name) {
   if (coarse <= 0 || fine % coarse != 0) throw CLI::ValidationError("mesh " + name);
   return {"two-timescale " + name,
           {"--scheme", "two-timescale", "--segments", std::to_string(coarse), "--ratio",
-           std::to_string(fine / coarse)}};
+           std::to_string(fine / coarse)},
+          fine,
+          fine / coarse};
 }
 
 struct Run {
@@ -59,7 +67,23 @@ struct Run {
   std::string status;
   double peak_rss_mb = 0;
   long jacobian_nonzeros = 0;
+  bool two_timescale = false;
+  int fine_segments = 0, ratio = 1;
 };
+
+// Least-squares slope of log(y) against log(x); NaN with fewer than two distinct x.
+double LogLogSlope(const std::vector<std::pair<double, double>>& xy) {
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  const double n = static_cast<double>(xy.size());
+  for (const auto& [x, y] : xy) {
+    sx += std::log(x);
+    sy += std::log(y);
+    sxx += std::log(x) * std::log(x);
+    sxy += std::log(x) * std::log(y);
+  }
+  const double d = n * sxx - sx * sx;
+  return xy.size() < 2 || d <= 1e-12 ? std::nan("") : (n * sxy - sx * sy) / d;
+}
 
 // Runs `ttc solve` with `args` in a child; fills wall time, exit code and peak memory.
 void RunChild(const std::vector<std::string>& args, Run* r) {
@@ -138,6 +162,7 @@ int main(int argc, char** argv) {
   std::string csv_file = "race.csv", markdown_file = "race.md", work = "race_work";
   std::string problem = TTC_SOURCE_DIR "/problems/hl20/hl20.json";
   std::vector<std::string> only = {"ours", "ipopt cold", "ipopt warm"};
+  std::string ipopt_hessian = "limited-memory";
   app.add_option("--runs", runs, "runs per mesh and solver (median)")
       ->check(CLI::Range(1, 100));
   app.add_option("--meshes", meshes, "meshes: std48, 12/48, 24/96, ...")->delimiter(',');
@@ -155,6 +180,8 @@ int main(int argc, char** argv) {
         std::replace(s.begin(), s.end(), '-', ' ');
         return s;
       });
+  app.add_option("--ipopt-hessian", ipopt_hessian, "passed to ttc solve")
+      ->check(CLI::IsMember({"limited-memory", "exact"}));
   CLI11_PARSE(app, argc, argv);
   mkdir(work.c_str(), 0755);
 
@@ -175,10 +202,13 @@ int main(int argc, char** argv) {
       };
       const std::vector<Solver> solvers = {
           {"ours", ours_dir, {}},
-          {"ipopt cold", base + "_ipopt_cold", {"--solver", "ipopt"}},
+          {"ipopt cold",
+           base + "_ipopt_cold",
+           {"--solver", "ipopt", "--ipopt-hessian", ipopt_hessian}},
           {"ipopt warm",
            base + "_ipopt_warm",
-           {"--solver", "ipopt", "--warm-start", ours_dir + "/solution.json"}},
+           {"--solver", "ipopt", "--ipopt-hessian", ipopt_hessian, "--warm-start",
+            ours_dir + "/solution.json"}},
       };
       for (const Solver& s : solvers) {
         if (std::find(only.begin(), only.end(), s.name) == only.end()) continue;
@@ -196,6 +226,9 @@ int main(int argc, char** argv) {
         r.mesh = mesh.name;
         r.solver = s.name;
         r.run = k;
+        r.two_timescale = mesh.name.rfind("two-timescale", 0) == 0;
+        r.fine_segments = mesh.fine_segments;
+        r.ratio = mesh.ratio;
         RunChild(args, &r);
         if (!ReadSolution(s.dir + "/solution.json", &r)) r.status = "no solution file";
         std::fprintf(stderr, "%-22s %-11s run %d: %8.1f s %6d its V(tf) %.4f %s %s\n",
@@ -249,6 +282,43 @@ int main(int argc, char** argv) {
                   "| %s | %s | %.1f | %.0f | %.4f | %d of %d | %s | %.0f | %ld |\n",
                   mesh.c_str(), solver.c_str(), Median(wall), Median(its),
                   Median(objective), feasible, n, status.c_str(), Median(rss), nonzeros);
+    md << line;
+  }
+
+  // Wall time against mesh size along the ratio-4 ladder (12/48, 24/96, 48/192, ...).
+  md << "\n";
+  for (const std::string& solver : {"ours", "ipopt cold", "ipopt warm"}) {
+    std::vector<std::pair<double, double>> points;
+    std::string used;
+    for (const auto& [mesh, s] : keys) {
+      if (s != solver) continue;
+      std::vector<double> wall;
+      bool on_ladder = false, all_finished = true;
+      int fine = 0;
+      for (const Run& r : all) {
+        if (r.mesh != mesh || r.solver != solver) continue;
+        on_ladder = r.two_timescale && r.ratio == 4;
+        fine = r.fine_segments;
+        all_finished =
+            all_finished && ShortStatus(r).find("time limit") == std::string::npos;
+        wall.push_back(r.wall_s);
+      }
+      if (!on_ladder || !all_finished) continue;
+      points.emplace_back(fine, Median(wall));
+      used += (used.empty() ? "" : ", ") + std::to_string(fine / 4) + "/" +
+              std::to_string(fine);
+    }
+    if (points.size() < 2) {
+      md << "- " << solver
+         << ": fewer than two ratio-4 meshes with every run finished before "
+         << "its time limit; no exponent\n";
+      continue;
+    }
+    char line[300];
+    std::snprintf(line, sizeof line,
+                  "- %s: median wall time ~ (fine segments)^%.2f over %s (least squares "
+                  "in log-log)\n",
+                  solver.c_str(), LogLogSlope(points), used.c_str());
     md << line;
   }
   std::ofstream(markdown_file) << md.str();

@@ -6,7 +6,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
+#include <unordered_map>
 
 namespace ttc {
 namespace {
@@ -27,6 +29,11 @@ struct BlockRows {
   int first_row = 0, num_rows = 0;
   int first_nonzero = 0;  // where this block's dense rows x free-columns start
   int num_free_columns = 0;
+  // kExact: the free columns in Jacobian order (their layout entries and NLP columns),
+  // and for each pair (a, b) of them the Hessian entry it adds to (row-major n x n).
+  std::vector<double*> free_entry;
+  std::vector<int> free_column;
+  std::vector<int> hessian_entry;
 };
 
 class TranscriptionNlp : public Ipopt::TNLP {
@@ -108,6 +115,7 @@ class TranscriptionNlp : public Ipopt::TNLP {
       blocks_.push_back(std::move(r));
     }
     num_nonzeros_ = nonzero;
+    if (settings_.hessian == IpoptHessian::kExact) BuildHessianStructure();
     outcome_->rows = row;
     outcome_->cols = static_cast<long>(values_.size());
     outcome_->jacobian_nonzeros = nonzero;
@@ -118,7 +126,7 @@ class TranscriptionNlp : public Ipopt::TNLP {
     n = static_cast<Ipopt::Index>(values_.size());
     m = static_cast<Ipopt::Index>(row_lower_.size());
     nnz_jac_g = num_nonzeros_;
-    nnz_h_lag = 0;  // limited-memory Hessian
+    nnz_h_lag = static_cast<Ipopt::Index>(hessian_row_.size());  // 0: limited-memory
     index_style = C_STYLE;
     return true;
   }
@@ -227,6 +235,52 @@ class TranscriptionNlp : public Ipopt::TNLP {
     return AllFinite(values, num_nonzeros_);
   }
 
+  // sum_i lambda_i Hess(row_i); the objective is linear. Per block, column a of the
+  // block's Hessian of lambda_b . r_b is (J(x + h e_a) - J(x - h e_a))^T lambda_b / 2h;
+  // both halves of each off-diagonal pair are averaged into the lower triangle.
+  bool eval_h(Ipopt::Index, const Ipopt::Number* x, bool, Ipopt::Number, Ipopt::Index,
+              const Ipopt::Number* lambda, bool, Ipopt::Index, Ipopt::Index* i_row,
+              Ipopt::Index* j_col, Ipopt::Number* values) override {
+    if (values == nullptr) {
+      std::copy(hessian_row_.begin(), hessian_row_.end(), i_row);
+      std::copy(hessian_col_.begin(), hessian_col_.end(), j_col);
+      return true;
+    }
+    const auto start = std::chrono::steady_clock::now();
+    SetPoint(x);
+    ++outcome_->hessian_evaluations;
+    std::fill(values, values + hessian_row_.size(), 0.0);
+    std::vector<double> plus, minus;
+    for (const BlockRows& b : blocks_) {
+      const double* weights = lambda + b.first_row;
+      if (std::all_of(weights, weights + b.num_rows, [](double w) { return w == 0.0; })) {
+        continue;
+      }
+      // Only this block's points change below: its entries are the only ones worth
+      // keeping, and entries of the other blocks' points would never hit.
+      if (transcription_.local_derivatives) transcription_.local_derivatives->Clear();
+      const int n = static_cast<int>(b.free_entry.size());
+      for (int a = 0; a < n; ++a) {
+        double* entry = b.free_entry[a];
+        const double saved = *entry;
+        const double h = kStep * scale_[b.free_column[a]];
+        *entry = saved + h;
+        if (!WeightedGradient(b, weights, &plus)) return false;
+        *entry = saved - h;
+        if (!WeightedGradient(b, weights, &minus)) return false;
+        *entry = saved;
+        for (int k = 0; k < n; ++k) {
+          const double column = (plus[k] - minus[k]) / (2 * h);
+          values[b.hessian_entry[k * n + a]] += (k == a ? 1.0 : 0.5) * column;
+        }
+      }
+    }
+    if (transcription_.local_derivatives) transcription_.local_derivatives->Clear();
+    outcome_->hessian_seconds +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    return AllFinite(values, static_cast<int>(hessian_row_.size()));
+  }
+
   void finalize_solution(Ipopt::SolverReturn, Ipopt::Index n, const Ipopt::Number* x,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Index,
                          const Ipopt::Number*, const Ipopt::Number*, Ipopt::Number,
@@ -251,6 +305,71 @@ class TranscriptionNlp : public Ipopt::TNLP {
   }
 
  private:
+  // cbrt(eps): balances the central difference's truncation (h^2) against rounding
+  // (eps / h) in units of the column's scale.
+  static constexpr double kStep = 6e-6;
+
+  void BuildHessianStructure() {
+    std::unordered_map<uint64_t, int> entry_of;  // (row, col), row >= col
+    for (BlockRows& b : blocks_) {
+      for (size_t k = 0; k < b.parameters.size(); ++k) {
+        const std::vector<int>& cols = b.columns[k];
+        for (size_t c = 0; c < cols.size(); ++c) {
+          if (cols[c] < 0) continue;
+          b.free_entry.push_back(b.parameters[k] + c);
+          b.free_column.push_back(cols[c]);
+        }
+      }
+      const int n = static_cast<int>(b.free_column.size());
+      b.hessian_entry.resize(n * n);
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) {
+          const int row = std::max(b.free_column[i], b.free_column[j]);
+          const int col = std::min(b.free_column[i], b.free_column[j]);
+          const uint64_t key = (static_cast<uint64_t>(row) << 32) | col;
+          auto [it, inserted] =
+              entry_of.emplace(key, static_cast<int>(hessian_row_.size()));
+          if (inserted) {
+            hessian_row_.push_back(row);
+            hessian_col_.push_back(col);
+          }
+          b.hessian_entry[i * n + j] = it->second;
+        }
+      }
+    }
+    outcome_->hessian_nonzeros = static_cast<long>(hessian_row_.size());
+  }
+
+  // g = J_b^T weights over the block's free columns, at the point in the layout.
+  bool WeightedGradient(const BlockRows& b, const double* weights,
+                        std::vector<double>* g) {
+    jacobian_buffers_.resize(b.parameters.size());
+    jacobian_pointers_.resize(b.parameters.size());
+    for (size_t k = 0; k < b.parameters.size(); ++k) {
+      jacobian_buffers_[k].resize(b.num_rows * b.columns[k].size());
+      jacobian_pointers_[k] = jacobian_buffers_[k].data();
+    }
+    residual_buffer_.resize(b.num_rows);
+    if (!b.cost->Evaluate(b.parameters.data(), residual_buffer_.data(),
+                          jacobian_pointers_.data())) {
+      return false;
+    }
+    g->assign(b.free_entry.size(), 0.0);
+    int a = 0;
+    for (size_t k = 0; k < b.parameters.size(); ++k) {
+      const std::vector<int>& cols = b.columns[k];
+      for (size_t c = 0; c < cols.size(); ++c) {
+        if (cols[c] < 0) continue;
+        double sum = 0;
+        for (int r = 0; r < b.num_rows; ++r) {
+          sum += weights[r] * jacobian_buffers_[k][r * cols.size() + c];
+        }
+        (*g)[a++] = sum;
+      }
+    }
+    return true;
+  }
+
   void SetPoint(const Ipopt::Number* x) {
     for (size_t i = 0; i < values_.size(); ++i) *values_[i] = x[i];
   }
@@ -268,6 +387,10 @@ class TranscriptionNlp : public Ipopt::TNLP {
   std::vector<double> lower_, upper_, scale_;
   std::vector<double> row_lower_, row_upper_;
   std::vector<BlockRows> blocks_;
+  std::vector<Ipopt::Index> hessian_row_, hessian_col_;  // lower triangle (kExact)
+  std::vector<std::vector<double>> jacobian_buffers_;
+  std::vector<double*> jacobian_pointers_;
+  std::vector<double> residual_buffer_;
   int num_nonzeros_ = 0;
   int objective_column_ = -1;
   double objective_scale_ = 1.0;
@@ -324,10 +447,20 @@ IpoptOutcome SolveWithIpopt(const Transcription& t, const ProblemSpec& spec,
   Ipopt::OptionsList& o = *app->Options();
   o.SetIntegerValue("print_level", settings.print_level);
   o.SetStringValue("sb", "yes");  // no banner
-  o.SetStringValue("hessian_approximation", "limited-memory");
+  o.SetStringValue("hessian_approximation",
+                   settings.hessian == IpoptHessian::kExact ? "exact" : "limited-memory");
   o.SetStringValue("linear_solver", "mumps");
   o.SetStringValue("nlp_scaling_method", "user-scaling");
   o.SetIntegerValue("max_iter", settings.max_iterations);
+  if (!settings.output_file.empty()) {
+    o.SetStringValue("output_file", settings.output_file);
+    o.SetIntegerValue("file_print_level", 5);
+  }
+  if (settings.derivative_test) {
+    o.SetStringValue("derivative_test", settings.hessian == IpoptHessian::kExact
+                                            ? "second-order"
+                                            : "first-order");
+  }
   o.SetNumericValue("tol", settings.tolerance);
   o.SetNumericValue("constr_viol_tol", settings.constraint_tolerance);
   // Bounds exactly as given: the default relaxation (1e-8 relative) would let a 1 km

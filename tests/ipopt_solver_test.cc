@@ -13,6 +13,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
 
 #include "problems/two_rate_oscillator/two_rate_oscillator.h"
 #include "src/feasibility.h"
@@ -28,6 +32,9 @@ class MinimumW {
     spec_.controls = {{"u", {-1.0, upper}, 1.0}};
     spec_.objective_state = 3;  // w
   }
+  // T free as well: the defects become bilinear in T and the rates, so the Lagrangian's
+  // Hessian has T-state entries besides the path constraint's y1-y2 ones.
+  void FreeFinalTime() { spec_.final_time.bounds = {1.5, 2.5}; }
   const ProblemSpec& spec() const { return spec_; }
   template <typename T>
   void Rates(const T* x, const T* u, const T& t, T* xdot) const {
@@ -54,12 +61,18 @@ class MinimumW {
 };
 
 struct OscillatorNlp {
-  explicit OscillatorNlp(double upper = 1.0) : problem(upper) { Start(); }
+  explicit OscillatorNlp(double upper = 1.0, bool free_final_time = false,
+                         int segments = 8)
+      : problem(upper), segments(segments) {
+    if (free_final_time) problem.FreeFinalTime();
+    Start();
+  }
+  int segments;
   MinimumW problem;
   std::unique_ptr<VariableLayout> layout;
   std::unique_ptr<CrossGridMap> map;
   void Start() {
-    layout = MakeLayout(problem.spec(), TwoTimescaleScheme(2, 8, 4));
+    layout = MakeLayout(problem.spec(), TwoTimescaleScheme(2, segments, 4));
     map = MakeCrossGridMap(*layout);
     // A poor start: everything at rest but the boundary conditions, u = +1 (the worst).
     std::fill(layout->state(0, 0), layout->state(0, 0) + layout->num_parameters(), 0.0);
@@ -131,6 +144,56 @@ TEST(SolveWithIpopt, WarmStartFromTheOptimumNeedsFewerIterations) {
   EXPECT_TRUE(warm.succeeded) << warm.status;
   EXPECT_NEAR(warm.objective, cold.objective, 1e-7);
   EXPECT_LT(warm.iterations, cold.iterations);
+}
+
+TEST(SolveWithIpopt, ExactHessianFindsTheSameOptimumInFewerIterations) {
+  OscillatorNlp quasi_newton, exact;
+  const IpoptOutcome a = quasi_newton.Solve({});
+  IpoptSettings settings;
+  settings.hessian = IpoptHessian::kExact;
+  const IpoptOutcome b = exact.Solve(settings);
+  ASSERT_TRUE(a.succeeded) << a.status;
+  EXPECT_EQ(b.status, "Solve_Succeeded");
+  EXPECT_NEAR(b.objective, a.objective, 1e-7);
+  EXPECT_LT(b.iterations, a.iterations);
+  EXPECT_GE(b.hessian_evaluations, b.iterations - 2);  // not at every trial point
+  EXPECT_GT(b.hessian_nonzeros, 0);
+  EXPECT_EQ(a.hessian_nonzeros, 0);
+  std::printf("iterations: limited-memory %d, exact %d (%ld Hessian nonzeros)\n",
+              a.iterations, b.iterations, b.hessian_nonzeros);
+}
+
+// IPOPT's own derivative checker (finite differences of our Jacobian, column by column
+// over the whole NLP) against our block-by-block Hessian, at a start where both the
+// path constraint's curvature and the T-rate coupling are nonzero.
+TEST(SolveWithIpopt, ExactHessianPassesIpoptsDerivativeChecker) {
+  // 2 slow segments: IPOPT 3.11's second-order checker costs minutes at 8.
+  OscillatorNlp s(1.0, /*free_final_time=*/true, /*segments=*/2);
+  for (int p = 0; p < s.layout->num_control_points(); ++p)
+    s.layout->control(p)[0] = 0.3 * std::sin(1.0 + p);
+  for (int g = 0; g < 2; ++g) {
+    for (int n = 1; n < s.layout->grid(g).num_nodes(); ++n) {
+      for (int k = 0; k < (g == 0 ? 1 : 3); ++k)
+        s.layout->state(g, n)[k] = 0.5 + 0.1 * std::cos(3.0 * n + k + g);
+    }
+  }
+  const std::string log = ::testing::TempDir() + "ipopt_derivative_check.txt";
+  std::remove(log.c_str());
+  IpoptSettings settings;
+  settings.hessian = IpoptHessian::kExact;
+  settings.derivative_test = true;
+  settings.output_file = log;
+  settings.max_iterations = 0;
+  s.Solve(settings);
+  std::ifstream in(log);
+  ASSERT_TRUE(in) << log;
+  const std::string text((std::istreambuf_iterator<char>(in)),
+                         std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("Starting derivative checker for second derivatives"),
+            std::string::npos)
+      << text.substr(0, 2000);
+  EXPECT_NE(text.find("No errors detected by derivative checker"), std::string::npos)
+      << text.substr(0, 4000);
 }
 
 TEST(SolveWithIpopt, StopsWhenAskedAndSaysSo) {

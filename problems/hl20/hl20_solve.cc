@@ -126,7 +126,10 @@ Hl20Solution SolveHl20WithIpopt(const Hl20Setup& setup, const IpoptSettings& set
                                ? "cold from the guess"
                                : "warm from " + start.warm_start_name;
   r.message = "IPOPT " + o.status + " after " + std::to_string(o.iterations) +
-              " iterations, " + from + " (limited-memory Hessian, MUMPS)";
+              " iterations, " + from +
+              (settings.hessian == IpoptHessian::kExact
+                   ? " (exact Hessian by differences of the Jacobian, MUMPS)"
+                   : " (limited-memory Hessian, MUMPS)");
   if (outcome != nullptr) *outcome = o;
   return solution;
 }

@@ -37,8 +37,9 @@ struct SolveOptions {
   std::string solver = "ceres";  // ceres (the homotopy) or ipopt
   std::string warm_start;        // a solution file to start from, "" for the guess
   int ipopt_print_level = 0;
-  int ipopt_max_iterations = 3000;  // IPOPT's own default
-  double time_limit = 0;            // s, 0: none
+  int ipopt_max_iterations = 3000;               // IPOPT's own default
+  std::string ipopt_hessian = "limited-memory";  // or exact
+  double time_limit = 0;                         // s, 0: none
 };
 
 // The scheme to solve: the problem file's (or the warm start's), with the command
@@ -136,6 +137,8 @@ int Run(const SolveOptions& o) {
     ipopt.print_level = o.ipopt_print_level;
     ipopt.stop_requested = settings.stop_requested;
     ipopt.max_iterations = o.ipopt_max_iterations;
+    ipopt.hessian =
+        o.ipopt_hessian == "exact" ? IpoptHessian::kExact : IpoptHessian::kLimitedMemory;
     solved = hl20::SolveHl20WithIpopt(setup, ipopt, from);
     progress(solved.result.steps.back());
   } else {
@@ -228,7 +231,7 @@ void RegisterSolveCommand(CLI::App& app) {
       ->check(CLI::Range(1, 1000));
   cmd->add_option("--solver", options->solver,
                   "ceres: the feasibility homotopy (default); ipopt: IPOPT on the same "
-                  "NLP (limited-memory Hessian, MUMPS)")
+                  "NLP (see --ipopt-hessian; MUMPS)")
       ->check(CLI::IsMember({"ceres", "ipopt"}));
   cmd->add_option("--warm-start", options->warm_start,
                   "start from this solution file instead of the guess; its scheme is "
@@ -240,6 +243,11 @@ void RegisterSolveCommand(CLI::App& app) {
   cmd->add_option("--ipopt-max-iterations", options->ipopt_max_iterations,
                   "IPOPT's max_iter (default 3000)")
       ->check(CLI::Range(1, 1000000));
+  cmd->add_option("--ipopt-hessian", options->ipopt_hessian,
+                  "limited-memory: IPOPT's L-BFGS (default); exact: the Lagrangian's "
+                  "Hessian, block by block, by central differences of the autodiff "
+                  "Jacobian")
+      ->check(CLI::IsMember({"limited-memory", "exact"}));
   cmd->add_option("--time-limit", options->time_limit,
                   "stop either solver after this many seconds of wall time, saving the "
                   "point reached (exit 3, not converged)")
