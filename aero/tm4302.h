@@ -186,6 +186,16 @@ T SmoothAbs(const T& x) {
   return smooth - (ValueOf(smooth) - abs(ValueOf(x)));
 }
 
+// |x| as the model uses it: SmoothAbs (exact values) when smoothing_deg is 0, else the
+// smooth sqrt(x^2 + e^2) - e with e = smoothing_deg, a different model (off by up to e
+// degrees) for solvers that need second derivatives; see Vehicle::abs_smoothing_deg.
+template <typename T>
+T ModelAbs(const T& x, double smoothing_deg) {
+  using std::sqrt;
+  if (smoothing_deg <= 0) return SmoothAbs(x);
+  return sqrt(x * x + smoothing_deg * smoothing_deg) - smoothing_deg;
+}
+
 // Row-vector times coefficient matrix: sum_k basis[k] * table[k][column].
 template <typename T, int Rows, int Cols>
 T Fit(const T (&basis)[Rows], const double (&table)[Rows][Cols], int column) {
@@ -224,13 +234,14 @@ T YawingMomentBasic(const T& alpha_deg, const T& beta_deg) {
 }
 
 template <typename T>
-BasicConfiguration<T> BasicCoefficients(const T& alpha_in, const T& beta_in) {
+BasicConfiguration<T> BasicCoefficients(const T& alpha_in, const T& beta_in,
+                                        double abs_smoothing_deg = 0) {
   using namespace tm4302;
   const T a = Clamp(alpha_in, kAlphaMinDeg, kAlphaMaxDeg);
   const T b = Clamp(beta_in, kBetaMinDeg, kBetaMaxDeg);
   // |b| appears in eq. (13) itself (the fit is even in beta by construction); it is
   // smoothed like the deflections so the Jacobian stays continuous at beta = 0.
-  const T abs_b = SmoothAbs(b);
+  const T abs_b = ModelAbs(b, abs_smoothing_deg);
   T basis[12];
   basis[0] = T(1.0);
   for (int k = 1; k < 7; ++k) basis[k] = basis[k - 1] * a;
@@ -340,13 +351,16 @@ DampingDerivatives<T> DampingDerivativesAt(const T& alpha_deg) {
 
 // Total body-axis coefficients, eqs. (1)-(6). Deflections in degrees in the order of
 // Surface. `rates` enables the Table A11 damping terms; pass nullptr for none.
+// abs_smoothing_deg > 0 replaces |beta|, |d_a|, |d_df|, |d_r| by ModelAbs (not TM-4302).
 template <typename T>
 AeroCoefficients<T> BodyCoefficients(const T& alpha_deg, const T& beta_deg,
                                      const std::array<T, kNumSurfaces>& deflections_deg,
-                                     const BodyRates<T>* rates = nullptr) {
-  using tm4302::SmoothAbs;
+                                     const BodyRates<T>* rates = nullptr,
+                                     double abs_smoothing_deg = 0) {
+  using tm4302::ModelAbs;
   const SurfaceCombinations<T> d = CombineSurfaces(deflections_deg);
-  const BasicConfiguration<T> basic = BasicCoefficients(alpha_deg, beta_deg);
+  const BasicConfiguration<T> basic =
+      BasicCoefficients(alpha_deg, beta_deg, abs_smoothing_deg);
   const ElevatorDerivatives<T> e = ElevatorEffect(alpha_deg);
   const AileronDerivatives<T> a = AileronEffect(alpha_deg);
   const PitchPlaneDerivatives<T> fp = PositiveFlapEffect(alpha_deg);
@@ -354,9 +368,9 @@ AeroCoefficients<T> BodyCoefficients(const T& alpha_deg, const T& beta_deg,
   const LateralDerivatives<T> df = DifferentialFlapEffect(alpha_deg);
   const LateralDerivatives<T> r = RudderEffect(alpha_deg);
   const T beta = Clamp(beta_deg, tm4302::kBetaMinDeg, tm4302::kBetaMaxDeg);
-  const T abs_da = SmoothAbs(d.aileron);
-  const T abs_ddf = SmoothAbs(d.differential_flap);
-  const T abs_dr = SmoothAbs(d.rudder);
+  const T abs_da = ModelAbs(d.aileron, abs_smoothing_deg);
+  const T abs_ddf = ModelAbs(d.differential_flap, abs_smoothing_deg);
+  const T abs_dr = ModelAbs(d.rudder, abs_smoothing_deg);
 
   AeroCoefficients<T> c;
   c.cx = basic.cx_o + e.cx * d.elevator + a.cx_abs * abs_da + fp.cx * d.positive_flap +

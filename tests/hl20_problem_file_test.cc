@@ -90,6 +90,9 @@ std::vector<BadFile> BadFiles() {
        "guess.final_time", "must be a number"},
       {"number for a boolean", Mutated([](json& j) { j["vehicle"]["rate_damping"] = 0; }),
        "vehicle.rate_damping", "must be true or false"},
+      {"negative smoothing width",
+       Mutated([](json& j) { j["vehicle"]["abs_smoothing_deg"] = -1.0; }),
+       "vehicle.abs_smoothing_deg", "must be in [0, 10] deg"},
       {"array for an object", Mutated([](json& j) {
          j["state_bounds"]["h"] = {0.0, 10000.0};
        }),
@@ -205,6 +208,17 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   EXPECT_DOUBLE_EQ(s.guess.alpha_final, 15.0 * kRadPerDeg);
   EXPECT_EQ(spec.final_conditions.size(), 4u);
   EXPECT_DOUBLE_EQ(s.bracket, 0.1);
+}
+
+TEST(Hl20ProblemFile, AbsSmoothingIsOptionalAndNamesTheModel) {
+  json j = json::parse(RealFileText());
+  EXPECT_EQ(ParseHl20Problem(j.dump()).problem.vehicle().abs_smoothing_deg, 0.0);
+  EXPECT_EQ(ParseHl20Problem(j.dump()).problem.vehicle().AeroModelName(), "NASA TM-4302");
+  j["vehicle"]["abs_smoothing_deg"] = 1.0;
+  const Vehicle v = ParseHl20Problem(j.dump()).problem.vehicle();
+  EXPECT_EQ(v.abs_smoothing_deg, 1.0);
+  EXPECT_EQ(v.AeroModelName(),
+            "NASA TM-4302 with |x| smoothed to sqrt(x^2 + e^2) - e, e = 1 deg");
 }
 
 TEST(Hl20ProblemFile, StandardSchemeMayStateRatioOne) {

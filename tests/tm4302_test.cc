@@ -436,5 +436,39 @@ TEST(Tm4302Model, InputsAreClampedToTheTableRange) {
   EXPECT_EQ(hi.cn, edge.cn);
 }
 
+// The smooth variant (Vehicle::abs_smoothing_deg): 0 is the model itself, bit for bit;
+// e > 0 changes only the |x| terms, each by at most e degrees times its derivative, and
+// not at all where every |x| argument is zero.
+TEST(Tm4302Model, AbsSmoothingZeroIsTheModelAndPositiveIsWithinItsWidth) {
+  const std::array<double, kNumSurfaces> lateral = {-20, -12, 30, 22, -5, 3, 4};
+  const std::array<double, kNumSurfaces> symmetric = {-20, -20, 30, 30, -5, -5, 0};
+  const BodyRates<double>* no_rates = nullptr;
+  for (double alpha : {0.0, 7.0, 15.0}) {
+    for (double beta : {-3.0, 0.0, 2.0}) {
+      const AeroCoefficients<double> exact = BodyCoefficients(alpha, beta, lateral);
+      const AeroCoefficients<double> zero =
+          BodyCoefficients(alpha, beta, lateral, no_rates, 0.0);
+      EXPECT_EQ(zero.cx, exact.cx);
+      EXPECT_EQ(zero.cm, exact.cm);
+      EXPECT_EQ(zero.cz, exact.cz);
+      const double e = 1.0;
+      const AeroCoefficients<double> smooth =
+          BodyCoefficients(alpha, beta, lateral, no_rates, e);
+      // |d_a| = 4, |d_df| = 1, |d_r| = 4, |beta| <= 3: each |x| drops by
+      // |x| + e - sqrt(x^2 + e^2) in (0, e]; coefficients per degree are below 0.01.
+      EXPECT_NE(smooth.cx, exact.cx);
+      EXPECT_NEAR(smooth.cx, exact.cx, 4 * 0.01 * e);
+      EXPECT_NEAR(smooth.cm, exact.cm, 4 * 0.01 * e);
+      const AeroCoefficients<double> sym = BodyCoefficients(alpha, 0.0, symmetric);
+      const AeroCoefficients<double> sym_smooth =
+          BodyCoefficients(alpha, 0.0, symmetric, no_rates, e);
+      EXPECT_EQ(sym_smooth.cx, sym.cx);  // sqrt(0 + e^2) - e is exactly 0
+      EXPECT_EQ(sym_smooth.cm, sym.cm);
+    }
+  }
+  EXPECT_DOUBLE_EQ(tm4302::ModelAbs(-3.0, 0.0), 3.0);
+  EXPECT_DOUBLE_EQ(tm4302::ModelAbs(-3.0, 4.0), 1.0);  // sqrt(9 + 16) - 4
+}
+
 }  // namespace
 }  // namespace ttc::aero

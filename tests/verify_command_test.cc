@@ -82,6 +82,12 @@ TEST(VerifyCommand, DamagedFilesExitTwoNamingTheField) {
        [](json& j) { j["nodes"]["translational"]["x"][2].erase(0); }},
       {"segments", "nodes.rotational.t",
        [](json& j) { j["scheme"]["groups"][1]["segments"] = 12; }},
+      // Solved on the smoothed variant, checked against the problem's exact model.
+      {"other_aero_model", "model.aero",
+       [](json& j) {
+         j["model"]["aero"] =
+             "NASA TM-4302 with |x| smoothed to sqrt(x^2 + e^2) - e, e = 1 deg";
+       }},
   };
   for (const Case& c : cases) {
     json j = good;

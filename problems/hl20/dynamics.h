@@ -80,7 +80,8 @@ FlightCondition<T> EvaluateFlightCondition(const Vehicle& vehicle, const T* x,
   aero::BodyRates<T> rates{
       x[kWx], x[kWy], x[kWz], x[kV], vehicle.reference_span, vehicle.reference_chord};
   fc.coefficients = aero::BodyCoefficients(alpha_deg, beta_deg, deflections_deg,
-                                           vehicle.rate_damping ? &rates : nullptr);
+                                           vehicle.rate_damping ? &rates : nullptr,
+                                           vehicle.abs_smoothing_deg);
   const T rho = aero::Ussa76Density(x[kH]);
   fc.dynamic_pressure = 0.5 * rho * x[kV] * x[kV];
   const T qs = fc.dynamic_pressure * vehicle.reference_area;

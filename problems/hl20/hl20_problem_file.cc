@@ -211,6 +211,12 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
     vehicle.iyy = v.Number("iyy_kg_m2");
     vehicle.izz = v.Number("izz_kg_m2");
     vehicle.rate_damping = v.Bool("rate_damping");
+    if (v.Has("abs_smoothing_deg")) {  // optional; 0 (TM-4302's kinks) when absent
+      vehicle.abs_smoothing_deg = v.Number("abs_smoothing_deg");
+      if (!(vehicle.abs_smoothing_deg >= 0 && vehicle.abs_smoothing_deg <= 10)) {
+        throw ProblemFileError(v.Path("abs_smoothing_deg"), "must be in [0, 10] deg");
+      }
+    }
     for (const char* k : {"mass_kg", "ixx_kg_m2", "iyy_kg_m2", "izz_kg_m2"}) {
       if (v.Number(k) <= 0) throw ProblemFileError(v.Path(k), "must be positive");
     }

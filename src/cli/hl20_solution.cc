@@ -26,6 +26,13 @@ Hl20Solution LoadHl20Solution(const std::string& solution_file,
     s.problem_source = file;
   }
   // The vehicle model must be the one the solution was computed with.
+  if (s.data.aero != s.problem.vehicle().AeroModelName()) {
+    throw SolutionFileError("model.aero",
+                            "\"" + s.data.aero + "\" differs from the problem's (\"" +
+                                s.problem.vehicle().AeroModelName() + "\", " +
+                                s.problem_source +
+                                "); pass the problem file it was solved with");
+  }
   if (s.data.rate_damping != s.problem.vehicle().rate_damping) {
     throw SolutionFileError("model.rate_damping",
                             "differs from the problem's (" + s.problem_source +

@@ -182,9 +182,10 @@ int Run(const SolveOptions& o) {
                   result.steps.back().step, result.steps.back().stage.c_str());
     status.message = buffer + result.message;
   }
-  const nlohmann::json solution =
+  nlohmann::json solution =
       SolutionJson(spec, setup.scheme, *layout, setup.problem.vehicle().rate_damping,
                    "touchdown_velocity", status, size);
+  solution["model"]["aero"] = setup.problem.vehicle().AeroModelName();
   WriteSolution(solution, spec, *layout, o.out_dir, "solution");
   if (!o.quiet) {
     std::fprintf(stderr,
