@@ -66,6 +66,7 @@ ttc_add_test(solve_test SLOW "Solve.ReducedMesh*:Solve.TwoRuns*:Solve.WarmStart*
 ttc_binary_test_definitions(solve_test)
 ttc_add_test(solution_reader_test)
 ttc_add_test(ipopt_solver_test)
+ttc_add_test(mesh_resample_test)
 ttc_add_test(verify_test)
 ttc_add_test(plot_test)
 ttc_add_test(verify_command_test SLOW "*" PROPERTIES FIXTURES_REQUIRED hl20_solution_6_24)

@@ -1,7 +1,10 @@
 #include "problems/hl20/hl20_solve.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <limits>
 
+#include "src/mesh_resample.h"
 #include "src/scheme_transfer.h"
 
 namespace ttc::hl20 {
@@ -79,8 +82,49 @@ Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
       return HomotopySettings::Start{from, true, r.solver_iterations};
     };
   }
+  // Mesh continuation (solve-strategy.md): a multi-rate mesh with more than
+  // kColdCoarseSegments coarse segments starts from the solution of the mesh with half
+  // the segments of every group, recursively, resampled (src/mesh_resample.h). Measured
+  // from the guess: 24/96 converges, 48/192 stalls in its first stage (800 iterations,
+  // max scaled defect 2.2e-3).
+  constexpr int kColdCoarseSegments = 24;
+  std::string seeded_from;
+  int seed_iterations = 0;
+  const bool halvable =
+      std::all_of(setup.scheme.segments.begin(), setup.scheme.segments.end(),
+                  [](int n) { return n % 2 == 0; });
+  if (start.warm_start == nullptr && !IsSingleGrid(setup.scheme) &&
+      setup.scheme.segments.front() > kColdCoarseSegments && halvable) {
+    Hl20Setup half = setup;
+    for (int& n : half.scheme.segments) n /= 2;
+    const std::string name = half.scheme.Describe();
+    const Hl20Solution seed =
+        SolveHl20(half, settings, [&progress, &name](const HomotopyStep& step) {
+          if (!progress) return;
+          HomotopyStep labelled = step;
+          labelled.stage = name.substr(name.rfind(' ') + 1) + " " + step.stage;
+          progress(labelled);
+        });
+    seed_iterations = seed.result.solver_iterations;
+    if (seed.result.feasible) {
+      ResampleLayout(setup.problem, *seed.layout, *seed.map, solution.layout.get());
+      ApplyBoundaryConditions(setup.problem.spec(), solution.layout.get());
+      char buffer[200];
+      std::snprintf(
+          buffer, sizeof buffer,
+          "mesh continuation from the %s solution (V(tf) %.4f, %d iterations); ",
+          name.c_str(), seed.result.objective, seed_iterations);
+      seeded_from = buffer;
+    } else {
+      seeded_from = "mesh continuation: the " + name +
+                    " solve found no feasible point (" + std::to_string(seed_iterations) +
+                    " iterations), started from the guess; ";
+    }
+  }
   solution.result = RunHomotopy(setup.problem, *solution.map, solution.layout.get(),
                                 settings, progress);
+  solution.result.solver_iterations += seed_iterations;
+  solution.result.message = seeded_from + solution.result.message;
   return solution;
 }
 

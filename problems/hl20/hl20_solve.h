@@ -33,10 +33,13 @@ struct Hl20Start {
 std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
                                                 const Hl20Start& start);
 
-// `settings` as given, with the file's bracket and first step. A standard scheme whose
-// segment count divides by 4 gets a fallback start when it starts from the guess: if its
-// first stage stalls, the two-timescale n/4 x 4 first stage (same fine grid) is solved
-// from the guess and carried over (src/scheme_transfer.h).
+// `settings` as given, with the file's bracket and first step. From the guess, a
+// multi-rate scheme with more than 24 coarse segments is first solved with half the
+// segments in every group (recursively) and started from that solution, resampled
+// (mesh continuation; the result's iterations and message include it). A standard scheme
+// whose segment count divides by 4 gets a fallback start when it starts from the guess:
+// if its first stage stalls, the two-timescale n/4 x 4 first stage (same fine grid) is
+// solved from the guess and carried over (src/scheme_transfer.h).
 Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
                        const std::function<void(const HomotopyStep&)>& progress,
                        const Hl20Start& start = {});
