@@ -8,6 +8,7 @@
 //                            [--ipopt-time-limit 900] [--solvers ours,ipopt-cold,...]
 //                            [--csv race.csv] [--markdown race.md] [--work DIR]
 //                            [--ipopt-hessian limited-memory|exact]
+//   ./build/bench/race_bench --tabulate a.csv b.csv [--markdown race.md]
 //
 // Meshes: std48 (standard 48), 12/48 (the paper's), the ladder 24/96, 48/192, 96/384,
 // and ratios 1, 2, 4, 8 at 48 fine segments: 48/48, 24/48, 12/48, 6/48. Below the table:
@@ -27,6 +28,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -145,6 +147,60 @@ std::string ShortStatus(const Run& r) {
   return word;
 }
 
+// The fields of one line written by Csv() and the plain numbers between them.
+std::vector<std::string> SplitCsvLine(const std::string& line) {
+  std::vector<std::string> fields(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (quoted && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      fields.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      quoted = !quoted;
+    } else if (c == ',' && !quoted) {
+      fields.emplace_back();
+    } else {
+      fields.back() += c;
+    }
+  }
+  return fields;
+}
+
+// Runs of an earlier race CSV (--tabulate), as they were written below.
+std::vector<Run> ReadRuns(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw std::runtime_error("cannot read " + file);
+  std::string line;
+  std::getline(in, line);  // header
+  std::vector<Run> runs;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> f = SplitCsvLine(line);
+    if (f.size() != 12) throw std::runtime_error(file + ": a line without 12 fields");
+    Run r;
+    r.mesh = f[0];
+    r.solver = f[1];
+    r.run = std::stoi(f[2]);
+    r.wall_s = std::stod(f[3]);
+    r.exit_code = std::stoi(f[4]);
+    r.iterations = std::stoi(f[5]);
+    r.objective = std::stod(f[6]);
+    r.feasible = f[7] == "1";
+    r.converged = f[8] == "1";
+    r.peak_rss_mb = std::stod(f[9]);
+    r.jacobian_nonzeros = std::stol(f[10]);
+    r.status = f[11];
+    const std::string name = r.mesh.substr(r.mesh.find(' ') + 1);
+    const Mesh mesh =
+        MeshFromName(r.mesh.rfind("standard", 0) == 0 ? "std" + name : name);
+    r.two_timescale = r.mesh.rfind("two-timescale", 0) == 0;
+    r.fine_segments = mesh.fine_segments;
+    r.ratio = mesh.ratio;
+    runs.push_back(r);
+  }
+  return runs;
+}
+
 std::string Csv(const std::string& s) {
   std::string out = "\"";
   for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
@@ -182,10 +238,22 @@ int main(int argc, char** argv) {
       });
   app.add_option("--ipopt-hessian", ipopt_hessian, "passed to ttc solve")
       ->check(CLI::IsMember({"limited-memory", "exact"}));
+  std::vector<std::string> tabulate;
+  app.add_option("--tabulate", tabulate,
+                 "run nothing: the table (and exponents) of the runs in these CSV files "
+                 "of earlier races, e.g. of meshes raced separately");
   CLI11_PARSE(app, argc, argv);
+  std::vector<Run> all;
+  if (!tabulate.empty()) {
+    for (const std::string& file : tabulate) {
+      const std::vector<Run> runs = ReadRuns(file);
+      all.insert(all.end(), runs.begin(), runs.end());
+    }
+    meshes.clear();  // skip the races below
+    csv_file = "/dev/null";
+  }
   mkdir(work.c_str(), 0755);
 
-  std::vector<Run> all;
   std::ofstream csv(csv_file);
   csv << "mesh,solver,run,wall_s,exit_code,iterations,objective,feasible,converged,"
          "peak_rss_mb,jacobian_nonzeros,status\n";
@@ -285,41 +353,55 @@ int main(int argc, char** argv) {
     md << line;
   }
 
-  // Wall time against mesh size along the ratio-4 ladder (12/48, 24/96, 48/192, ...).
+  // Cost against mesh size along the ratio-4 ladder (12/48, 24/96, 48/192, ...): the
+  // wall time to a converged, feasible solution (meshes where every run ended so), and
+  // the wall time per iteration (every ladder mesh; meaningful for runs that hit a
+  // limit).
   md << "\n";
   for (const std::string& solver : {"ours", "ipopt cold", "ipopt warm"}) {
-    std::vector<std::pair<double, double>> points;
-    std::string used;
+    std::vector<std::pair<double, double>> solved, per_iteration;
+    std::string solved_meshes, all_meshes;
     for (const auto& [mesh, s] : keys) {
       if (s != solver) continue;
-      std::vector<double> wall;
-      bool on_ladder = false, all_finished = true;
+      std::vector<double> wall, wall_per_iteration;
+      bool on_ladder = false, all_solved = true;
       int fine = 0;
       for (const Run& r : all) {
         if (r.mesh != mesh || r.solver != solver) continue;
         on_ladder = r.two_timescale && r.ratio == 4;
         fine = r.fine_segments;
-        all_finished =
-            all_finished && ShortStatus(r).find("time limit") == std::string::npos;
+        all_solved = all_solved && r.converged && r.feasible;
         wall.push_back(r.wall_s);
+        wall_per_iteration.push_back(r.wall_s / std::max(1, r.iterations));
       }
-      if (!on_ladder || !all_finished) continue;
-      points.emplace_back(fine, Median(wall));
-      used += (used.empty() ? "" : ", ") + std::to_string(fine / 4) + "/" +
-              std::to_string(fine);
+      if (!on_ladder) continue;
+      const std::string name = std::to_string(fine / 4) + "/" + std::to_string(fine);
+      per_iteration.emplace_back(fine, Median(wall_per_iteration));
+      all_meshes += (all_meshes.empty() ? "" : ", ") + name;
+      if (!all_solved) continue;
+      solved.emplace_back(fine, Median(wall));
+      solved_meshes += (solved_meshes.empty() ? "" : ", ") + name;
     }
-    if (points.size() < 2) {
-      md << "- " << solver
-         << ": fewer than two ratio-4 meshes with every run finished before "
-         << "its time limit; no exponent\n";
-      continue;
+    char line[400];
+    if (solved.size() >= 2) {
+      std::snprintf(line, sizeof line,
+                    "- %s: median wall time to a converged, feasible solution ~ (fine "
+                    "segments)^%.2f over %s (least squares in log-log)\n",
+                    solver.c_str(), LogLogSlope(solved), solved_meshes.c_str());
+    } else {
+      std::snprintf(line, sizeof line,
+                    "- %s: fewer than two ratio-4 meshes where every run converged "
+                    "feasible; no exponent of the wall time to a solution\n",
+                    solver.c_str());
     }
-    char line[300];
-    std::snprintf(line, sizeof line,
-                  "- %s: median wall time ~ (fine segments)^%.2f over %s (least squares "
-                  "in log-log)\n",
-                  solver.c_str(), LogLogSlope(points), used.c_str());
     md << line;
+    if (per_iteration.size() >= 2) {
+      std::snprintf(line, sizeof line,
+                    "- %s: median wall time per iteration ~ (fine segments)^%.2f over "
+                    "%s\n",
+                    solver.c_str(), LogLogSlope(per_iteration), all_meshes.c_str());
+      md << line;
+    }
   }
   std::ofstream(markdown_file) << md.str();
   std::printf("%s", md.str().c_str());
