@@ -49,7 +49,6 @@ void ResampleLayout(const Problem& problem, const VariableLayout& from,
     }
   });
   const double T = *from.final_time();
-  int first_state = 0;  // of group g in the full state vector
   for (int g = 0; g < from.num_groups(); ++g) {
     const GroupGrid& grid = from.grid(g);
     const double h = T / grid.segments;
@@ -62,13 +61,12 @@ void ResampleLayout(const Problem& problem, const VariableLayout& from,
       for (int j = 0; j < 3; ++j) {
         const int node = 2 * segment + j;
         const double* xj = from.state(g, node);
-        const double* fj =
-            source.RatesAtLattice(from_map.LatticeOfNode(g, node)) + first_state;
+        const double* fj = source.RatesAtLattice(from_map.LatticeOfNode(g, node)) +
+                           source.first_state(g);
         for (int i = 0; i < from.num_states(g); ++i)
           x[i] += w.value[j] * xj[i] + h * w.slope[j] * fj[i];
       }
     }
-    first_state += from.num_states(g);
   }
   const GroupGrid& coarse = from.control_grid();
   for (int p = 0; p < to->num_control_points(); ++p) {
