@@ -43,46 +43,50 @@ target_include_directories(ttc_aero INTERFACE
   $<INSTALL_INTERFACE:include/ttc>)
 target_link_libraries(ttc_aero INTERFACE Eigen3::Eigen)
 
-# problems/hl20: the HL-20 vehicle, its attitude conventions and 6DOF equations.
-add_library(ttc_hl20 INTERFACE)
-target_link_libraries(ttc_hl20 INTERFACE ttc_aero)
-
-# src/: everything the command line needs beyond the model.
+# src/: the library. It knows no particular vehicle: the transcription, the solvers,
+# file I/O, checks and plots (src/cli/ is the command line, built below).
 add_library(ttc_core STATIC
-  src/trim.cc
-  src/collocation_weights.cc
-  src/grid.cc
-  src/problem_size.cc
-  src/variable_layout.cc
-  src/cross_grid_map.cc
-  src/transcription.cc
-  src/local_derivative_cache.cc
-  src/scheme.cc
-  src/jacobian_structure.cc
-  src/normal_equations.cc
-  src/atomic_file.cc
-  src/interrupt.cc
-  src/solver_options.cc
-  src/solution_file.cc
-  problems/hl20/hl20_problem_file.cc
-  src/feasibility.cc
-  problems/hl20/hl20_guess.cc
-  problems/hl20/hl20_solve.cc
-  src/solution_reader.cc
-  src/json_fields.cc
-  src/verify.cc
-  src/plot.cc
-  src/ipopt_solver.cc
+  src/transcription/collocation_weights.cc
+  src/transcription/grid.cc
+  src/transcription/problem_size.cc
+  src/transcription/variable_layout.cc
+  src/transcription/cross_grid_map.cc
+  src/transcription/transcription.cc
+  src/transcription/local_derivative_cache.cc
+  src/transcription/scheme.cc
+  src/check/jacobian_structure.cc
+  src/check/normal_equations.cc
+  src/check/verify.cc
+  src/io/atomic_file.cc
+  src/io/solution_file.cc
+  src/io/solution_reader.cc
+  src/io/json_fields.cc
+  src/solve/interrupt.cc
+  src/solve/solver_options.cc
+  src/solve/feasibility.cc
+  src/solve/ipopt_solver.cc
+  src/plot/plot.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
-target_link_libraries(ttc_core PUBLIC ttc_hl20 Ceres::ceres nlohmann_json::nlohmann_json
+target_link_libraries(ttc_core PUBLIC ttc_aero Ceres::ceres nlohmann_json::nlohmann_json
                       Boost::headers PRIVATE PkgConfig::IPOPT)
+
+# problems/hl20: the HL-20 vehicle, its attitude conventions and 6DOF equations, its
+# trim, guess and problem file, on top of the library.
+add_library(ttc_hl20 STATIC
+  problems/hl20/trim.cc
+  problems/hl20/hl20_problem_file.cc
+  problems/hl20/hl20_guess.cc
+  problems/hl20/hl20_solve.cc
+)
+target_link_libraries(ttc_hl20 PUBLIC ttc_core ttc_aero)
 
 set_target_properties(ttc_aero PROPERTIES EXPORT_NAME aero)
 set_target_properties(ttc_hl20 PROPERTIES EXPORT_NAME hl20)
 set_target_properties(ttc_core PROPERTIES EXPORT_NAME core)
 target_include_directories(ttc_core PUBLIC $<INSTALL_INTERFACE:include/ttc>)
+target_include_directories(ttc_hl20 PUBLIC $<INSTALL_INTERFACE:include/ttc>)
 
 add_executable(ttc
   src/cli/main.cc
@@ -94,7 +98,7 @@ add_executable(ttc
   src/cli/verify_command.cc
   src/cli/plot_command.cc
 )
-target_link_libraries(ttc PRIVATE ttc_core CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_link_libraries(ttc PRIVATE ttc_hl20 CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(ttc PRIVATE
   TTC_DEFAULT_PROBLEM_FILE="${PROJECT_SOURCE_DIR}/problems/hl20/hl20.json")
 

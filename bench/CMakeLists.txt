@@ -1,6 +1,6 @@
 find_package(benchmark)
 add_executable(aero_bench aero_bench.cc)
-target_link_libraries(aero_bench PRIVATE ttc_core benchmark::benchmark)
+target_link_libraries(aero_bench PRIVATE ttc_hl20 benchmark::benchmark)
 
 # The sparse back ends Ceres offers, called directly (Ceres' wrappers are internal):
 # CHOLMOD and CXSparse from libsuitesparse-dev.
@@ -16,11 +16,11 @@ endforeach()
 add_executable(sparsity_bench sparsity_bench.cc)
 target_include_directories(sparsity_bench PRIVATE ${CHOLMOD_INCLUDE_DIR}
                                                   ${CXSPARSE_INCLUDE_DIR})
-target_link_libraries(sparsity_bench PRIVATE ttc_core benchmark::benchmark
+target_link_libraries(sparsity_bench PRIVATE ttc_hl20 benchmark::benchmark
                                              ${CHOLMOD_LIBRARY} ${CXSPARSE_LIBRARY})
 
 add_executable(solve_bench solve_bench.cc)
-target_link_libraries(solve_bench PRIVATE ttc_core)
+target_link_libraries(solve_bench PRIVATE ttc_hl20)
 # The race of issue 6: runs the ttc binary itself, so every number is what a user gets.
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

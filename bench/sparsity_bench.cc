@@ -22,10 +22,10 @@
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
-#include "src/jacobian_structure.h"
-#include "src/normal_equations.h"
-#include "src/scheme.h"
-#include "src/transcription.h"
+#include "src/check/jacobian_structure.h"
+#include "src/check/normal_equations.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/transcription.h"
 
 namespace {
 

@@ -10,17 +10,17 @@ endif()
 # The readers and their dependencies, instrumented for coverage.
 add_library(ttc_fuzz_readers STATIC
   ${PROJECT_SOURCE_DIR}/problems/hl20/hl20_problem_file.cc
-  ${PROJECT_SOURCE_DIR}/src/scheme.cc
-  ${PROJECT_SOURCE_DIR}/src/variable_layout.cc
-  ${PROJECT_SOURCE_DIR}/src/grid.cc
-  ${PROJECT_SOURCE_DIR}/src/collocation_weights.cc
-  ${PROJECT_SOURCE_DIR}/src/cross_grid_map.cc
-  ${PROJECT_SOURCE_DIR}/src/problem_size.cc
-  ${PROJECT_SOURCE_DIR}/src/solution_reader.cc
-  ${PROJECT_SOURCE_DIR}/src/json_fields.cc
+  ${PROJECT_SOURCE_DIR}/src/transcription/scheme.cc
+  ${PROJECT_SOURCE_DIR}/src/transcription/variable_layout.cc
+  ${PROJECT_SOURCE_DIR}/src/transcription/grid.cc
+  ${PROJECT_SOURCE_DIR}/src/transcription/collocation_weights.cc
+  ${PROJECT_SOURCE_DIR}/src/transcription/cross_grid_map.cc
+  ${PROJECT_SOURCE_DIR}/src/transcription/problem_size.cc
+  ${PROJECT_SOURCE_DIR}/src/io/solution_reader.cc
+  ${PROJECT_SOURCE_DIR}/src/io/json_fields.cc
 )
 target_include_directories(ttc_fuzz_readers PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ttc_fuzz_readers PUBLIC ttc_hl20 Ceres::ceres
+target_link_libraries(ttc_fuzz_readers PUBLIC ttc_aero Ceres::ceres
                       nlohmann_json::nlohmann_json)
 target_compile_options(ttc_fuzz_readers PUBLIC -fsanitize=fuzzer-no-link)
 

@@ -6,8 +6,8 @@
 #include <string>
 
 #include "problems/hl20/hl20_problem.h"
-#include "src/scheme.h"
-#include "src/solution_reader.h"
+#include "src/io/solution_reader.h"
+#include "src/transcription/scheme.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);

@@ -5,7 +5,7 @@
 #include <unordered_map>
 #include <vector>
 
-#include "src/trajectory_evaluator.h"
+#include "src/transcription/trajectory_evaluator.h"
 
 namespace ttc {
 

@@ -18,10 +18,10 @@
 #include <vector>
 
 #include "residuals/block_table.h"
-#include "src/collocation_weights.h"
-#include "src/cross_grid_map.h"
-#include "src/problem_spec.h"
-#include "src/trajectory_evaluator.h"
+#include "src/transcription/collocation_weights.h"
+#include "src/transcription/cross_grid_map.h"
+#include "src/transcription/problem_spec.h"
+#include "src/transcription/trajectory_evaluator.h"
 
 namespace ttc {
 

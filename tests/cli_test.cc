@@ -8,7 +8,7 @@
 #include <string>
 
 #include "aero/tm4302.h"
-#include "src/trim.h"
+#include "problems/hl20/trim.h"
 
 namespace {
 

@@ -4,11 +4,10 @@
 
 #include <gtest/gtest.h>
 
-
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
-#include "src/scheme.h"
-#include "src/transcription.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/transcription.h"
 #include "tests/perturb.h"
 
 namespace ttc {

@@ -1,5 +1,5 @@
 // Gauss-Lobatto weights: polynomial exactness and the order of the defects.
-#include "src/collocation_weights.h"
+#include "src/transcription/collocation_weights.h"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
 // Cross-grid interpolation reproduces quintic states and quartic controls exactly.
-#include "src/cross_grid_map.h"
+#include "src/transcription/cross_grid_map.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "src/scheme.h"
-#include "src/trajectory_evaluator.h"
-#include "src/transcription.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/trajectory_evaluator.h"
+#include "src/transcription/transcription.h"
 #include "tests/polynomial_problem.h"
 
 namespace ttc {

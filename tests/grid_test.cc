@@ -1,8 +1,8 @@
-#include "src/grid.h"
+#include "src/transcription/grid.h"
 
 #include <gtest/gtest.h>
 
-#include "src/collocation_weights.h"
+#include "src/transcription/collocation_weights.h"
 
 namespace ttc {
 namespace {

@@ -1,6 +1,6 @@
 // SIGINT and SIGTERM while a ScopedInterruptHandler is alive: recorded, not fatal, the
 // first one kept; the previous handlers come back afterwards.
-#include "src/interrupt.h"
+#include "src/solve/interrupt.h"
 
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <csignal>
 
-#include "src/homotopy.h"
+#include "src/solve/homotopy.h"
 
 namespace ttc {
 namespace {

@@ -8,7 +8,7 @@
 // point at -1, w(T) as good as the discrete trajectory with u = -1 held fixed (which
 // IPOPT finds as a pure feasibility problem, to its tolerance), and that trajectory's
 // w(T) within this mesh's discretization error of the closed form.
-#include "src/ipopt_solver.h"
+#include "src/solve/ipopt_solver.h"
 
 #include <gtest/gtest.h>
 
@@ -19,9 +19,9 @@
 #include <string>
 
 #include "problems/two_rate_oscillator/two_rate_oscillator.h"
-#include "src/feasibility.h"
-#include "src/scheme.h"
-#include "src/transcription.h"
+#include "src/solve/feasibility.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/transcription.h"
 
 namespace ttc {
 namespace {

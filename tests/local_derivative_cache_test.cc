@@ -1,6 +1,6 @@
 // The shared local-derivative cache: its keys and bounds, and that the HL-20
 // transcription's residuals and Jacobian are bit for bit those of the uncached code.
-#include "src/local_derivative_cache.h"
+#include "src/transcription/local_derivative_cache.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
-#include "src/scheme.h"
-#include "src/transcription.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/transcription.h"
 #include "tests/perturb.h"
 
 namespace ttc {

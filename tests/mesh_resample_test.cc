@@ -1,13 +1,13 @@
 // Mesh continuation's resampling: quintic states (with their rates) and quartic controls
 // arrive exactly on any other mesh (finer or coarser, other ratio, standard); T is
 // carried; a state off the quintic is not reproduced; other problems' layouts refused.
-#include "src/mesh_resample.h"
+#include "src/transcription/mesh_resample.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "src/scheme.h"
+#include "src/transcription/scheme.h"
 #include "tests/polynomial_problem.h"
 
 namespace ttc {

@@ -1,4 +1,4 @@
-#include "src/normal_equations.h"
+#include "src/check/normal_equations.h"
 
 #include <gtest/gtest.h>
 
@@ -12,8 +12,8 @@
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
-#include "src/scheme.h"
-#include "src/transcription.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/transcription.h"
 
 namespace ttc {
 namespace {

@@ -7,9 +7,9 @@
 #include <random>
 #include <vector>
 
-#include "src/problem_spec.h"
-#include "src/transcription.h"
-#include "src/variable_layout.h"
+#include "src/transcription/problem_spec.h"
+#include "src/transcription/transcription.h"
+#include "src/transcription/variable_layout.h"
 
 namespace ttc {
 

@@ -8,7 +8,7 @@
 #include <fstream>
 #include <string>
 
-#include "src/plot.h"
+#include "src/plot/plot.h"
 
 namespace {
 

@@ -1,6 +1,6 @@
 // gnuplot figures: valid PNGs of the requested size, the summary page, and nothing left
 // behind when gnuplot fails.
-#include "src/plot.h"
+#include "src/plot/plot.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>

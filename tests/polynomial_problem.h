@@ -5,8 +5,8 @@
 
 #include <array>
 
-#include "src/problem_spec.h"
-#include "src/variable_layout.h"
+#include "src/transcription/problem_spec.h"
+#include "src/transcription/variable_layout.h"
 
 namespace ttc::testing_problems {
 

@@ -1,4 +1,4 @@
-#include "src/problem_size.h"
+#include "src/transcription/problem_size.h"
 
 #include <gtest/gtest.h>
 

@@ -1,12 +1,12 @@
 // A multi-rate point carried onto the standard scheme of its fine grid keeps its
 // trajectory: exact for quintic states and quartic controls.
-#include "src/scheme_transfer.h"
+#include "src/transcription/scheme_transfer.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "src/scheme.h"
+#include "src/transcription/scheme.h"
 #include "tests/polynomial_problem.h"
 
 namespace ttc {

@@ -1,6 +1,6 @@
 // The strict solution-file reader: a file written by SolutionJson reads back to the same
 // values, and every kind of damage is refused with the field's path.
-#include "src/solution_reader.h"
+#include "src/io/solution_reader.h"
 
 #include <gtest/gtest.h>
 
@@ -11,8 +11,8 @@
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
-#include "src/solution_file.h"
-#include "src/transcription.h"
+#include "src/io/solution_file.h"
+#include "src/transcription/transcription.h"
 
 namespace ttc {
 namespace {

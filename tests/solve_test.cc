@@ -23,9 +23,9 @@
 #include "problems/hl20/attitude.h"
 #include "problems/hl20/dynamics.h"
 #include "problems/hl20/hl20_problem.h"
-#include "src/feasibility.h"
-#include "src/scheme.h"
-#include "src/transcription.h"
+#include "src/solve/feasibility.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/transcription.h"
 
 namespace ttc {
 namespace {
@@ -173,7 +173,7 @@ TEST(Solve, SigtermDuringTheHomotopySavesTheLastFeasiblePointAndExits143) {
   EXPECT_LE(s["status"]["max_scaled_defect"].get<double>(), 1e-6);
 }
 
-// With one thread (src/solver_options.cc) a solve is a pure function of its input:
+// With one thread (src/solve/solver_options.cc) a solve is a pure function of its input:
 // two runs write the same bytes, apart from the wall time.
 TEST(Solve, TwoRunsWriteIdenticalFilesApartFromTheWallTime) {
   const std::string dir = FreshDir("determinism");

@@ -1,6 +1,6 @@
 // TrajectoryEvaluator's fused Jet updates against the Jet expressions they replace, and
 // the cached chain rule against the plain one: bit for bit, on random and special values.
-#include "src/trajectory_evaluator.h"
+#include "src/transcription/trajectory_evaluator.h"
 
 #include <gtest/gtest.h>
 

@@ -1,5 +1,5 @@
 // The multi-rate transcription on the closed-form two-rate oscillator.
-#include "src/transcription.h"
+#include "src/transcription/transcription.h"
 
 #include <gtest/gtest.h>
 

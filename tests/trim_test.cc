@@ -1,5 +1,5 @@
 // Maximum-lift pitch trim and the touchdown-velocity floor (model.md section 5).
-#include "src/trim.h"
+#include "problems/hl20/trim.h"
 
 #include <gtest/gtest.h>
 

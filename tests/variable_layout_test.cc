@@ -1,10 +1,10 @@
-#include "src/variable_layout.h"
+#include "src/transcription/variable_layout.h"
 
 #include <gtest/gtest.h>
 
 #include <set>
 
-#include "src/problem_size.h"
+#include "src/transcription/problem_size.h"
 
 namespace ttc {
 namespace {

@@ -1,12 +1,12 @@
 // The verification machinery on the closed-form two-rate oscillator: the propagation
 // reproduces the exact solution, a solved transcription propagates to its own nodes,
 // and damage (a moved node, a moved control point) shows where it was made.
-#include "src/verify.h"
+#include "src/check/verify.h"
 
 #include <gtest/gtest.h>
 
 #include "problems/two_rate_oscillator/two_rate_oscillator.h"
-#include "src/scheme.h"
+#include "src/transcription/scheme.h"
 
 namespace ttc {
 namespace {

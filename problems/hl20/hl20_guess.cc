@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "problems/hl20/attitude.h"
-#include "src/trim.h"
+#include "problems/hl20/trim.h"
 
 namespace ttc::hl20 {
 namespace {

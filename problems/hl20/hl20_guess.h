@@ -5,7 +5,8 @@
 //   turn rate, sigma = atan(V dpsi/dt / g) (a level coordinated turn);
 // - the quaternion built from (gamma, psi, alpha, 0, sigma), model.md section 3;
 // - body rates from the time derivative of that attitude (inverse of eq. 8);
-// - controls: the maximum-lift pitch trim at the guessed alpha (src/trim.h), clipped
+// - controls: the maximum-lift pitch trim at the guessed alpha (problems/hl20/trim.h),
+// clipped
 //   to a fraction of the lower-flap travel so that the guess is not on the bounds.
 #ifndef TTC_PROBLEMS_HL20_HL20_GUESS_H_
 #define TTC_PROBLEMS_HL20_HL20_GUESS_H_
@@ -13,7 +14,7 @@
 #include <array>
 
 #include "problems/hl20/dynamics.h"
-#include "src/variable_layout.h"
+#include "src/transcription/variable_layout.h"
 
 namespace ttc::hl20 {
 

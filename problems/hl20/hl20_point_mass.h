@@ -1,7 +1,7 @@
 // A point-mass (3DOF) version of the HL-20 problem, used as the first stage of a solve
 // (solve-strategy.md): the translational states of eqs. (1)-(6) with alpha and bank as
 // controls, beta = 0, and the lift and drag of the maximum-lift pitch trim at that
-// alpha (src/trim.h) as a natural cubic spline in alpha.
+// alpha (problems/hl20/trim.h) as a natural cubic spline in alpha.
 #ifndef TTC_PROBLEMS_HL20_HL20_POINT_MASS_H_
 #define TTC_PROBLEMS_HL20_HL20_POINT_MASS_H_
 
@@ -11,7 +11,7 @@
 #include "aero/atmosphere.h"
 #include "aero/natural_cubic_spline.h"
 #include "problems/hl20/hl20_problem.h"
-#include "src/trim.h"
+#include "problems/hl20/trim.h"
 
 namespace ttc::hl20 {
 

@@ -7,7 +7,7 @@
 #include <cmath>
 
 #include "problems/hl20/dynamics.h"
-#include "src/problem_spec.h"
+#include "src/transcription/problem_spec.h"
 
 namespace ttc::hl20 {
 
@@ -28,8 +28,8 @@ struct Hl20Scales {
   double alpha = 0.1;        // rad, path: alpha bounds
   double gamma_rate = 0.01;  // rad/s, path: d(gamma)/dt >= 0
   double quaternion_norm = 0.01;
-  double sink_rate = 1.0;     // m/s, terminal
-  double final_time = 100.0;  // s
+  double sink_rate = 1.0;         // m/s, terminal
+  double final_time = 100.0;      // s
   double objective_bound = 1e-3;  // m/s, the homotopy bound on V(tf)
 };
 

@@ -8,7 +8,7 @@
 #include <sstream>
 #include <vector>
 
-#include "src/json_fields.h"
+#include "src/io/json_fields.h"
 
 namespace ttc::hl20 {
 namespace {

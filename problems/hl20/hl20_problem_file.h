@@ -9,8 +9,8 @@
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
-#include "src/homotopy.h"
-#include "src/scheme.h"
+#include "src/solve/homotopy.h"
+#include "src/transcription/scheme.h"
 
 namespace ttc::hl20 {
 

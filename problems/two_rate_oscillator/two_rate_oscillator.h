@@ -12,7 +12,7 @@
 
 #include <cmath>
 
-#include "src/problem_spec.h"
+#include "src/transcription/problem_spec.h"
 
 namespace ttc {
 

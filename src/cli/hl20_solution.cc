@@ -3,7 +3,7 @@
 #include <fstream>
 
 #include "problems/hl20/hl20_problem_file.h"
-#include "src/scheme.h"
+#include "src/transcription/scheme.h"
 
 namespace ttc::cli {
 

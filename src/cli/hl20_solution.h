@@ -8,9 +8,9 @@
 #include <string>
 
 #include "problems/hl20/hl20_problem.h"
-#include "src/cross_grid_map.h"
-#include "src/solution_reader.h"
-#include "src/variable_layout.h"
+#include "src/io/solution_reader.h"
+#include "src/transcription/cross_grid_map.h"
+#include "src/transcription/variable_layout.h"
 
 namespace ttc::cli {
 

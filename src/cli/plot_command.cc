@@ -14,12 +14,12 @@
 #include "problems/hl20/attitude.h"
 #include "problems/hl20/dynamics.h"
 #include "problems/hl20/hl20_guess.h"
+#include "src/check/jacobian_structure.h"
+#include "src/check/verify.h"
 #include "src/cli/commands.h"
 #include "src/cli/hl20_solution.h"
-#include "src/jacobian_structure.h"
-#include "src/plot.h"
-#include "src/scheme.h"
-#include "src/verify.h"
+#include "src/plot/plot.h"
+#include "src/transcription/scheme.h"
 
 namespace ttc::cli {
 namespace {

@@ -13,11 +13,11 @@
 
 #include "problems/hl20/hl20_problem_file.h"
 #include "problems/hl20/hl20_solve.h"
+#include "src/check/jacobian_structure.h"
 #include "src/cli/commands.h"
-#include "src/interrupt.h"
-#include "src/jacobian_structure.h"
-#include "src/solution_file.h"
-#include "src/solution_reader.h"
+#include "src/io/solution_file.h"
+#include "src/io/solution_reader.h"
+#include "src/solve/interrupt.h"
 
 namespace ttc::cli {
 namespace {

@@ -5,8 +5,8 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 
+#include "problems/hl20/trim.h"
 #include "src/cli/commands.h"
-#include "src/trim.h"
 
 namespace ttc::cli {
 namespace {

@@ -6,9 +6,9 @@
 #include <memory>
 
 #include "problems/hl20/hl20_problem_file.h"
+#include "src/check/verify.h"
 #include "src/cli/commands.h"
 #include "src/cli/hl20_solution.h"
-#include "src/verify.h"
 
 namespace ttc::cli {
 namespace {

@@ -4,8 +4,8 @@
 
 #include <cstdio>
 
-#include "src/scheme.h"
-#include "src/transcription.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/transcription.h"
 
 namespace {
 

@@ -1,0 +1,202 @@
+#include "src/check/verify.h"
+
+#include <cstdio>
+#include <map>
+
+namespace ttc {
+namespace {
+
+// Defects and bounds are grouped by state group, path and terminal constraints by the
+// constraint's name, so each line of the report names one kind of thing.
+std::string GroupKey(const ResidualLabel& label, size_t row) {
+  if (label.kind == "path" || label.kind == "terminal") return label.rows[row];
+  return label.group;
+}
+
+std::string Format(const char* format, double a) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, format, a);
+  return buffer;
+}
+
+}  // namespace
+
+std::vector<ResidualWorst> WorstResiduals(const Transcription& t) {
+  std::map<std::pair<std::string, std::string>, ResidualWorst> worst;
+  std::vector<std::pair<std::string, std::string>> order;
+  for (const ResidualLabel& label : t.residuals) {
+    std::vector<double> r(label.rows.size());
+    t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
+    for (size_t k = 0; k < r.size(); ++k) {
+      const auto key = std::make_pair(label.kind, GroupKey(label, k));
+      auto it = worst.find(key);
+      if (it == worst.end()) {
+        it = worst.emplace(key, ResidualWorst{key.first, key.second, -1, -1, ""}).first;
+        order.push_back(key);
+      }
+      const double scaled = std::abs(r[k]);
+      const double own = scaled * label.row_scales[k];
+      // Defects rank by their scaled size (a rate error over the state's scale),
+      // constraints by their own units, as CheckFeasibility does.
+      const bool worse = label.kind == "defect" ? scaled > it->second.scaled
+                                                : own > it->second.own_units;
+      if (worse)
+        it->second = {key.first, key.second, scaled, own,
+                      label.Name() + ":" + label.rows[k]};
+    }
+  }
+  std::vector<ResidualWorst> out;
+  for (const auto& key : order) out.push_back(worst[key]);
+  return out;
+}
+
+double PropagationReport::WithinUntil(double limit) const {
+  double until = 0;
+  for (size_t m = 0; m < node_t.size(); ++m) {
+    if (!(node_max_scaled[m] <= limit)) break;
+    until = node_t[m];
+  }
+  return until;
+}
+
+std::vector<std::string> VerifyReport::Failures() const {
+  std::vector<std::string> failures;
+  const VerifyTolerances& tol = tolerances;
+  if (feasibility.defect.value > tol.defect) failures.push_back("defects");
+  if (feasibility.path.value > tol.violation) failures.push_back("path constraints");
+  if (feasibility.terminal.value > tol.violation)
+    failures.push_back("terminal constraints");
+  if (feasibility.bound.value > tol.violation) failures.push_back("bounds");
+  if (propagation.max_scaled > tol.propagation) failures.push_back("propagation");
+  if (dense_path.worst.scaled > tol.dense_path)
+    failures.push_back("dense path constraints");
+  return failures;
+}
+
+nlohmann::json ToJson(const VerifyReport& report) {
+  using nlohmann::json;
+  const VerifyTolerances& tol = report.tolerances;
+  json residuals = json::array();
+  for (const ResidualWorst& r : report.residuals) {
+    residuals.push_back({{"kind", r.kind},
+                         {"group", r.group},
+                         {"max_scaled", r.scaled},
+                         {"max_own_units", r.own_units},
+                         {"where", r.where}});
+  }
+  const FeasibilityReport& f = report.feasibility;
+  auto worst = [](const Worst& w) {
+    return json{{"value", w.value}, {"where", w.where}};
+  };
+  json states = json::array();
+  for (const StateError& e : report.propagation.states) {
+    states.push_back({{"state", e.name},
+                      {"max_si", e.max_si},
+                      {"max_scaled", e.max_scaled},
+                      {"t_of_max", e.t_of_max},
+                      {"touchdown_si", e.touchdown_si},
+                      {"touchdown_scaled", e.touchdown_scaled}});
+  }
+  const PropagationReport& p = report.propagation;
+  auto violation = [](const PathPointViolation& v) {
+    return json{{"constraint", v.constraint},
+                {"violation", v.violation},
+                {"scaled", v.scaled},
+                {"t", v.t},
+                {"segment", v.segment}};
+  };
+  json per_constraint = json::array();
+  for (const PathPointViolation& v : report.dense_path.per_constraint)
+    per_constraint.push_back(violation(v));
+  json failures = report.Failures();
+  return {{"tolerances",
+           {{"max_scaled_defect", tol.defect},
+            {"max_violation_at_points", tol.violation},
+            {"max_scaled_dense_path_violation", tol.dense_path},
+            {"max_scaled_propagation_error", tol.propagation}}},
+          {"residuals",
+           {{"defect", worst(f.defect)},
+            {"path", worst(f.path)},
+            {"terminal", worst(f.terminal)},
+            {"bound", worst(f.bound)},
+            {"by_kind_and_group", residuals}}},
+          {"propagation",
+           {{"integrator", p.integrator},
+            {"relative_tolerance", p.options.relative_tolerance},
+            {"absolute_tolerance", p.options.absolute_tolerance},
+            {"steps", p.steps},
+            {"compared_at", "every node of each group"},
+            {"max_scaled", p.max_scaled},
+            {"worst_state", p.worst_state},
+            {"worst_t", p.worst_t},
+            {"states", states},
+            {"within_tolerance_until_t", p.WithinUntil(tol.propagation)},
+            {"per_segment",
+             {{"what",
+               "restarted from the collocated state at each finest segment start, "
+               "compared at its end"},
+              {"max_scaled", p.segment_max_scaled},
+              {"worst_state", p.segment_worst_state},
+              {"worst_segment", p.segment_worst}}},
+            {"node_t", p.node_t},
+            {"node_max_scaled", p.node_max_scaled}}},
+          {"dense_path",
+           {{"points_per_finest_segment", report.dense_path.points_per_segment},
+            {"points", report.dense_path.points},
+            {"worst", violation(report.dense_path.worst)},
+            {"per_constraint", per_constraint}}},
+          {"within_tolerances", report.ok()},
+          {"failed", failures}};
+}
+
+std::string Describe(const VerifyReport& report) {
+  std::string s = "residuals rebuilt from the file (worst of each kind and group):\n";
+  for (const ResidualWorst& r : report.residuals) {
+    s += "  " + r.kind + " " + r.group + ": " + Format("%.3e", r.scaled) + " scaled, " +
+         Format("%.3e", r.own_units) + " own units at " + r.where + "\n";
+  }
+  const PropagationReport& p = report.propagation;
+  s += "propagation (" + p.integrator + ", rtol " +
+       Format("%.0e", p.options.relative_tolerance) + ", atol " +
+       Format("%.0e", p.options.absolute_tolerance) + ", " + std::to_string(p.steps) +
+       " steps), propagated - collocated at the nodes:\n";
+  s += "  state       max (SI)    scaled    at t [s]   touchdown (SI)  scaled\n";
+  for (const StateError& e : p.states) {
+    char line[160];
+    std::snprintf(line, sizeof line, "  %-8s %11.3e %9.2e %10.2f %15.3e %9.2e\n",
+                  e.name.c_str(), e.max_si, e.max_scaled, e.t_of_max, e.touchdown_si,
+                  e.touchdown_scaled);
+    s += line;
+  }
+  s += "  worst scaled: " + Format("%.3e", p.max_scaled) + " (" + p.worst_state +
+       " at t = " + Format("%.2f", p.worst_t) + " s); every state within " +
+       Format("%.0e", report.tolerances.propagation) + " scaled up to t = " +
+       Format("%.2f", p.WithinUntil(report.tolerances.propagation)) + " s\n";
+  s += "  restarted at each finest segment from the collocated state: worst scaled " +
+       Format("%.3e", p.segment_max_scaled) + " (" + p.segment_worst_state +
+       " at the end of segment " + std::to_string(p.segment_worst) + ")\n";
+  const DensePathReport& d = report.dense_path;
+  s += "dense path check (" + std::to_string(d.points_per_segment) +
+       " points per finest segment, " + std::to_string(d.points) + " points):\n";
+  for (const PathPointViolation& v : d.per_constraint) {
+    s += "  " + v.constraint + ": worst violation " + Format("%.3e", v.violation) +
+         " (scaled " + Format("%.2e", v.scaled) + ") at t = " + Format("%.3f", v.t) +
+         " s, finest segment " + std::to_string(v.segment) + "\n";
+  }
+  const VerifyTolerances& tol = report.tolerances;
+  s += "tolerances: scaled defect " + Format("%.0e", tol.defect) +
+       ", violations at the points " + Format("%.0e", tol.violation) +
+       " (own units), dense path " + Format("%.0e", tol.dense_path) +
+       " (scaled), propagation " + Format("%.0e", tol.propagation) + " (scaled)\n";
+  const std::vector<std::string> failures = report.Failures();
+  if (failures.empty()) {
+    s += "within tolerances\n";
+  } else {
+    s += "NOT within tolerances:";
+    for (const std::string& f : failures) s += " " + f;
+    s += "\n";
+  }
+  return s;
+}
+
+}  // namespace ttc

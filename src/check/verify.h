@@ -1,0 +1,167 @@
+// Independent checks of a collocated trajectory (issue 5), generic over a problem type
+// (src/transcription/problem_spec.h):
+//  - every defect and constraint re-evaluated by the transcription's own residual
+//    blocks, the worst of each kind and group by name;
+//  - the equations of motion propagated from the trajectory's initial state under its
+//    control history (model.md section 6: the quartic through the five control points
+//    of the enclosing coarse segment) by Boost.Odeint's Runge-Kutta-Fehlberg 7(8), and
+//    compared with the collocated states at every node of each group;
+//  - path constraints on a dense grid between the collocation points, with the
+//    transcription's own interpolants (each group's segment quintic, the control
+//    quartic).
+#ifndef TTC_SRC_CHECK_VERIFY_H_
+#define TTC_SRC_CHECK_VERIFY_H_
+
+#include <algorithm>
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "src/solve/feasibility.h"
+#include "src/transcription/collocation_weights.h"
+#include "src/transcription/cross_grid_map.h"
+#include "src/transcription/problem_spec.h"
+#include "src/transcription/trajectory_evaluator.h"
+#include "src/transcription/transcription.h"
+#include "src/transcription/variable_layout.h"
+
+namespace ttc {
+
+// The trajectory the transcription represents, at any time t in [0, T]: each group's
+// states from its own segment quintic (p and p' = f at its three nodes), controls from
+// the quartic through the five control points of the enclosing coarsest segment.
+template <class Problem>
+class CollocatedTrajectory {
+ public:
+  CollocatedTrajectory(const Problem& problem, const CrossGridMap& map,
+                       const VariableLayout& layout);
+
+  double final_time() const { return *layout_.final_time(); }
+  int num_states() const { return num_states_; }
+  std::vector<double> State(double t) const;
+  std::vector<double> Control(double t) const;
+  // Group g's states at its node n, and the full state's rates there.
+  const double* NodeState(int g, int n) const { return layout_.state(g, n); }
+  double NodeTime(int g, int n) const {
+    return layout_.grid(g).node_tau[n] * final_time();
+  }
+
+ private:
+  const CrossGridMap& map_;
+  const VariableLayout& layout_;
+  int num_states_ = 0;
+  std::vector<int> first_state_;
+  // node_rates_[g][n]: group g's part of f at its node n.
+  std::vector<std::vector<std::vector<double>>> node_rates_;
+};
+
+struct StateError {
+  std::string name;
+  double max_si = 0, max_scaled = 0, t_of_max = 0;
+  double touchdown_si = 0, touchdown_scaled = 0;  // propagated minus collocated at T
+};
+
+struct PropagationOptions {
+  double relative_tolerance = 1e-10;
+  double absolute_tolerance = 1e-10;
+  int points_per_segment = 20;  // output grid on each finest segment (even)
+};
+
+struct PropagationReport {
+  std::string integrator = "runge_kutta_fehlberg78 (Boost.Odeint, controlled)";
+  PropagationOptions options;
+  int steps = 0;
+  std::vector<StateError> states;  // full state order
+  double max_scaled = 0;           // over all states and nodes
+  std::string worst_state;
+  double worst_t = 0;
+  // Largest scaled error over the states with a node at each finest-grid node, in time
+  // order: how the difference grows.
+  std::vector<double> node_t, node_max_scaled;
+  // The last node time up to which every scaled error is at most `limit`.
+  double WithinUntil(double limit) const;
+  // Local accuracy, apart from how the dynamics amplify differences over time: the
+  // propagation restarted from the collocated state at the start of each finest
+  // segment, compared at its end; the largest scaled difference and where.
+  double segment_max_scaled = 0;
+  std::string segment_worst_state;
+  int segment_worst = 0;
+  // The propagated trajectory on the output grid, for plots.
+  std::vector<double> t;
+  std::vector<std::vector<double>> x;
+};
+
+struct PathPointViolation {
+  std::string constraint;
+  double violation = 0;  // own units
+  double scaled = 0;     // violation / the constraint's scale
+  double t = 0;
+  int segment = 0;  // of the finest grid
+};
+
+struct DensePathReport {
+  int points_per_segment = 0;
+  int points = 0;
+  std::vector<PathPointViolation> per_constraint;
+  PathPointViolation worst;  // largest scaled violation
+};
+
+// Worst residual of one (kind, group): scaled, and in the quantity's own units.
+struct ResidualWorst {
+  std::string kind, group;
+  double scaled = 0, own_units = 0;
+  std::string where;  // label/row, e.g. defect/rotational/17:wy@a
+};
+
+struct VerifyTolerances {
+  double defect = 1e-6;       // scaled defect (rate error / scale), as `solve`
+  double violation = 1e-6;    // path, terminal, bound violations at the points, own units
+  double dense_path = 1e-2;   // dense path violation / the constraint's scale
+  double propagation = 1e-2;  // |propagated - collocated| / the state's scale
+};
+
+struct VerifyReport {
+  VerifyTolerances tolerances;
+  FeasibilityReport feasibility;
+  std::vector<ResidualWorst> residuals;
+  PropagationReport propagation;
+  DensePathReport dense_path;
+  // Names of the checks that are not within their tolerance.
+  std::vector<std::string> Failures() const;
+  bool ok() const { return Failures().empty(); }
+};
+
+std::vector<ResidualWorst> WorstResiduals(const Transcription& t);
+nlohmann::json ToJson(const VerifyReport& report);
+// Human-readable report, several lines.
+std::string Describe(const VerifyReport& report);
+
+// Integrates f from x0 on `times` (increasing), controls from `control(t)`; x[k] at
+// times[k]. Returns the integrator's step count.
+template <class Rates, class Control>
+int PropagateOn(const Rates& rates, const Control& control, std::vector<double> x0,
+                const std::vector<double>& times, const PropagationOptions& options,
+                std::vector<std::vector<double>>* x);
+
+template <class Problem>
+PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
+                            const VariableLayout& layout,
+                            const PropagationOptions& options = {});
+
+template <class Problem>
+DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
+                               const VariableLayout& layout, int points_per_segment);
+
+// All three checks; the layout holds the trajectory (LoadIntoLayout).
+template <class Problem>
+VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
+                    VariableLayout* layout, const VerifyTolerances& tolerances,
+                    const PropagationOptions& options = {});
+
+}  // namespace ttc
+
+#include "src/check/verify_impl.h"
+
+#endif  // TTC_SRC_CHECK_VERIFY_H_

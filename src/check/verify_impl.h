@@ -1,0 +1,259 @@
+// Template part of verify.h.
+#ifndef TTC_SRC_CHECK_VERIFY_IMPL_H_
+#define TTC_SRC_CHECK_VERIFY_IMPL_H_
+
+#include <stdexcept>
+
+namespace ttc {
+
+template <class Problem>
+CollocatedTrajectory<Problem>::CollocatedTrajectory(const Problem& problem,
+                                                    const CrossGridMap& map,
+                                                    const VariableLayout& layout)
+    : map_(map), layout_(layout) {
+  const ProblemSpec& spec = problem.spec();
+  num_states_ = spec.num_states();
+  auto fetch = [&layout](const BlockRef& b) -> const double* {
+    if (b.kind == BlockRef::kState) return layout.state(b.group, b.index);
+    if (b.kind == BlockRef::kControl) return layout.control(b.index);
+    return layout.final_time();
+  };
+  // The rates at every node are what the transcription's quintics use; the evaluator
+  // computes them with the same cross-grid rules as the residual blocks.
+  TrajectoryEvaluator<double, Problem> ev(problem, map, fetch);
+  node_rates_.resize(layout.num_groups());
+  for (int g = 0; g < layout.num_groups(); ++g) {
+    first_state_.push_back(spec.first_state_of_group(g));
+    for (int n = 0; n < layout.grid(g).num_nodes(); ++n) {
+      const double* f = ev.RatesAtLattice(map.LatticeOfNode(g, n)) + first_state_[g];
+      node_rates_[g].emplace_back(f, f + layout.num_states(g));
+    }
+  }
+}
+
+template <class Problem>
+std::vector<double> CollocatedTrajectory<Problem>::State(double t) const {
+  const double T = final_time();
+  const double tau = std::clamp(t / T, 0.0, 1.0);
+  std::vector<double> x(num_states_, 0.0);
+  for (int g = 0; g < layout_.num_groups(); ++g) {
+    double s = 0;
+    const int segment = layout_.grid(g).SegmentOf(tau, &s);
+    const HermiteWeights w = QuinticHermiteWeights(s);
+    const double h = T / layout_.grid(g).segments;
+    for (int j = 0; j < 3; ++j) {
+      const int node = 2 * segment + j;
+      const double* xj = layout_.state(g, node);
+      const std::vector<double>& fj = node_rates_[g][node];
+      for (int i = 0; i < layout_.num_states(g); ++i) {
+        x[first_state_[g] + i] += w.value[j] * xj[i] + h * w.slope[j] * fj[i];
+      }
+    }
+  }
+  return x;
+}
+
+template <class Problem>
+std::vector<double> CollocatedTrajectory<Problem>::Control(double t) const {
+  const double tau = std::clamp(t / final_time(), 0.0, 1.0);
+  double s = 0;
+  const int segment = layout_.control_grid().SegmentOf(tau, &s);
+  const std::array<double, 5> w = QuarticControlWeights(s);
+  std::vector<double> u(layout_.num_controls(), 0.0);
+  for (int j = 0; j < 5; ++j) {
+    const double* uj = layout_.control(4 * segment + j);
+    for (int i = 0; i < layout_.num_controls(); ++i) u[i] += w[j] * uj[i];
+  }
+  return u;
+}
+
+template <class Rates, class Control>
+int PropagateOn(const Rates& rates, const Control& control, std::vector<double> x0,
+                const std::vector<double>& times, const PropagationOptions& options,
+                std::vector<std::vector<double>>* x) {
+  namespace odeint = boost::numeric::odeint;
+  using OdeState = std::vector<double>;
+  if (times.size() < 2) throw std::invalid_argument("PropagateOn: needs two times");
+  auto stepper =
+      odeint::make_controlled(options.absolute_tolerance, options.relative_tolerance,
+                              odeint::runge_kutta_fehlberg78<OdeState>());
+  auto system = [&](const OdeState& state, OdeState& dxdt, double t) {
+    const std::vector<double> u = control(t);
+    dxdt.resize(state.size());
+    rates(state.data(), u.data(), t, dxdt.data());
+  };
+  x->clear();
+  auto observer = [x](const OdeState& state, double) { x->push_back(state); };
+  // integrate_times lands a step on every output time, so the steps also end at every
+  // coarse segment boundary, where the control quartic's derivative jumps.
+  const double first_step = (times[1] - times[0]) / 4;
+  return static_cast<int>(odeint::integrate_times(stepper, system, x0, times.begin(),
+                                                  times.end(), first_step, observer));
+}
+
+template <class Problem>
+void PropagateSegments(const Problem& problem, const CrossGridMap& map,
+                       const CollocatedTrajectory<Problem>& trajectory,
+                       const PropagationOptions& options, PropagationReport* report);
+
+template <class Problem>
+PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
+                            const VariableLayout& layout,
+                            const PropagationOptions& options) {
+  if (options.points_per_segment < 2 || options.points_per_segment % 2 != 0) {
+    throw std::invalid_argument("points per segment must be even and at least 2");
+  }
+  const ProblemSpec& spec = problem.spec();
+  const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
+  const double T = trajectory.final_time();
+  const int fine_segments = map.grid(map.num_groups() - 1).segments;
+  const int intervals = options.points_per_segment * fine_segments;
+  PropagationReport report;
+  report.options = options;
+  for (int j = 0; j <= intervals; ++j) report.t.push_back(T * j / intervals);
+  report.t.back() = T;
+
+  std::vector<double> x0(spec.num_states());
+  for (int g = 0; g < layout.num_groups(); ++g) {
+    std::copy(layout.state(g, 0), layout.state(g, 0) + layout.num_states(g),
+              x0.begin() + spec.first_state_of_group(g));
+  }
+  auto rates = [&problem](const double* x, const double* u, double t, double* f) {
+    problem.Rates(x, u, t, f);
+  };
+  auto control = [&trajectory](double t) { return trajectory.Control(t); };
+  report.steps = PropagateOn(rates, control, x0, report.t, options, &report.x);
+
+  // Propagated minus collocated at every node of each group; lattice point m is output
+  // point m * points_per_segment / 2.
+  report.states.resize(spec.num_states());
+  const int lattice_points = map.num_lattice_points();
+  report.node_max_scaled.assign(lattice_points, 0.0);
+  for (int m = 0; m < lattice_points; ++m)
+    report.node_t.push_back(report.t[m * options.points_per_segment / 2]);
+  for (int g = 0; g < layout.num_groups(); ++g) {
+    const int first = spec.first_state_of_group(g);
+    for (int n = 0; n < layout.grid(g).num_nodes(); ++n) {
+      const int out = map.LatticeOfNode(g, n) * options.points_per_segment / 2;
+      for (int i = 0; i < layout.num_states(g); ++i) {
+        const int k = first + i;
+        StateError& e = report.states[k];
+        e.name = spec.state(k).name;
+        const double error = report.x[out][k] - layout.state(g, n)[i];
+        // A propagation that blew up (NaN, Inf) is the worst error, not a pass.
+        const double scaled =
+            std::isfinite(error) ? std::abs(error) / spec.state(k).scale : kUnbounded;
+        if (std::abs(error) >= std::abs(e.max_si)) {
+          e.max_si = error;
+          e.max_scaled = scaled;
+          e.t_of_max = report.t[out];
+        }
+        double& at_node = report.node_max_scaled[map.LatticeOfNode(g, n)];
+        at_node = std::max(at_node, scaled);
+        if (n == layout.grid(g).num_nodes() - 1) {
+          e.touchdown_si = error;
+          e.touchdown_scaled = scaled;
+        }
+        if (scaled > report.max_scaled || report.worst_state.empty()) {
+          report.max_scaled = std::max(report.max_scaled, scaled);
+          report.worst_state = e.name;
+          report.worst_t = report.t[out];
+        }
+      }
+    }
+  }
+  PropagateSegments(problem, map, trajectory, options, &report);
+  return report;
+}
+
+template <class Problem>
+void PropagateSegments(const Problem& problem, const CrossGridMap& map,
+                       const CollocatedTrajectory<Problem>& trajectory,
+                       const PropagationOptions& options, PropagationReport* report) {
+  const ProblemSpec& spec = problem.spec();
+  auto rates = [&problem](const double* x, const double* u, double t, double* f) {
+    problem.Rates(x, u, t, f);
+  };
+  auto control = [&trajectory](double t) { return trajectory.Control(t); };
+  const int fine_segments = map.grid(map.num_groups() - 1).segments;
+  const double h = trajectory.final_time() / fine_segments;
+  std::vector<std::vector<double>> x;
+  for (int j = 0; j < fine_segments; ++j) {
+    const double t0 = j * h,
+                 t1 = j + 1 == fine_segments ? trajectory.final_time() : t0 + h;
+    PropagateOn(rates, control, trajectory.State(t0), {t0, t0 + 0.5 * (t1 - t0), t1},
+                options, &x);
+    const std::vector<double> collocated = trajectory.State(t1);
+    for (int k = 0; k < spec.num_states(); ++k) {
+      const double error = x.back()[k] - collocated[k];
+      const double scaled =
+          std::isfinite(error) ? std::abs(error) / spec.state(k).scale : kUnbounded;
+      if (scaled > report->segment_max_scaled || report->segment_worst_state.empty()) {
+        report->segment_max_scaled = std::max(report->segment_max_scaled, scaled);
+        report->segment_worst_state = spec.state(k).name;
+        report->segment_worst = j;
+      }
+    }
+  }
+}
+
+template <class Problem>
+DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
+                               const VariableLayout& layout, int points_per_segment) {
+  const ProblemSpec& spec = problem.spec();
+  const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
+  const double T = trajectory.final_time();
+  const int fine_segments = map.grid(map.num_groups() - 1).segments;
+  const int num_path = static_cast<int>(spec.path_constraints.size());
+  DensePathReport report;
+  report.points_per_segment = points_per_segment;
+  report.per_constraint.resize(num_path);
+  for (int c = 0; c < num_path; ++c) {
+    report.per_constraint[c].constraint = spec.path_constraints[c].name;
+  }
+  std::vector<double> g(num_path);
+  for (int segment = 0; segment < fine_segments; ++segment) {
+    for (int k = segment == 0 ? 0 : 1; k <= points_per_segment; ++k) {
+      const double t = T * (segment + double(k) / points_per_segment) / fine_segments;
+      const std::vector<double> x = trajectory.State(t);
+      const std::vector<double> u = trajectory.Control(t);
+      problem.PathConstraints(x.data(), u.data(), t, g.data());
+      ++report.points;
+      for (int c = 0; c < num_path; ++c) {
+        const NamedQuantity& q = spec.path_constraints[c];
+        const double violation =
+            std::isfinite(g[c])
+                ? std::max({q.bounds.lower - g[c], g[c] - q.bounds.upper, 0.0})
+                : kUnbounded;
+        PathPointViolation& worst = report.per_constraint[c];
+        if (violation > worst.violation || (report.points == 1)) {
+          worst = {q.name, violation, violation / q.scale, t, segment};
+        }
+      }
+    }
+  }
+  for (const PathPointViolation& v : report.per_constraint) {
+    if (v.scaled >= report.worst.scaled) report.worst = v;
+  }
+  return report;
+}
+
+template <class Problem>
+VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
+                    VariableLayout* layout, const VerifyTolerances& tolerances,
+                    const PropagationOptions& options) {
+  VerifyReport report;
+  report.tolerances = tolerances;
+  {
+    const Transcription t = BuildTranscription(problem, map, layout, {});
+    report.feasibility = CheckFeasibility(t);
+    report.residuals = WorstResiduals(t);
+  }
+  report.propagation = Propagate(problem, map, *layout, options);
+  report.dense_path = CheckDensePath(problem, map, *layout, options.points_per_segment);
+  return report;
+}
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_CHECK_VERIFY_IMPL_H_

@@ -1,0 +1,57 @@
+#include "src/solve/feasibility.h"
+
+#include <cmath>
+
+namespace ttc {
+FeasibilityReport CheckFeasibility(const Transcription& t) {
+  FeasibilityReport report;
+  for (const ResidualLabel& label : t.residuals) {
+    std::vector<double> r(label.rows.size());
+    t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
+    for (size_t k = 0; k < r.size(); ++k) {
+      const double scaled = std::abs(r[k]);
+      report.cost += 0.5 * r[k] * r[k];
+      report.max_scaled_residual = std::max(report.max_scaled_residual, scaled);
+      Worst* worst = nullptr;
+      // Defects stay scaled; constraint violations go back to their own units.
+      const double value = label.kind == "defect" ? scaled : scaled * label.row_scales[k];
+      if (label.kind == "defect") worst = &report.defect;
+      if (label.kind == "path") worst = &report.path;
+      if (label.kind == "terminal") worst = &report.terminal;
+      if (label.kind == "bound") worst = &report.bound;
+      if (label.kind == "objective_bound") worst = &report.objective_bound;
+      if (worst != nullptr && (value > worst->value || worst->where.empty())) {
+        if (value > worst->value) worst->value = value;
+        if (value >= worst->value) worst->where = label.Name() + ":" + label.rows[k];
+      }
+    }
+  }
+  return report;
+}
+
+FeasibleStopCallback::FeasibleStopCallback(const Transcription& t,
+                                           double defect_tolerance,
+                                           double violation_tolerance)
+    : t_(t),
+      defect_tolerance_(defect_tolerance),
+      violation_tolerance_(violation_tolerance) {
+  for (const ResidualLabel& label : t.residuals) {
+    for (double row_scale : label.row_scales) {
+      const double tolerance =
+          label.kind == "defect" ? defect_tolerance : violation_tolerance / row_scale;
+      cost_threshold_ += 0.5 * tolerance * tolerance;
+    }
+  }
+}
+
+ceres::CallbackReturnType FeasibleStopCallback::operator()(
+    const ceres::IterationSummary& summary) {
+  // Checking every block costs about one residual evaluation: only near feasibility.
+  if (summary.cost > cost_threshold_) return ceres::SOLVER_CONTINUE;
+  const FeasibilityReport r = CheckFeasibility(t_);
+  return r.feasible_under_bound(defect_tolerance_, violation_tolerance_)
+             ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+             : ceres::SOLVER_CONTINUE;
+}
+
+}  // namespace ttc

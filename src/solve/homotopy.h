@@ -1,0 +1,265 @@
+// Feasibility, then a homotopy toward the minimum of the objective state at the final
+// time: an upper bound on it is lowered and bisected, each step warm-started from the
+// last feasible point, until the optimum is bracketed (model.md section 5; issue: solve).
+#ifndef TTC_SRC_SOLVE_HOMOTOPY_H_
+#define TTC_SRC_SOLVE_HOMOTOPY_H_
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "src/solve/feasibility.h"
+#include "src/solve/solver_options.h"
+#include "src/transcription/transcription.h"
+
+namespace ttc {
+
+struct HomotopySettings {
+  SolverSettings solver;             // first stage
+  SolverSettings step_solver;        // homotopy steps
+  int feasibility_iterations = 800;  // first stage, from the guess
+  int step_iterations = 400;         // each homotopy step, warm-started
+  double bracket = 0.1;              // stop when the optimum is bracketed this tightly
+  double first_step = 0.1;   // decrease of the bound below the last feasible value
+  double step_growth = 1.5;  // factor on that decrease after each success
+  int max_steps = 40;
+  bool ceres_reports = false;  // print Ceres' FullReport of every step to stderr
+  // When the first stage does not reach feasibility from the guess: tries another start,
+  // says what it was and whether it refilled the layout; if so, the first stage runs
+  // once more from there. The messages name it either way.
+  struct Start {
+    std::string from;           // what was tried ("" when nothing was)
+    bool found = false;         // the layout now holds it
+    int solver_iterations = 0;  // spent on it
+  };
+  std::function<Start(VariableLayout*)> fallback_start;
+  // Feasible means: max scaled defect and every violation (own units) at most these.
+  double defect_tolerance = 1e-6;
+  double violation_tolerance = 1e-6;
+  // A step stops once feasible at this fraction of those tolerances: the margin keeps the
+  // point feasible when it is restored and re-checked.
+  double stop_margin = 0.1;
+  // Polled every solver iteration; true ends the solve there (the parameters hold its
+  // best iterate) and the homotopy after it, which returns the last feasible point
+  // (or, in the feasibility stage, that best iterate).
+  std::function<bool()> stop_requested;
+};
+
+struct HomotopyStep {
+  int step = 0;
+  std::string stage;  // "feasibility", "seeded", "bound" or "polish"
+  double target = 0;  // objective upper bound (inf in the first stage)
+  double cost = 0, max_scaled_defect = 0, max_path_violation = 0;
+  int iterations = 0;
+  double seconds = 0;
+  bool feasible = false;
+  double objective = 0;  // value reached
+};
+
+struct HomotopyResult {
+  bool converged = false;  // optimum bracketed to `bracket`
+  bool feasible = false;   // the returned point, checked
+  // Stopped by settings.stop_requested.
+  bool interrupted = false;
+  double objective = 0;
+  double lower_bracket = -std::numeric_limits<double>::infinity();
+  int solver_iterations = 0;
+  std::vector<HomotopyStep> steps;
+  FeasibilityReport report;
+  std::string message;
+};
+
+namespace internal {
+
+// Stops when the point is feasible at the given tolerances, or when the cost has not
+// improved by 1% in `patience` iterations (a step that will not become feasible).
+class StopRule : public ceres::IterationCallback {
+ public:
+  StopRule(const Transcription& t, double defect_tolerance, double violation_tolerance,
+           int patience)
+      : inner_(t, defect_tolerance, violation_tolerance), patience_(patience) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& s) override {
+    if (inner_(s) == ceres::SOLVER_TERMINATE_SUCCESSFULLY)
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    if (s.cost < 0.99 * best_cost_) {
+      best_cost_ = s.cost;
+      best_iteration_ = s.iteration;
+    } else if (s.iteration - best_iteration_ > patience_) {
+      // Not ABORT: that returns without the last iterate; the point is checked anyway.
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  FeasibleStopCallback inner_;
+  int patience_;
+  double best_cost_ = std::numeric_limits<double>::infinity();
+  int best_iteration_ = 0;
+};
+
+// Ends a solve when asked to, with the best iterate in the parameter blocks. Not
+// SOLVER_ABORT: Ceres 2.1 then leaves the blocks at the solve's starting point, even with
+// update_state_every_iteration (tests/interrupt_test.cc shows both).
+class StopRequest : public ceres::IterationCallback {
+ public:
+  explicit StopRequest(const std::function<bool()>& requested) : requested_(requested) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+    return requested_ && requested_() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY
+                                      : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const std::function<bool()>& requested_;
+};
+
+}  // namespace internal
+
+// `layout` holds the guess on entry and the best feasible point found on return.
+template <class Problem>
+HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
+                           VariableLayout* layout, const HomotopySettings& settings,
+                           const std::function<void(const HomotopyStep&)>& progress) {
+  const ProblemSpec& spec = problem.spec();
+  double target = std::numeric_limits<double>::infinity();
+  TranscriptionOptions options;
+  options.objective_upper_bound = &target;
+  Transcription t = BuildTranscription(problem, map, layout, options);
+
+  // Not a structured binding: C++17 lambdas cannot capture those.
+  const VariableLayout::StateLocation where = layout->LocateState(spec.objective_state);
+  const int last = layout->grid(where.group).num_nodes() - 1;
+  auto objective = [&] { return layout->state(where.group, last)[where.component]; };
+
+  HomotopyResult result;
+  double* values = layout->state(0, 0);
+  const int n = layout->num_parameters();
+  std::vector<double> best(values, values + n);
+
+  auto solve = [&](const std::string& stage, int max_iterations) {
+    const auto start = std::chrono::steady_clock::now();
+    const bool first_stage = stage == "feasibility" || stage == "seeded";
+    SolverSettings s = first_stage ? settings.solver : settings.step_solver;
+    s.max_iterations = max_iterations;
+    ceres::Solver::Options o = MakeSolverOptions(s);
+    internal::StopRequest stop_request(settings.stop_requested);
+    internal::StopRule stop(t, settings.stop_margin * settings.defect_tolerance,
+                            settings.stop_margin * settings.violation_tolerance, 100);
+    o.callbacks.push_back(&stop_request);
+    o.callbacks.push_back(&stop);
+    o.update_state_every_iteration = true;
+    ceres::Solver::Summary summary;
+    ceres::Solve(o, t.problem.get(), &summary);
+    if (settings.ceres_reports)
+      std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
+    if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
+    HomotopyStep step;
+    step.step = static_cast<int>(result.steps.size());
+    step.stage = stage;
+    step.target = target;
+    step.iterations = static_cast<int>(summary.iterations.size()) - 1;
+    step.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const FeasibilityReport r = CheckFeasibility(t);
+    step.cost = r.cost;
+    step.max_scaled_defect = r.defect.value;
+    step.max_path_violation = r.path.value;
+    step.feasible =
+        r.feasible_under_bound(settings.defect_tolerance, settings.violation_tolerance);
+    step.objective = objective();
+    result.solver_iterations += step.iterations;
+    result.steps.push_back(step);
+    if (progress) progress(step);
+    return step;
+  };
+
+  HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
+  std::string started_from, tried_from;  // a fallback start that was used, or failed
+  if (!first.feasible && !result.interrupted && settings.fallback_start) {
+    const HomotopySettings::Start start = settings.fallback_start(layout);
+    result.solver_iterations += start.solver_iterations;
+    if (start.found) {
+      started_from = start.from;
+    } else if (!start.from.empty()) {
+      tried_from = start.from;
+    }
+    if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
+    if (!started_from.empty() && !result.interrupted) {
+      first = solve("seeded", settings.feasibility_iterations);
+    }
+  }
+  if (!first.feasible) {
+    result.report = CheckFeasibility(t);
+    result.objective = objective();
+    result.message =
+        "no feasible point found from the guess (worst: " + result.report.defect.where +
+        " " + std::to_string(result.report.defect.value) + ")";
+    if (!started_from.empty()) result.message += ", nor from " + started_from;
+    if (!tried_from.empty())
+      result.message += "; " + tried_from + " was not feasible either";
+    return result;
+  }
+  best.assign(values, values + n);
+  double hi = first.objective, lo = -std::numeric_limits<double>::infinity();
+  double step = settings.first_step;
+  while (!result.interrupted &&
+         static_cast<int>(result.steps.size()) < settings.max_steps) {
+    if (std::isfinite(lo) && hi - lo <= settings.bracket) break;
+    target = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - step;
+    std::copy(best.begin(), best.end(), values);
+    HomotopyStep s = solve("bound", settings.step_iterations);
+    if (result.interrupted) break;  // a step cut short says nothing about its bound
+    if (!s.feasible && s.objective < hi - 0.1 * settings.bracket && s.cost < 1e-8) {
+      // A step that moved V(tf) down but stalled short of the tolerances: hold the bound
+      // where it got to and polish; the tail converges fast once the bound is inactive.
+      target = s.objective + settings.violation_tolerance;
+      s = solve("polish", settings.step_iterations);
+      if (result.interrupted) break;
+    }
+    if (s.feasible) {
+      hi = std::min(s.objective, target);
+      best.assign(values, values + n);
+      if (!std::isfinite(lo)) step *= settings.step_growth;
+    } else {
+      lo = target;
+    }
+  }
+  std::copy(best.begin(), best.end(), values);
+  target = hi + settings.violation_tolerance;  // the bound the returned point satisfies
+  result.report = CheckFeasibility(t);
+  result.feasible =
+      result.report.feasible(settings.defect_tolerance, settings.violation_tolerance);
+  result.objective = objective();
+  result.lower_bracket = lo;
+  result.converged = result.feasible && !result.interrupted && std::isfinite(lo) &&
+                     hi - lo <= settings.bracket;
+  char buffer[200];
+  if (result.converged) {
+    // "not reached": a step that did not converge within its iterations counts as
+    // infeasible, so this brackets what the homotopy reached, not a certified optimum.
+    std::snprintf(buffer, sizeof buffer,
+                  "%s(T) bracketed to %.3g: feasible at %.4f, bound %.4f not reached",
+                  spec.state(spec.objective_state).name.c_str(), hi - lo,
+                  result.objective, lo);
+  } else {
+    std::snprintf(buffer, sizeof buffer,
+                  "homotopy stopped after %d steps without bracketing %s to %.3g",
+                  static_cast<int>(result.steps.size()),
+                  spec.state(spec.objective_state).name.c_str(), settings.bracket);
+  }
+  result.message = buffer;
+  if (!started_from.empty()) {
+    result.message +=
+        "; first stage stalled from the guess, restarted from " + started_from;
+  }
+  return result;
+}
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_SOLVE_HOMOTOPY_H_

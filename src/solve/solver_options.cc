@@ -1,0 +1,27 @@
+#include "src/solve/solver_options.h"
+
+namespace ttc {
+
+ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings) {
+  ceres::Solver::Options o;
+  o.minimizer_type = ceres::TRUST_REGION;
+  o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  o.use_nonmonotonic_steps = settings.nonmonotonic_steps;
+  o.max_consecutive_nonmonotonic_steps = 20;
+  o.initial_trust_region_radius = settings.initial_trust_region_radius;
+  o.max_trust_region_radius = settings.max_trust_region_radius;
+  o.max_num_iterations = settings.max_iterations;
+  o.num_threads = settings.threads;
+  // Convergence is decided by the residuals themselves (FeasibilityCallback), not by
+  // Ceres' relative tolerances, which stop early on a plateau of a hinge problem.
+  o.function_tolerance = 1e-30;
+  o.gradient_tolerance = 1e-30;
+  o.parameter_tolerance = 1e-30;
+  o.minimizer_progress_to_stdout = settings.progress_to_stdout;
+  o.logging_type =
+      o.minimizer_progress_to_stdout ? ceres::PER_MINIMIZER_ITERATION : ceres::SILENT;
+  return o;
+}
+
+}  // namespace ttc

@@ -1,0 +1,79 @@
+// What a trajectory problem declares, apart from its templated functions: state groups,
+// controls, bounds, boundary conditions, constraint bounds and the characteristic scales
+// that make residuals of order one. Plain data; a problem type P provides
+//   const ProblemSpec& spec() const;
+//   template <typename T> void Rates(const T* x, const T* u, const T& t, T* xdot) const;
+//   template <typename T> void PathConstraints(const T* x, const T* u, const T& t, T* g)
+//   const; template <typename T> void TerminalConstraints(const T* x_final, T* g) const;
+// with x the full state (all groups, in group order) and u the controls.
+#ifndef TTC_SRC_TRANSCRIPTION_PROBLEM_SPEC_H_
+#define TTC_SRC_TRANSCRIPTION_PROBLEM_SPEC_H_
+
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace ttc {
+
+constexpr double kUnbounded = std::numeric_limits<double>::infinity();
+
+struct ScalarBounds {
+  double lower = -kUnbounded;
+  double upper = kUnbounded;
+};
+
+struct NamedQuantity {
+  std::string name;
+  ScalarBounds bounds;
+  double scale = 1.0;  // characteristic size: residuals are divided by it
+};
+
+struct StateGroupDecl {
+  std::string name;
+  std::vector<NamedQuantity> states;
+};
+
+// A state component fixed at an end of the trajectory (a boundary condition).
+struct FixedState {
+  int state;  // index into the full state vector
+  double value;
+};
+
+struct ProblemSpec {
+  std::string name;
+  std::vector<StateGroupDecl> groups;  // coarse to fine
+  std::vector<NamedQuantity> controls;
+  std::vector<NamedQuantity> path_constraints;      // lower <= g(x, u, t) <= upper
+  std::vector<NamedQuantity> terminal_constraints;  // lower <= g(x(T)) <= upper
+  std::vector<FixedState> initial_conditions;
+  std::vector<FixedState> final_conditions;
+  NamedQuantity final_time{"T", {1.0, kUnbounded}, 1.0};
+  // Index of the state whose final value is minimized (-1: a feasibility problem).
+  int objective_state = -1;
+  // Scale of the homotopy's bound residual on it: small, so that a violated bound
+  // outweighs the rest of the least-squares cost.
+  double objective_bound_scale = 1.0;
+
+  int num_states() const {
+    int n = 0;
+    for (const StateGroupDecl& g : groups) n += static_cast<int>(g.states.size());
+    return n;
+  }
+  int first_state_of_group(int group) const {
+    int n = 0;
+    for (int g = 0; g < group; ++g) n += static_cast<int>(groups[g].states.size());
+    return n;
+  }
+  const NamedQuantity& state(int index) const {
+    for (const StateGroupDecl& g : groups) {
+      if (index < static_cast<int>(g.states.size())) return g.states[index];
+      index -= static_cast<int>(g.states.size());
+    }
+    static const NamedQuantity kNone;
+    return kNone;
+  }
+};
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_TRANSCRIPTION_PROBLEM_SPEC_H_

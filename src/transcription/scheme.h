@@ -1,0 +1,34 @@
+// A collocation scheme for a problem: segments per state group, coarse to fine.
+#ifndef TTC_SRC_TRANSCRIPTION_SCHEME_H_
+#define TTC_SRC_TRANSCRIPTION_SCHEME_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "src/transcription/cross_grid_map.h"
+#include "src/transcription/problem_size.h"
+#include "src/transcription/problem_spec.h"
+#include "src/transcription/variable_layout.h"
+
+namespace ttc {
+
+struct Scheme {
+  std::string name;              // "standard" or "two-timescale" (or "multi-rate")
+  std::vector<int> segments;     // one per state group, coarse to fine
+  std::string Describe() const;  // e.g. "two-timescale 12/48"
+};
+
+// The paper's schemes for a two-group problem: standard puts every group on n segments;
+// two-timescale puts group g on n * ratio^g segments.
+Scheme StandardScheme(int num_groups, int segments);
+Scheme TwoTimescaleScheme(int num_groups, int segments, int ratio);
+
+// Throws std::invalid_argument with the reason when the scheme does not fit the problem.
+std::unique_ptr<VariableLayout> MakeLayout(const ProblemSpec& spec, const Scheme& scheme);
+std::unique_ptr<CrossGridMap> MakeCrossGridMap(const VariableLayout& layout);
+PaperSize CountPaperSize(const ProblemSpec& spec, const Scheme& scheme);
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_TRANSCRIPTION_SCHEME_H_
