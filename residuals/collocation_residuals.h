@@ -46,7 +46,8 @@ T ConstraintResidual(const T& g, const NamedQuantity& q, bool function_itself) {
 // --- What each residual computes, on any evaluator --------------------------------
 
 // Defects of eqs. (9)-(10) on segment i of group g, 2 x (group size) residuals:
-//   C_c = sum_j w_x[j] x_j + h (sum_j w_f[j] f_j + 98/360 f_c),  c = a, b;  h = T / n_g
+//   C_c = sum_j w_x[j] x_j + h (sum_j w_f[j] f_j + 98/360 f_c),  c = a, b;  h = segment
+//   i's length (T / n_g on equal segments)
 // (collocation_weights.h). The residual is C_c / h times T_ref / scale_x: a rate error
 // made dimensionless with the state's scale and the problem's characteristic time
 // T_ref (the final time's scale). Dividing by h matters: C_c itself shrinks with h, and
@@ -56,7 +57,7 @@ template <typename T, class Problem>
 void ComputeDefects(TrajectoryEvaluator<T, Problem>& ev, const CrossGridMap& map, int g,
                     int i, const std::vector<double>& inverse_scale, T* residuals) {
   const int first = ev.first_state(g), n = ev.group_size(g);
-  const T h = ev.FinalTime() / double(map.grid(g).segments);
+  const T h = ev.FinalTime() / map.grid(g).WidthInverse(i);
   const T* x[3];
   const T* f[3];
   for (int j = 0; j < 3; ++j) {

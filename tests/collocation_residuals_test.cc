@@ -86,6 +86,13 @@ TEST(CollocationResiduals, GradientsTwoTimescale) {
   CheckAllKinds(TwoTimescaleScheme(2, 3, 4));
 }
 TEST(CollocationResiduals, GradientsStandard) { CheckAllKinds(StandardScheme(2, 6)); }
+// A refined mesh: 3 slow segments (the first split), 8 fast ones of three widths.
+TEST(CollocationResiduals, GradientsUnequalSegments) {
+  CheckAllKinds(Scheme{"multi-rate",
+                       {3, 8},
+                       {SegmentEdges{32, {0, 8, 16, 32}},
+                        SegmentEdges{32, {0, 2, 4, 8, 12, 16, 20, 24, 32}}}});
+}
 
 TEST(CollocationResiduals, HingeIsZeroInsideAndSignedOutside) {
   const ScalarBounds b{-1.0, 2.0};

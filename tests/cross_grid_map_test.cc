@@ -19,8 +19,13 @@ using testing_problems::Quartic;
 
 TEST(CrossGridMap, QuinticStatesAndQuarticControlsAreExact) {
   const PolynomialProblem problem;
-  for (const Scheme& scheme :
-       {TwoTimescaleScheme(2, 3, 4), TwoTimescaleScheme(2, 2, 3), StandardScheme(2, 5)}) {
+  // A refined mesh: unequal, nested segments in both groups.
+  const Scheme unequal{
+      "multi-rate",
+      {3, 7},
+      {SegmentEdges{16, {0, 4, 8, 16}}, SegmentEdges{16, {0, 2, 4, 6, 8, 10, 12, 16}}}};
+  for (const Scheme& scheme : {TwoTimescaleScheme(2, 3, 4), TwoTimescaleScheme(2, 2, 3),
+                               StandardScheme(2, 5), unequal}) {
     auto layout = MakeLayout(problem.spec(), scheme);
     auto map = MakeCrossGridMap(*layout);
     const double T = 1.7;
@@ -56,10 +61,10 @@ TEST(CrossGridMap, QuinticStatesAndQuarticControlsAreExact) {
 
 TEST(CrossGridMap, CoarseNodesAreLatticePoints) {
   const CrossGridMap map({MakeGroupGrid("slow", 12), MakeGroupGrid("fast", 48)});
-  EXPECT_EQ(map.ratio(0), 4);
-  EXPECT_EQ(map.ratio(1), 1);
   EXPECT_EQ(map.num_lattice_points(), 97);
   for (int j = 0; j < 25; ++j) {
+    EXPECT_EQ(map.LatticeOfNode(0, j), 4 * j);  // uniform: node j * n_fine / n_coarse
+    EXPECT_EQ(map.NodeOf(0, 4 * j), j);
     EXPECT_TRUE(map.IsNodeOf(0, map.LatticeOfNode(0, j)));
     EXPECT_NEAR(map.LatticeTau(map.LatticeOfNode(0, j)), map.grid(0).node_tau[j], 1e-15);
   }

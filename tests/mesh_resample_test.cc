@@ -29,8 +29,13 @@ TEST(MeshResample, QuinticStatesAndQuarticControlsArriveExactlyOnAnyMesh) {
   auto from = MakeLayout(problem.spec(), TwoTimescaleScheme(2, 3, 4));
   auto from_map = MakeCrossGridMap(*from);
   FillExact(problem, T, from.get());
-  for (const Scheme& scheme : {TwoTimescaleScheme(2, 6, 4), TwoTimescaleScheme(2, 5, 2),
-                               TwoTimescaleScheme(2, 2, 4), StandardScheme(2, 7)}) {
+  const Scheme unequal{
+      "multi-rate",
+      {3, 7},
+      {SegmentEdges{16, {0, 4, 8, 16}}, SegmentEdges{16, {0, 2, 4, 6, 8, 10, 12, 16}}}};
+  for (const Scheme& scheme :
+       {TwoTimescaleScheme(2, 6, 4), TwoTimescaleScheme(2, 5, 2),
+        TwoTimescaleScheme(2, 2, 4), StandardScheme(2, 7), unequal}) {
     auto to = MakeLayout(problem.spec(), scheme);
     ResampleLayout(problem, *from, *from_map, to.get());
     auto expected = MakeLayout(problem.spec(), scheme);
@@ -39,6 +44,23 @@ TEST(MeshResample, QuinticStatesAndQuarticControlsArriveExactlyOnAnyMesh) {
     EXPECT_LT(WorstDifference(*to, *expected), 1e-12) << scheme.Describe();
     EXPECT_EQ(*to->final_time(), T);
   }
+}
+
+TEST(MeshResample, FromUnequalSegmentsBackToEqualOnes) {
+  const PolynomialProblem problem;
+  const double T = 0.9;
+  const Scheme unequal{
+      "multi-rate",
+      {3, 7},
+      {SegmentEdges{16, {0, 4, 8, 16}}, SegmentEdges{16, {0, 2, 4, 6, 8, 10, 12, 16}}}};
+  auto from = MakeLayout(problem.spec(), unequal);
+  auto from_map = MakeCrossGridMap(*from);
+  FillExact(problem, T, from.get());
+  auto to = MakeLayout(problem.spec(), TwoTimescaleScheme(2, 4, 3));
+  ResampleLayout(problem, *from, *from_map, to.get());
+  auto expected = MakeLayout(problem.spec(), TwoTimescaleScheme(2, 4, 3));
+  FillExact(problem, T, expected.get());
+  EXPECT_LT(WorstDifference(*to, *expected), 1e-12);
 }
 
 TEST(MeshResample, NodesOffTheQuinticAreNotReproducedSoTheTestCanFail) {

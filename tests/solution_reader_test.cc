@@ -65,6 +65,43 @@ TEST_F(SolutionReaderTest, ReadsBackEveryValueExactly) {
   EXPECT_EQ(reread.control_u[5][4], layout_->control(5)[4]);
 }
 
+// A refined mesh's file: the segments come back from the node times alone, every value
+// bit for bit, and a layout of other segments is refused.
+TEST(SolutionReader, UnequalSegmentsRoundTrip) {
+  const hl20::Hl20Problem problem;
+  const Scheme unequal{"two-timescale",
+                       {3, 8},
+                       {SegmentEdges{32, {0, 8, 16, 32}},
+                        SegmentEdges{32, {0, 2, 4, 8, 12, 16, 20, 24, 32}}}};
+  auto layout = MakeLayout(problem.spec(), unequal);
+  hl20::FillGuess(hl20::Hl20Guess{}, layout.get());
+  ApplyBoundaryConditions(problem.spec(), layout.get());
+  const json document = SolutionJson(problem.spec(), unequal, *layout, false,
+                                     "touchdown_velocity", SolutionStatus{}, {});
+  const SolutionData data = ParseSolution(json::parse(document.dump()));
+  const Scheme read = data.scheme();
+  ASSERT_TRUE(read.refined());
+  EXPECT_EQ(read.segments, unequal.segments);
+  EXPECT_EQ(read.edges, unequal.edges);
+  auto copy = MakeLayout(problem.spec(), read);
+  LoadIntoLayout(data, problem.spec(), copy.get());
+  for (int k = 0; k < layout->num_parameters(); ++k) {
+    EXPECT_EQ(copy->state(0, 0)[k], layout->state(0, 0)[k]) << k;
+  }
+  // Same counts, other edges: refused, naming the times.
+  const Scheme other{"two-timescale",
+                     {3, 8},
+                     {SegmentEdges{32, {0, 8, 16, 32}},
+                      SegmentEdges{32, {0, 4, 8, 12, 16, 20, 24, 28, 32}}}};
+  auto wrong = MakeLayout(problem.spec(), other);
+  try {
+    LoadIntoLayout(data, problem.spec(), wrong.get());
+    ADD_FAILURE() << "loaded into other segments";
+  } catch (const SolutionFileError& e) {
+    EXPECT_EQ(e.path(), "nodes.rotational.t");
+  }
+}
+
 TEST_F(SolutionReaderTest, NamesTheFieldOfEveryKindOfDamage) {
   EXPECT_EQ(ErrorPath([](json&) {}), "");
   EXPECT_EQ(ErrorPath([](json& j) { j["extra"] = 1; }), "extra");
@@ -99,7 +136,10 @@ TEST_F(SolutionReaderTest, NamesTheFieldOfEveryKindOfDamage) {
   // Segments that do not match the arrays, or do not nest.
   EXPECT_EQ(ErrorPath([](json& j) { j["scheme"]["groups"][1]["segments"] = 4; }),
             "nodes.rotational.t");
+  // 5 could nest with 2 on unequal segments: the times say it does not match.
   EXPECT_EQ(ErrorPath([](json& j) { j["scheme"]["groups"][1]["segments"] = 5; }),
+            "nodes.rotational.t");
+  EXPECT_EQ(ErrorPath([](json& j) { j["scheme"]["groups"][1]["segments"] = 1; }),
             "scheme.groups");
   EXPECT_EQ(ErrorPath([](json& j) { j["scheme"]["groups"][0]["segments"] = 0; }),
             "scheme.groups[0].segments");

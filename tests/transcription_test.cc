@@ -15,13 +15,16 @@ struct Built {
   Transcription transcription;
 };
 
-std::unique_ptr<Built> Build(int slow, int fast, TranscriptionOptions options = {}) {
+// Empty edges: equal segments.
+std::unique_ptr<Built> Build(int slow, int fast, TranscriptionOptions options = {},
+                             const std::vector<SegmentEdges>& edges = {}) {
   auto b = std::make_unique<Built>();
   const ProblemSpec& spec = b->problem.spec();
   std::vector<StateGroupSpec> groups;
   const int segments[2] = {slow, fast};
   for (int g = 0; g < 2; ++g) {
-    StateGroupSpec s{spec.groups[g].name, {}, segments[g]};
+    StateGroupSpec s{
+        spec.groups[g].name, {}, segments[g], edges.empty() ? SegmentEdges{} : edges[g]};
     for (const NamedQuantity& q : spec.groups[g].states) s.states.push_back(q.name);
     groups.push_back(s);
   }
@@ -92,8 +95,9 @@ TEST(Transcription, ExactSolutionDefectsShrinkWithTheMesh) {
   EXPECT_LT(previous, 1e-5);
 }
 
-double SolveAndCompare(int slow, int fast, std::string* report) {
-  auto b = Build(slow, fast);
+double SolveAndCompare(int slow, int fast, std::string* report,
+                       const std::vector<SegmentEdges>& edges = {}) {
+  auto b = Build(slow, fast, {}, edges);
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   options.max_num_iterations = 100;
@@ -133,6 +137,26 @@ TEST(Transcription, SolvesToTheClosedForm) {
     previous = error;
   }
   EXPECT_LT(previous, 1e-6);
+}
+
+// Unequal segments: the fast group's 16 equal segments, with its first 8 (the first
+// half of the horizon) split once more, and the first of the slow group's four
+// segments split: 24 fast and 5 slow segments, nested. The extra segments where they
+// are lower the error of the nodes there; the solution stays the closed form.
+TEST(Transcription, SolvesToTheClosedFormOnUnequalSegments) {
+  SegmentEdges fast{64, {}};
+  for (int e = 0; e < 32; e += 2) fast.edges.push_back(e);  // width 2 up to t/T = 1/2
+  for (int e = 32; e <= 64; e += 4) fast.edges.push_back(e);
+  const SegmentEdges slow{64, {0, 8, 16, 32, 48, 64}};
+  ASSERT_EQ(ValidateNesting({slow, fast}), "");
+  std::string report;
+  const double refined = SolveAndCompare(5, 24, &report, {slow, fast});
+  const double coarse = SolveAndCompare(4, 16, &report);
+  const double fine = SolveAndCompare(8, 32, &report);
+  std::cout << "4/16: " << coarse << ", unequal 5/24: " << refined << ", 8/32: " << fine
+            << "\n";
+  EXPECT_LT(refined, coarse);
+  EXPECT_GT(refined, fine);  // the second half is still on the coarse segments
 }
 
 }  // namespace

@@ -15,7 +15,8 @@ std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
   if (start.warm_start == nullptr)
     return GuessLayout(MakeStagedProblem(setup), setup.scheme);
   const Scheme file_scheme = start.warm_start->scheme();
-  if (file_scheme.segments != setup.scheme.segments) {
+  if (file_scheme.segments != setup.scheme.segments ||
+      file_scheme.edges != setup.scheme.edges) {
     throw std::invalid_argument("--warm-start " + start.warm_start_name +
                                 ": its scheme (" + file_scheme.Describe() +
                                 ") is not the one to solve (" + setup.scheme.Describe() +

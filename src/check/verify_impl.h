@@ -5,6 +5,16 @@
 #include <stdexcept>
 
 namespace ttc {
+namespace internal {
+
+// The time at `fraction` of segment `segment` of `grid` (uniform grids: the historical
+// T (segment + fraction) / n).
+inline double SegmentTime(const GroupGrid& grid, double T, int segment, double fraction) {
+  if (grid.uniform) return T * (segment + fraction) / grid.segments;
+  return T * (grid.node_tau[2 * segment] + fraction * grid.Width(segment));
+}
+
+}  // namespace internal
 
 template <class Problem>
 CollocatedTrajectory<Problem>::CollocatedTrajectory(const Problem& problem,
@@ -40,7 +50,7 @@ std::vector<double> CollocatedTrajectory<Problem>::State(double t) const {
     double s = 0;
     const int segment = layout_.grid(g).SegmentOf(tau, &s);
     const HermiteWeights w = QuinticHermiteWeights(s);
-    const double h = T / layout_.grid(g).segments;
+    const double h = T / layout_.grid(g).WidthInverse(segment);
     for (int j = 0; j < 3; ++j) {
       const int node = 2 * segment + j;
       const double* xj = layout_.state(g, node);
@@ -106,11 +116,19 @@ PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
   const ProblemSpec& spec = problem.spec();
   const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
   const double T = trajectory.final_time();
-  const int fine_segments = map.grid(map.num_groups() - 1).segments;
-  const int intervals = options.points_per_segment * fine_segments;
+  const GroupGrid& fine = map.grid(map.num_groups() - 1);
+  const int intervals = options.points_per_segment * fine.segments;
   PropagationReport report;
   report.options = options;
-  for (int j = 0; j <= intervals; ++j) report.t.push_back(T * j / intervals);
+  for (int j = 0; j <= intervals; ++j) {
+    report.t.push_back(
+        fine.uniform
+            ? T * j / intervals
+            : internal::SegmentTime(
+                  fine, T, std::min(j / options.points_per_segment, fine.segments - 1),
+                  double(j % options.points_per_segment) / options.points_per_segment +
+                      (j == intervals ? 1.0 : 0.0)));
+  }
   report.t.back() = T;
 
   std::vector<double> x0(spec.num_states());
@@ -175,12 +193,16 @@ void PropagateSegments(const Problem& problem, const CrossGridMap& map,
     problem.Rates(x, u, t, f);
   };
   auto control = [&trajectory](double t) { return trajectory.Control(t); };
-  const int fine_segments = map.grid(map.num_groups() - 1).segments;
+  const GroupGrid& fine = map.grid(map.num_groups() - 1);
+  const int fine_segments = fine.segments;
   const double h = trajectory.final_time() / fine_segments;
   std::vector<std::vector<double>> x;
   for (int j = 0; j < fine_segments; ++j) {
-    const double t0 = j * h,
-                 t1 = j + 1 == fine_segments ? trajectory.final_time() : t0 + h;
+    const double T = trajectory.final_time();
+    const double t0 = fine.uniform ? j * h : T * fine.node_tau[2 * j];
+    const double t1 = j + 1 == fine_segments ? T
+                      : fine.uniform         ? t0 + h
+                                             : T * fine.node_tau[2 * j + 2];
     PropagateOn(rates, control, trajectory.State(t0), {t0, t0 + 0.5 * (t1 - t0), t1},
                 options, &x);
     const std::vector<double> collocated = trajectory.State(t1);
@@ -203,7 +225,8 @@ DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
   const ProblemSpec& spec = problem.spec();
   const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
   const double T = trajectory.final_time();
-  const int fine_segments = map.grid(map.num_groups() - 1).segments;
+  const GroupGrid& fine = map.grid(map.num_groups() - 1);
+  const int fine_segments = fine.segments;
   const int num_path = static_cast<int>(spec.path_constraints.size());
   DensePathReport report;
   report.points_per_segment = points_per_segment;
@@ -214,7 +237,8 @@ DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
   std::vector<double> g(num_path);
   for (int segment = 0; segment < fine_segments; ++segment) {
     for (int k = segment == 0 ? 0 : 1; k <= points_per_segment; ++k) {
-      const double t = T * (segment + double(k) / points_per_segment) / fine_segments;
+      const double t =
+          internal::SegmentTime(fine, T, segment, double(k) / points_per_segment);
       const std::vector<double> x = trajectory.State(t);
       const std::vector<double> u = trajectory.Control(t);
       problem.PathConstraints(x.data(), u.data(), t, g.data());

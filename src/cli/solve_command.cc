@@ -45,6 +45,9 @@ struct SolveOptions {
 // The scheme to solve: the problem file's (or the warm start's), with the command
 // line's overrides.
 Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
+  // A refined mesh (a warm start's) is kept as it is unless the command line names one.
+  if (from_file.refined() && o.segments == 0 && o.ratio == 0 && o.scheme.empty())
+    return from_file;
   const int segments = o.segments > 0 ? o.segments : from_file.segments.front();
   const std::string name = o.scheme.empty() ? from_file.name : o.scheme;
   const int ratio =

@@ -168,8 +168,18 @@ void ReadScheme(ObjectReader scheme, SolutionData* s) {
     segments.push_back(group.segments);
     s->groups.push_back(std::move(group));
   }
-  const std::string nesting = ValidateNesting(segments);
-  if (!nesting.empty()) throw SolutionFileError(scheme.Path("groups"), nesting);
+  // Nesting is checked on the segment edges, once the node times are read (ReadNodes);
+  // what the counts alone can tell is told here: nested grids never have fewer segments
+  // than a coarser one, and equal segments nest only when each count divides the next.
+  for (size_t g = 1; g < segments.size(); ++g) {
+    if (segments[g] < segments[g - 1]) {
+      throw SolutionFileError(scheme.Path("groups"),
+                              "group " + std::to_string(g) + ": " +
+                                  std::to_string(segments[g]) +
+                                  " segments, fewer than the coarser group's " +
+                                  std::to_string(segments[g - 1]));
+    }
+  }
   if (s->scheme_name == "standard") {
     for (size_t g = 1; g < segments.size(); ++g) {
       if (segments[g] != segments[0]) {
@@ -211,21 +221,53 @@ void ReadSize(ObjectReader r, SolutionSize* size) {
   r.Finish();
 }
 
+// The segment edges of a group from its node times: equal segments when the times are
+// on them, else the lattice they sit on (a refined mesh, solution-format.md).
+SegmentEdges EdgesOfTimes(const json& a, const std::string& path, int segments,
+                          double final_time) {
+  if (!a.is_array()) throw SolutionFileError(path, "must be an array");
+  const size_t expected = 2 * static_cast<size_t>(segments) + 1;
+  if (a.size() != expected) {
+    throw SolutionFileError(path, "has " + std::to_string(a.size()) +
+                                      " times, the scheme needs " +
+                                      std::to_string(expected));
+  }
+  std::vector<double> tau;
+  for (size_t k = 0; k < a.size(); ++k) {
+    tau.push_back(ObjectReader::FiniteNumber(a[k], Index(path, k)) / final_time);
+    if (k > 0 && !(tau[k] > tau[k - 1]))
+      throw SolutionFileError(Index(path, k), "times must increase");
+  }
+  std::string why;
+  const SegmentEdges edges =
+      EdgesFromNodeTau(tau, 1e-9 * std::max(1.0, final_time) / final_time, &why);
+  if (edges.edges.empty()) {
+    // Name the first time off the equal-segment grid, if one is.
+    ReadTimes(a, path, MakeGroupGrid("", segments).node_tau, final_time);
+    throw SolutionFileError(path, why);
+  }
+  return edges;
+}
+
 void ReadNodes(ObjectReader nodes, SolutionData* s) {
+  std::vector<SegmentEdges> edges;
   for (SolutionGroup& group : s->groups) {
     ObjectReader r = nodes.Object(group.name);
-    const GroupGrid grid = MakeGroupGrid(group.name, group.segments);
+    group.edges = EdgesOfTimes(r.Get("t"), r.Path("t"), group.segments, s->final_time);
+    edges.push_back(group.edges);
+    const GroupGrid grid = MakeGroupGrid(group.name, group.edges);
     group.t = ReadTimes(r.Get("t"), r.Path("t"), grid.node_tau, s->final_time);
     group.x =
         ReadRows(r.Get("x"), r.Path("x"), grid.node_tau.size(), group.states.size());
     r.Finish();
   }
   nodes.Finish();
+  const std::string nesting = ValidateNesting(edges);
+  if (!nesting.empty()) throw SolutionFileError("scheme.groups", nesting);
 }
 
 void ReadControlPoints(ObjectReader r, SolutionData* s) {
-  const GroupGrid grid =
-      MakeGroupGrid(s->groups.front().name, s->groups.front().segments);
+  const GroupGrid grid = MakeGroupGrid(s->groups.front().name, s->groups.front().edges);
   s->control_t = ReadTimes(r.Get("t"), r.Path("t"), grid.control_tau, s->final_time);
   s->control_u =
       ReadRows(r.Get("u"), r.Path("u"), grid.control_tau.size(), s->controls.size());
@@ -235,8 +277,15 @@ void ReadControlPoints(ObjectReader r, SolutionData* s) {
 }  // namespace
 
 Scheme SolutionData::scheme() const {
-  Scheme s{scheme_name, {}};
-  for (const SolutionGroup& g : groups) s.segments.push_back(g.segments);
+  Scheme s{scheme_name, {}, {}};
+  bool uniform = true;
+  for (const SolutionGroup& g : groups) {
+    s.segments.push_back(g.segments);
+    uniform = uniform && g.edges.uniform();
+  }
+  if (!uniform) {
+    for (const SolutionGroup& g : groups) s.edges.push_back(g.edges);
+  }
   return s;
 }
 
@@ -311,6 +360,10 @@ void LoadIntoLayout(const SolutionData& data, const ProblemSpec& spec,
     }
     if (layout->grid(static_cast<int>(g)).segments != group.segments)
       throw SolutionFileError(path + ".segments", "differs from the layout's");
+    if (layout->grid(static_cast<int>(g)).edges != group.edges) {
+      throw SolutionFileError("nodes." + group.name + ".t",
+                              "the segments differ from the layout's");
+    }
   }
   if (data.controls.size() != spec.controls.size())
     throw SolutionFileError("scheme.controls", "are not the problem's controls");

@@ -32,6 +32,7 @@ class SolutionFileError : public std::runtime_error {
 struct SolutionGroup {
   std::string name;
   int segments = 0;
+  SegmentEdges edges;  // from the node times (equal segments when they fit)
   std::vector<std::string> states;
   std::vector<double> t;               // 2n+1 node times, increasing
   std::vector<std::vector<double>> x;  // per node, in `states` order

@@ -2,11 +2,12 @@
 //
 // Every time the transcription evaluates is either a node of the finest grid (a point of
 // the "lattice", index m in [0, 2 n_fine]) or a collocation point (group g, point p =
-// 2 i + {0: a, 1: b}). A group k's node j is lattice point j * ratio_k, ratio_k =
-// n_fine / n_k. Where group k's states are needed at a time that is not one of its nodes,
-// they come from k's own segment quintic; controls away from their control points come
-// from the quartic through the five control points of the enclosing coarsest segment.
-// All those interpolation weights are computed here, once.
+// 2 i + {0: a, 1: b}). Every node of a coarser group is a lattice point (on the paper's
+// uniform meshes group k's node j is lattice point j * n_fine / n_k). Where group k's
+// states are needed at a time that is not one of its nodes, they come from k's own
+// segment quintic; controls away from their control points come from the quartic through
+// the five control points of the enclosing coarsest segment. All those interpolation
+// weights are computed here, once.
 #ifndef TTC_SRC_TRANSCRIPTION_CROSS_GRID_MAP_H_
 #define TTC_SRC_TRANSCRIPTION_CROSS_GRID_MAP_H_
 
@@ -32,15 +33,14 @@ class CrossGridMap {
 
   int num_groups() const { return static_cast<int>(grids_.size()); }
   const GroupGrid& grid(int k) const { return grids_[k]; }
-  int ratio(int k) const { return ratio_[k]; }
   int num_lattice_points() const { return 2 * grids_.back().segments + 1; }
 
-  bool IsNodeOf(int k, int lattice) const { return lattice % ratio_[k] == 0; }
-  int NodeOf(int k, int lattice) const { return lattice / ratio_[k]; }
-  int LatticeOfNode(int k, int node) const { return node * ratio_[k]; }
+  bool IsNodeOf(int k, int lattice) const { return node_of_lattice_[k][lattice] >= 0; }
+  int NodeOf(int k, int lattice) const { return node_of_lattice_[k][lattice]; }
+  int LatticeOfNode(int k, int node) const { return lattice_of_node_[k][node]; }
   // Control-point index for a lattice point that is a node of the coarsest grid, and
   // for a collocation point of the coarsest grid.
-  int ControlPointOfLattice(int lattice) const { return 2 * (lattice / ratio_[0]); }
+  int ControlPointOfLattice(int lattice) const { return 2 * NodeOf(0, lattice); }
   static int ControlPointOfCollocation(int point) { return 2 * point + 1; }
 
   double LatticeTau(int lattice) const { return grids_.back().node_tau[lattice]; }
@@ -67,8 +67,9 @@ class CrossGridMap {
   GridLocation Locate(int k, double tau) const;
 
   std::vector<GroupGrid> grids_;
-  std::vector<int> ratio_;
-  std::vector<std::vector<GridLocation>> lattice_;                   // [k][m]
+  std::vector<std::vector<int>> lattice_of_node_;   // [k][node]
+  std::vector<std::vector<int>> node_of_lattice_;   // [k][m], -1 where m is not k's node
+  std::vector<std::vector<GridLocation>> lattice_;  // [k][m]
   std::vector<std::vector<std::vector<GridLocation>>> collocation_;  // [k][g][p]
 };
 

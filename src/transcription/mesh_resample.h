@@ -51,10 +51,10 @@ void ResampleLayout(const Problem& problem, const VariableLayout& from,
   const double T = *from.final_time();
   for (int g = 0; g < from.num_groups(); ++g) {
     const GroupGrid& grid = from.grid(g);
-    const double h = T / grid.segments;
     for (int n = 0; n < to->grid(g).num_nodes(); ++n) {
       double s = 0;
       const int segment = grid.SegmentOf(to->grid(g).node_tau[n], &s);
+      const double h = T / grid.WidthInverse(segment);
       const HermiteWeights w = QuinticHermiteWeights(s);
       double* x = to->state(g, n);
       for (int i = 0; i < from.num_states(g); ++i) x[i] = 0;

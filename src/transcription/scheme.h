@@ -14,10 +14,18 @@
 namespace ttc {
 
 struct Scheme {
-  std::string name;              // "standard" or "two-timescale" (or "multi-rate")
-  std::vector<int> segments;     // one per state group, coarse to fine
-  std::string Describe() const;  // e.g. "two-timescale 12/48"
+  std::string name;           // "standard" or "two-timescale" (or "multi-rate")
+  std::vector<int> segments;  // one per state group, coarse to fine
+  // A refined mesh: each group's segment edges (then segments[g] is their count).
+  // Empty: every group on equal segments.
+  std::vector<SegmentEdges> edges;
+  bool refined() const { return !edges.empty(); }
+  // e.g. "two-timescale 12/48"; a refined mesh adds " (unequal segments)".
+  std::string Describe() const;
 };
+
+// The scheme of a layout's grids (edges only where some group is not uniform).
+Scheme SchemeOfLayout(const std::string& name, const VariableLayout& layout);
 
 // The paper's schemes for a two-group problem: standard puts every group on n segments;
 // two-timescale puts group g on n * ratio^g segments.

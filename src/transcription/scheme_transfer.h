@@ -20,9 +20,10 @@ void TransferToFinestGrid(const Problem& problem, const VariableLayout& from,
   const int groups = from_map.num_groups(), fine = groups - 1;
   const int segments = from_map.grid(fine).segments;
   for (int k = 0; k < groups; ++k) {
-    if (to->grid(k).segments != segments) {
+    if (to->grid(k).edges != from_map.grid(fine).edges) {
       throw std::invalid_argument("TransferToFinestGrid: every target group must have " +
-                                  std::to_string(segments) + " segments");
+                                  std::to_string(segments) +
+                                  " segments, those of the source's finest group");
     }
   }
   TrajectoryEvaluator<double, Problem> source(problem, from_map, [&](const BlockRef& b) {

@@ -245,9 +245,10 @@ class TrajectoryEvaluator {
   }
 
   // Group k's quintic on segment loc.segment:
-  //   x(s) = sum_j V_j(s) x_j + h_k sum_j S_j(s) f_j,  h_k = T / n_k.
+  //   x(s) = sum_j V_j(s) x_j + h sum_j S_j(s) f_j,  h = the segment's length
+  //   (T / n_k on equal segments).
   std::vector<T> Interpolate(int k, const GridLocation& loc) {
-    const T h = FinalTime() / double(map_.grid(k).segments);
+    const T h = FinalTime() / map_.grid(k).WidthInverse(loc.segment);
     std::vector<T> x(group_size_[k], T(0.0));
     for (int j = 0; j < 3; ++j) {
       const int node = 2 * loc.segment + j;

@@ -9,17 +9,30 @@ VariableLayout::VariableLayout(std::vector<StateGroupSpec> groups,
                                std::vector<std::string> controls)
     : groups_(std::move(groups)), controls_(std::move(controls)) {
   std::vector<int> segments;
-  for (const StateGroupSpec& g : groups_) {
+  std::vector<SegmentEdges> edges;
+  for (StateGroupSpec& g : groups_) {
     if (g.states.empty()) {
       throw std::invalid_argument("group '" + g.name + "' has no states");
     }
-    segments.push_back(g.segments);
+    if (g.edges.edges.empty()) {
+      segments.push_back(g.segments);
+    } else {
+      g.segments = g.edges.segments();
+    }
   }
-  const std::string nesting = ValidateNesting(segments);
+  if (segments.size() == groups_.size()) {
+    const std::string nesting = ValidateNesting(segments);
+    if (!nesting.empty()) throw std::invalid_argument(nesting);
+  }
+  for (StateGroupSpec& g : groups_) {
+    if (g.edges.edges.empty()) g.edges = UniformEdges(g.segments);
+    edges.push_back(g.edges);
+  }
+  const std::string nesting = ValidateNesting(edges);
   if (!nesting.empty()) throw std::invalid_argument(nesting);
   int offset = 0;
   for (const StateGroupSpec& g : groups_) {
-    grids_.push_back(MakeGroupGrid(g.name, g.segments));
+    grids_.push_back(MakeGroupGrid(g.name, g.edges));
     group_offsets_.push_back(offset);
     offset += static_cast<int>(g.states.size()) * (2 * g.segments + 1);
   }

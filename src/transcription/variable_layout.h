@@ -15,11 +15,14 @@ struct StateGroupSpec {
   std::string name;
   std::vector<std::string> states;
   int segments = 0;
+  // Segment edges of a refined mesh; empty (no edges): `segments` equal segments.
+  SegmentEdges edges;
 };
 
 class VariableLayout {
  public:
-  // Groups ordered coarse to fine; each segment count divides the next finer one.
+  // Groups ordered coarse to fine, nested (ValidateNesting: on equal segments, each
+  // segment count divides the next finer one).
   // Throws std::invalid_argument naming the group when that does not hold.
   VariableLayout(std::vector<StateGroupSpec> groups, std::vector<std::string> controls);
 
