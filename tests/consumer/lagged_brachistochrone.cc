@@ -179,7 +179,10 @@ Outcome Check(const std::string& what, const ttc::HomotopyResult& result,
       "verify %s\n",
       final_time, classical_time, 100 * error, result.solver_iterations,
       verify.propagation.max_scaled, verify.ok() ? "passed" : "FAILED");
-  return {result.converged && verify.ok() && std::abs(error) <= 0.005, final_time};
+  const bool within = std::abs(error) <= 0.005;
+  if (!result.converged) std::printf("  FAILED: the homotopy did not bracket T\n");
+  if (!within) std::printf("  FAILED: T is not within 0.5%% of the classical time\n");
+  return {result.converged && verify.ok() && within, final_time};
 }
 
 // The two-timescale scheme through SolveStaged: the guess on any mesh comes from the
@@ -234,7 +237,10 @@ int main() {
   std::printf("schemes differ by %.2e s (allowed 2e-3)\n", disagreement);
   if (!a.ok) ++failures;
   if (!b.ok) ++failures;
-  if (disagreement > 2e-3) ++failures;
+  if (disagreement > 2e-3) {
+    std::printf("FAILED: the schemes disagree\n");
+    ++failures;
+  }
   std::printf("lagged_brachistochrone: %s\n", failures == 0 ? "passed" : "FAILED");
   return failures == 0 ? 0 : 1;
 }
