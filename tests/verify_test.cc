@@ -7,6 +7,7 @@
 
 #include "problems/two_rate_oscillator/two_rate_oscillator.h"
 #include "src/transcription/scheme.h"
+#include "tests/polynomial_problem.h"
 
 namespace ttc {
 namespace {
@@ -159,6 +160,146 @@ TEST(Verify, BlownUpPropagationFailsInsteadOfPassing) {
   o->layout->state(1, 0)[0] = std::numeric_limits<double>::quiet_NaN();
   const PropagationReport p = Propagate(o->problem, *o->map, *o->layout);
   EXPECT_FALSE(p.max_scaled < 1.0);
+}
+
+// Quintics in time with rates that depend on time alone: every group's interpolant is
+// the trajectory itself, so integrating from any segment start reproduces it.
+TEST(LocalError, VanishesWhereTheQuinticsAreExact) {
+  testing_problems::PolynomialProblem problem;
+  auto layout = MakeLayout(problem.spec(), TwoTimescaleScheme(2, 3, 4));
+  auto map = MakeCrossGridMap(*layout);
+  testing_problems::FillExact(problem, 1.7, layout.get());
+  const LocalErrorReport r = EstimateLocalError(problem, *map, *layout);
+  ASSERT_EQ(r.groups.size(), 2u);
+  EXPECT_EQ(r.groups[0].segments.size(), 3u);
+  EXPECT_EQ(r.groups[1].segments.size(), 12u);
+  EXPECT_LT(r.max_scaled, 1e-9) << Describe(r);
+  EXPECT_LT(r.full_state_max_scaled, 1e-9) << Describe(r);
+  // Segments tile [0, T] at the group's own nodes.
+  for (int g = 0; g < 2; ++g) {
+    const std::vector<SegmentLocalError>& segments = r.groups[g].segments;
+    EXPECT_EQ(segments.front().t_start, 0.0);
+    EXPECT_DOUBLE_EQ(segments.back().t_end, 1.7);
+    for (size_t i = 0; i < segments.size(); ++i) {
+      EXPECT_DOUBLE_EQ(segments[i].t_start, layout->grid(g).node_tau[2 * i] * 1.7);
+      if (i > 0) EXPECT_EQ(segments[i].t_start, segments[i - 1].t_end);
+    }
+  }
+}
+
+// Gauss-Lobatto's quintic: halving every segment divides each group's local error by
+// about 2^6 (measured 62-64 from 16/4 to 32/4 and on to 64/4).
+TEST(LocalError, FallsAtTheSchemesOrderWhenTheMeshIsHalved) {
+  auto coarse = Make(16, 4), fine = Make(32, 4);
+  Solve(coarse.get());
+  Solve(fine.get());
+  const LocalErrorReport a =
+      EstimateLocalError(coarse->problem, *coarse->map, *coarse->layout);
+  const LocalErrorReport b = EstimateLocalError(fine->problem, *fine->map, *fine->layout);
+  for (int g = 0; g < 2; ++g) {
+    EXPECT_GT(a.groups[g].max_scaled, 1e-8) << g;  // well above the integrator's 1e-10
+    const double order = std::log2(a.groups[g].max_scaled / b.groups[g].max_scaled);
+    EXPECT_GT(order, 5.0) << a.groups[g].name;
+    EXPECT_LT(order, 7.0) << a.groups[g].name;
+    const double median_order =
+        std::log2(a.groups[g].median_scaled / b.groups[g].median_scaled);
+    EXPECT_GT(median_order, 5.0) << a.groups[g].name;
+    EXPECT_LT(median_order, 7.0) << a.groups[g].name;
+  }
+}
+
+// A group's segment interpolant depends on that segment's nodes alone (and their
+// rates), so a moved node changes the estimate of its own segment and of the segments
+// of other groups whose interpolants it feeds, and nothing else, to the bit.
+TEST(LocalError, MovedNodeRaisesItsSegmentAndLeavesTheRest) {
+  auto o = Make(16, 4);
+  Solve(o.get());
+  const LocalErrorReport before = EstimateLocalError(o->problem, *o->map, *o->layout);
+  // Fast segment 37 lies in slow segment 9 (fast 36..39).
+  o->layout->state(1, 2 * 37 + 1)[1] += 1e-3;
+  const LocalErrorReport after = EstimateLocalError(o->problem, *o->map, *o->layout);
+  EXPECT_EQ(after.worst_group, 1);
+  EXPECT_EQ(after.worst_segment, 37);
+  EXPECT_EQ(after.groups[1].worst_segment, 37);
+  EXPECT_GT(after.groups[1].segments[37].max_scaled, 1e-4);
+  EXPECT_GT(after.groups[1].max_scaled, 100 * before.groups[1].max_scaled);
+  for (int i = 0; i < 64; ++i) {
+    if (i == 37) continue;
+    EXPECT_EQ(after.groups[1].segments[i].max_scaled,
+              before.groups[1].segments[i].max_scaled)
+        << "fast " << i;
+  }
+  // The slow state's rate reads y1's interpolant, so slow segment 9 moves a little;
+  // the other slow segments not at all.
+  for (int i = 0; i < 16; ++i) {
+    if (i == 9) continue;
+    EXPECT_EQ(after.groups[0].segments[i].max_scaled,
+              before.groups[0].segments[i].max_scaled)
+        << "slow " << i;
+  }
+}
+
+TEST(LocalError, MovedSlowNodeIsChargedToItsSlowSegment) {
+  auto o = Make(16, 4);
+  Solve(o.get());
+  const LocalErrorReport before = EstimateLocalError(o->problem, *o->map, *o->layout);
+  o->layout->state(0, 2 * 5 + 1)[0] += 1e-3;
+  const LocalErrorReport after = EstimateLocalError(o->problem, *o->map, *o->layout);
+  EXPECT_EQ(after.groups[0].worst_segment, 5);
+  EXPECT_GT(after.groups[0].segments[5].max_scaled, 1e-4);
+  for (int i = 0; i < 16; ++i) {
+    if (i == 5) continue;
+    EXPECT_EQ(after.groups[0].segments[i].max_scaled,
+              before.groups[0].segments[i].max_scaled)
+        << "slow " << i;
+  }
+  // w' = x: the fast segments inside slow segment 5 (20..23) read the moved
+  // interpolant; the fast estimate elsewhere is unchanged.
+  for (int i = 0; i < 64; ++i) {
+    if (i >= 20 && i <= 23) continue;
+    EXPECT_EQ(after.groups[1].segments[i].max_scaled,
+              before.groups[1].segments[i].max_scaled)
+        << "fast " << i;
+  }
+}
+
+TEST(LocalError, VerifyReportsItAndFailsAboveItsTolerance) {
+  auto o = Make(16, 4);
+  Solve(o.get());
+  VerifyTolerances tolerances;
+  EXPECT_EQ(tolerances.local_error, 1e-4);
+  VerifyReport r = Verify(o->problem, *o->map, o->layout.get(), tolerances);
+  EXPECT_TRUE(r.ok()) << Describe(r);  // slow 1.8e-5, fast 1.9e-7
+  EXPECT_NE(Describe(r).find("local error estimate"), std::string::npos);
+  const nlohmann::json j = ToJson(r);
+  EXPECT_EQ(j["tolerances"]["max_scaled_local_error"].get<double>(), 1e-4);
+  EXPECT_EQ(j["local_error"]["groups"].size(), 2u);
+  EXPECT_EQ(j["local_error"]["groups"][1]["segments"].size(), 64u);
+  EXPECT_EQ(j["local_error"]["max_scaled"].get<double>(), r.local_error.max_scaled);
+  EXPECT_EQ(j["local_error"]["worst"]["group"], "slow");
+
+  tolerances.local_error = 1e-6;
+  r = Verify(o->problem, *o->map, o->layout.get(), tolerances);
+  const std::vector<std::string> failures = r.Failures();
+  EXPECT_EQ(failures, std::vector<std::string>{"local error"}) << Describe(r);
+  const std::vector<std::pair<int, int>> worst = r.local_error.WorstSegments(3);
+  ASSERT_EQ(worst.size(), 3u);
+  EXPECT_EQ(worst[0],
+            std::make_pair(r.local_error.worst_group, r.local_error.worst_segment));
+  const auto estimate = [&](const std::pair<int, int>& s) {
+    return r.local_error.groups[s.first].segments[s.second].max_scaled;
+  };
+  EXPECT_GE(estimate(worst[0]), estimate(worst[1]));
+  EXPECT_GE(estimate(worst[1]), estimate(worst[2]));
+}
+
+TEST(LocalError, BlownUpSegmentIsTheWorstNotAPass) {
+  auto o = Make(4, 2);
+  SetExact(o.get());
+  o->layout->state(1, 3)[0] = std::numeric_limits<double>::quiet_NaN();
+  const LocalErrorReport r = EstimateLocalError(o->problem, *o->map, *o->layout);
+  EXPECT_FALSE(r.max_scaled < 1.0) << Describe(r);
+  EXPECT_FALSE(r.groups[1].segments[1].max_scaled < 1.0);
 }
 
 }  // namespace

@@ -1,5 +1,6 @@
 #include "src/check/verify.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <map>
 
@@ -59,6 +60,24 @@ double PropagationReport::WithinUntil(double limit) const {
   return until;
 }
 
+std::vector<std::pair<int, int>> LocalErrorReport::WorstSegments(int count) const {
+  std::vector<std::pair<int, int>> all;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    for (size_t i = 0; i < groups[g].segments.size(); ++i)
+      all.emplace_back(static_cast<int>(g), static_cast<int>(i));
+  }
+  auto estimate = [this](const std::pair<int, int>& s) {
+    return groups[s.first].segments[s.second].max_scaled;
+  };
+  const size_t n = std::min(all.size(), static_cast<size_t>(std::max(count, 0)));
+  std::partial_sort(all.begin(), all.begin() + n, all.end(),
+                    [&](const std::pair<int, int>& a, const std::pair<int, int>& b) {
+                      return estimate(a) > estimate(b);
+                    });
+  all.resize(n);
+  return all;
+}
+
 std::vector<std::string> VerifyReport::Failures() const {
   std::vector<std::string> failures;
   const VerifyTolerances& tol = tolerances;
@@ -70,7 +89,52 @@ std::vector<std::string> VerifyReport::Failures() const {
   if (propagation.max_scaled > tol.propagation) failures.push_back("propagation");
   if (dense_path.worst.scaled > tol.dense_path)
     failures.push_back("dense path constraints");
+  if (!(local_error.max_scaled <= tol.local_error)) failures.push_back("local error");
   return failures;
+}
+
+nlohmann::json ToJson(const LocalErrorReport& report) {
+  using nlohmann::json;
+  // Infinity (an integration that failed) has no JSON number: null, as nlohmann writes.
+  json groups = json::array();
+  for (const GroupLocalError& g : report.groups) {
+    json segments = json::array();
+    for (const SegmentLocalError& e : g.segments) {
+      segments.push_back({{"t_start", e.t_start},
+                          {"t_end", e.t_end},
+                          {"max_scaled", e.max_scaled},
+                          {"worst_state", e.worst_state},
+                          {"t_of_max", e.t_of_max},
+                          {"full_state_max_scaled", e.full_state_max_scaled},
+                          {"full_state_worst_state", e.full_state_worst_state}});
+    }
+    groups.push_back({{"group", g.name},
+                      {"max_scaled", g.max_scaled},
+                      {"median_scaled", g.median_scaled},
+                      {"worst_segment", g.worst_segment},
+                      {"full_state_max_scaled", g.full_state_max_scaled},
+                      {"segments", segments}});
+  }
+  json worst = json::object();
+  if (!report.groups.empty()) {
+    const GroupLocalError& g = report.groups[report.worst_group];
+    const SegmentLocalError& e = g.segments[report.worst_segment];
+    worst = {{"group", g.name},
+             {"segment", report.worst_segment},
+             {"state", report.worst_state},
+             {"t_start", e.t_start},
+             {"t_end", e.t_end}};
+  }
+  return {{"what",
+           "each segment of each group restarted from the collocated state at its "
+           "start; that group's states integrated with the other groups' from their "
+           "interpolants, compared with its interpolants inside the segment "
+           "(full_state_*: every state integrated)"},
+          {"points_per_segment", report.points_per_segment},
+          {"max_scaled", report.max_scaled},
+          {"worst", worst},
+          {"full_state_max_scaled", report.full_state_max_scaled},
+          {"groups", groups}};
 }
 
 nlohmann::json ToJson(const VerifyReport& report) {
@@ -113,7 +177,8 @@ nlohmann::json ToJson(const VerifyReport& report) {
            {{"max_scaled_defect", tol.defect},
             {"max_violation_at_points", tol.violation},
             {"max_scaled_dense_path_violation", tol.dense_path},
-            {"max_scaled_propagation_error", tol.propagation}}},
+            {"max_scaled_propagation_error", tol.propagation},
+            {"max_scaled_local_error", tol.local_error}}},
           {"residuals",
            {{"defect", worst(f.defect)},
             {"path", worst(f.path)},
@@ -145,6 +210,7 @@ nlohmann::json ToJson(const VerifyReport& report) {
             {"points", report.dense_path.points},
             {"worst", violation(report.dense_path.worst)},
             {"per_constraint", per_constraint}}},
+          {"local_error", ToJson(report.local_error)},
           {"within_tolerances", report.ok()},
           {"failed", failures}};
 }
@@ -183,11 +249,13 @@ std::string Describe(const VerifyReport& report) {
          " (scaled " + Format("%.2e", v.scaled) + ") at t = " + Format("%.3f", v.t) +
          " s, finest segment " + std::to_string(v.segment) + "\n";
   }
+  s += Describe(report.local_error);
   const VerifyTolerances& tol = report.tolerances;
   s += "tolerances: scaled defect " + Format("%.0e", tol.defect) +
        ", violations at the points " + Format("%.0e", tol.violation) +
        " (own units), dense path " + Format("%.0e", tol.dense_path) +
-       " (scaled), propagation " + Format("%.0e", tol.propagation) + " (scaled)\n";
+       " (scaled), propagation " + Format("%.0e", tol.propagation) +
+       " (scaled), local error " + Format("%.0e", tol.local_error) + " (scaled)\n";
   const std::vector<std::string> failures = report.Failures();
   if (failures.empty()) {
     s += "within tolerances\n";
@@ -196,6 +264,35 @@ std::string Describe(const VerifyReport& report) {
     for (const std::string& f : failures) s += " " + f;
     s += "\n";
   }
+  return s;
+}
+
+std::string Describe(const LocalErrorReport& report, int worst) {
+  std::string s =
+      "local error estimate (each segment restarted from the collocated state, its "
+      "group integrated against the others' interpolants, " +
+      std::to_string(report.points_per_segment) + " points per segment), scaled:\n";
+  s += "  group        segments   max        median     full-state max\n";
+  for (const GroupLocalError& g : report.groups) {
+    char line[160];
+    std::snprintf(line, sizeof line, "  %-12s %8zu   %9.3e  %9.3e  %9.3e\n",
+                  g.name.c_str(), g.segments.size(), g.max_scaled, g.median_scaled,
+                  g.full_state_max_scaled);
+    s += line;
+  }
+  s += "  largest:\n";
+  for (const auto& [g, i] : report.WorstSegments(worst)) {
+    const SegmentLocalError& e = report.groups[g].segments[i];
+    char line[200];
+    std::snprintf(line, sizeof line,
+                  "    %-12s segment %4d  [%8.3f, %8.3f] s  %9.3e  %s at t = %.3f s\n",
+                  report.groups[g].name.c_str(), i, e.t_start, e.t_end, e.max_scaled,
+                  e.worst_state.c_str(), e.t_of_max);
+    s += line;
+  }
+  s += "  worst scaled: " + Format("%.3e", report.max_scaled) +
+       "; with every state integrated: " + Format("%.3e", report.full_state_max_scaled) +
+       "\n";
   return s;
 }
 

@@ -8,7 +8,8 @@
 //    compared with the collocated states at every node of each group;
 //  - path constraints on a dense grid between the collocation points, with the
 //    transcription's own interpolants (each group's segment quintic, the control
-//    quartic).
+//    quartic);
+//  - a local error estimate per segment of every group (EstimateLocalError).
 #ifndef TTC_SRC_CHECK_VERIFY_H_
 #define TTC_SRC_CHECK_VERIFY_H_
 
@@ -67,6 +68,8 @@ struct PropagationOptions {
   double relative_tolerance = 1e-10;
   double absolute_tolerance = 1e-10;
   int points_per_segment = 20;  // output grid on each finest segment (even)
+  // Comparison points of the local error estimate in each segment of each group.
+  int local_error_points = 16;
 };
 
 struct PropagationReport {
@@ -91,6 +94,41 @@ struct PropagationReport {
   // The propagated trajectory on the output grid, for plots.
   std::vector<double> t;
   std::vector<std::vector<double>> x;
+};
+
+// Local error estimate (issue 14): each segment of every group restarted from the
+// collocated state at its start and integrated across it under the control history,
+// compared with the collocated interpolants at points inside it. Group g's segment is
+// charged with group g's states only.
+struct SegmentLocalError {
+  double t_start = 0, t_end = 0;
+  // The estimate: only group g's states are integrated, the other groups' taken from
+  // their own interpolants, so it is this group's own discretization error.
+  double max_scaled = 0;
+  std::string worst_state;
+  double t_of_max = 0;
+  // Every state integrated from the collocated full state, group g's compared: adds
+  // what the other groups' own errors do to this group over the segment.
+  double full_state_max_scaled = 0;
+  std::string full_state_worst_state;
+};
+
+struct GroupLocalError {
+  std::string name;
+  std::vector<SegmentLocalError> segments;  // in time order
+  double max_scaled = 0, median_scaled = 0, full_state_max_scaled = 0;
+  int worst_segment = 0;
+};
+
+struct LocalErrorReport {
+  int points_per_segment = 0;           // comparison points per segment, its end included
+  std::vector<GroupLocalError> groups;  // coarse to fine
+  double max_scaled = 0, full_state_max_scaled = 0;
+  int worst_group = 0, worst_segment = 0;
+  std::string worst_state;
+  // The `count` largest estimates over every group's segments, largest first, as
+  // (group, segment).
+  std::vector<std::pair<int, int>> WorstSegments(int count) const;
 };
 
 struct PathPointViolation {
@@ -120,6 +158,7 @@ struct VerifyTolerances {
   double violation = 1e-6;    // path, terminal, bound violations at the points, own units
   double dense_path = 1e-2;   // dense path violation / the constraint's scale
   double propagation = 1e-2;  // |propagated - collocated| / the state's scale
+  double local_error = 1e-4;  // local error estimate / the state's scale
 };
 
 struct VerifyReport {
@@ -128,6 +167,7 @@ struct VerifyReport {
   std::vector<ResidualWorst> residuals;
   PropagationReport propagation;
   DensePathReport dense_path;
+  LocalErrorReport local_error;
   // Names of the checks that are not within their tolerance.
   std::vector<std::string> Failures() const;
   bool ok() const { return Failures().empty(); }
@@ -135,8 +175,11 @@ struct VerifyReport {
 
 std::vector<ResidualWorst> WorstResiduals(const Transcription& t);
 nlohmann::json ToJson(const VerifyReport& report);
+nlohmann::json ToJson(const LocalErrorReport& report);
 // Human-readable report, several lines.
 std::string Describe(const VerifyReport& report);
+// Each group's maximum and median, and the `worst` largest segments.
+std::string Describe(const LocalErrorReport& report, int worst = 5);
 
 // Integrates f from x0 on `times` (increasing), controls from `control(t)`; x[k] at
 // times[k]. Returns the integrator's step count.
@@ -150,11 +193,18 @@ PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
                             const VariableLayout& layout,
                             const PropagationOptions& options = {});
 
+// The local error estimate; the integrator's tolerances and the number of comparison
+// points come from `options`.
+template <class Problem>
+LocalErrorReport EstimateLocalError(const Problem& problem, const CrossGridMap& map,
+                                    const VariableLayout& layout,
+                                    const PropagationOptions& options = {});
+
 template <class Problem>
 DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
                                const VariableLayout& layout, int points_per_segment);
 
-// All three checks; the layout holds the trajectory (LoadIntoLayout).
+// All four checks; the layout holds the trajectory (LoadIntoLayout).
 template <class Problem>
 VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
                     VariableLayout* layout, const VerifyTolerances& tolerances,

@@ -40,7 +40,8 @@ std::vector<double> CollocatedTrajectory<Problem>::State(double t) const {
     double s = 0;
     const int segment = layout_.grid(g).SegmentOf(tau, &s);
     const HermiteWeights w = QuinticHermiteWeights(s);
-    const double h = T / layout_.grid(g).segments;
+    const std::vector<double>& node_tau = layout_.grid(g).node_tau;
+    const double h = T * (node_tau[2 * segment + 2] - node_tau[2 * segment]);
     for (int j = 0; j < 3; ++j) {
       const int node = 2 * segment + j;
       const double* xj = layout_.state(g, node);
@@ -197,6 +198,152 @@ void PropagateSegments(const Problem& problem, const CrossGridMap& map,
   }
 }
 
+// Scaled |propagated - collocated|; a propagation that blew up (NaN, Inf) is the worst
+// error, not a pass.
+inline double ScaledError(double propagated, double collocated, double scale) {
+  const double error = propagated - collocated;
+  return std::isfinite(error) ? std::abs(error) / scale : kUnbounded;
+}
+
+// Where the local error estimate compares one segment [t0, t1]: `points` equal steps,
+// its end included, and every segment boundary of any grid strictly inside it, where an
+// interpolant's higher derivatives jump, so the integrator steps onto it. (Nested grids
+// have none inside; this does not rely on nesting.)
+inline std::vector<double> LocalErrorTimes(const CrossGridMap& map, double T, double t0,
+                                           double t1, int points) {
+  std::vector<double> times;
+  for (int k = 0; k <= points; ++k) times.push_back(t0 + (t1 - t0) * k / points);
+  times.back() = t1;
+  const double gap = 1e-9 * (t1 - t0);
+  for (int g = 0; g < map.num_groups(); ++g) {
+    const std::vector<double>& node_tau = map.grid(g).node_tau;
+    for (size_t n = 0; n < node_tau.size(); n += 2) {
+      const double t = node_tau[n] * T;
+      if (t > t0 + gap && t < t1 - gap) times.push_back(t);
+    }
+  }
+  std::sort(times.begin(), times.end());
+  times.erase(std::unique(times.begin(), times.end(),
+                          [gap](double a, double b) { return b - a < gap; }),
+              times.end());
+  return times;
+}
+
+// Largest scaled difference of group g's states between an integration (x[k] at
+// times[k], group g's states at offset `offset`) and the collocated interpolants, over
+// every time after the first.
+template <class Problem>
+void CompareGroup(const ProblemSpec& spec,
+                  const CollocatedTrajectory<Problem>& trajectory, int first, int size,
+                  int offset, const std::vector<double>& times,
+                  const std::vector<std::vector<double>>& x, double* max_scaled,
+                  std::string* worst_state, double* t_of_max) {
+  for (size_t m = 1; m < times.size(); ++m) {
+    const std::vector<double> collocated = trajectory.State(times[m]);
+    for (int i = 0; i < size; ++i) {
+      const NamedQuantity& q = spec.state(first + i);
+      const double scaled = ScaledError(x[m][offset + i], collocated[first + i], q.scale);
+      if (scaled > *max_scaled || worst_state->empty()) {
+        *max_scaled = std::max(*max_scaled, scaled);
+        *worst_state = q.name;
+        if (t_of_max != nullptr) *t_of_max = times[m];
+      }
+    }
+  }
+}
+
+template <class Problem>
+LocalErrorReport EstimateLocalError(const Problem& problem, const CrossGridMap& map,
+                                    const VariableLayout& layout,
+                                    const PropagationOptions& options) {
+  if (options.local_error_points < 1) {
+    throw std::invalid_argument("local error estimate: needs at least one point");
+  }
+  const ProblemSpec& spec = problem.spec();
+  const int num_states = spec.num_states();
+  const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
+  const double T = trajectory.final_time();
+  auto control = [&trajectory](double t) { return trajectory.Control(t); };
+  auto full_rates = [&problem](const double* x, const double* u, double t, double* f) {
+    problem.Rates(x, u, t, f);
+  };
+  LocalErrorReport report;
+  report.points_per_segment = options.local_error_points;
+  std::vector<std::vector<double>> x;
+  for (int g = 0; g < map.num_groups(); ++g) {
+    const GroupGrid& grid = map.grid(g);
+    const int first = spec.first_state_of_group(g);
+    const int size = static_cast<int>(spec.groups[g].states.size());
+    // The estimate integrates group g's states alone; the other groups' states come
+    // from their own interpolants, so their discretization errors stay out of it.
+    auto isolated_rates = [&](const double* xg, const double* u, double t, double* fg) {
+      std::vector<double> full = trajectory.State(t), f(num_states);
+      std::copy(xg, xg + size, full.begin() + first);
+      problem.Rates(full.data(), u, t, f.data());
+      std::copy(f.begin() + first, f.begin() + first + size, fg);
+    };
+    GroupLocalError group;
+    group.name = grid.name;
+    for (int i = 0; 2 * i + 2 < static_cast<int>(grid.node_tau.size()); ++i) {
+      SegmentLocalError e;
+      e.t_start = grid.node_tau[2 * i] * T;
+      e.t_end = grid.node_tau[2 * i + 2] * T;
+      const std::vector<double> times =
+          LocalErrorTimes(map, T, e.t_start, e.t_end, options.local_error_points);
+      const std::vector<double> start = trajectory.State(e.t_start);
+      try {
+        PropagateOn(
+            isolated_rates, control,
+            std::vector<double>(start.begin() + first, start.begin() + first + size),
+            times, options, &x);
+        CompareGroup(spec, trajectory, first, size, 0, times, x, &e.max_scaled,
+                     &e.worst_state, &e.t_of_max);
+      } catch (const std::exception& error) {
+        // The integrator gave up inside this segment: the worst estimate, with why.
+        e.max_scaled = kUnbounded;
+        e.worst_state = std::string("integration failed: ") + error.what();
+        e.t_of_max = e.t_start;
+      }
+      try {
+        PropagateOn(full_rates, control, start, times, options, &x);
+        CompareGroup(spec, trajectory, first, size, first, times, x,
+                     &e.full_state_max_scaled, &e.full_state_worst_state, nullptr);
+      } catch (const std::exception& error) {
+        e.full_state_max_scaled = kUnbounded;
+        e.full_state_worst_state = std::string("integration failed: ") + error.what();
+      }
+      group.segments.push_back(e);
+    }
+    std::vector<double> estimates;
+    for (size_t i = 0; i < group.segments.size(); ++i) {
+      const SegmentLocalError& e = group.segments[i];
+      estimates.push_back(e.max_scaled);
+      if (e.max_scaled > group.max_scaled || i == 0) {
+        group.max_scaled = e.max_scaled;
+        group.worst_segment = static_cast<int>(i);
+      }
+      group.full_state_max_scaled =
+          std::max(group.full_state_max_scaled, e.full_state_max_scaled);
+    }
+    if (estimates.empty())
+      throw std::invalid_argument("group " + grid.name + ": no segments");
+    std::sort(estimates.begin(), estimates.end());
+    const size_t n = estimates.size();
+    group.median_scaled =
+        n % 2 == 1 ? estimates[n / 2] : 0.5 * (estimates[n / 2 - 1] + estimates[n / 2]);
+    if (group.max_scaled > report.max_scaled || g == 0) {
+      report.max_scaled = group.max_scaled;
+      report.worst_group = g;
+      report.worst_segment = group.worst_segment;
+      report.worst_state = group.segments[group.worst_segment].worst_state;
+    }
+    report.full_state_max_scaled =
+        std::max(report.full_state_max_scaled, group.full_state_max_scaled);
+    report.groups.push_back(std::move(group));
+  }
+  return report;
+}
+
 template <class Problem>
 DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
                                const VariableLayout& layout, int points_per_segment) {
@@ -251,6 +398,7 @@ VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
   }
   report.propagation = Propagate(problem, map, *layout, options);
   report.dense_path = CheckDensePath(problem, map, *layout, options.points_per_segment);
+  report.local_error = EstimateLocalError(problem, map, *layout, options);
   return report;
 }
 

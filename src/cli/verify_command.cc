@@ -1,6 +1,7 @@
 // `ttc verify SOLUTION.json`: re-evaluates every defect and constraint from the file,
-// propagates the equations of motion under the file's control history, and checks the
-// path constraints between the collocation points. Exit 0 when every check is within
+// propagates the equations of motion under the file's control history, checks the
+// path constraints between the collocation points, and estimates the local error of
+// every segment of every group. Exit 0 when every check is within
 // its tolerance, 3 when one is not, 2 on bad input (nothing is written then).
 #include <iostream>
 #include <memory>
@@ -77,6 +78,14 @@ void RegisterVerifyCommand(CLI::App& app) {
                   "largest |propagated - collocated| / state scale (default 1e-2)");
   cmd->add_option("--dense-path-tol", o->tolerances.dense_path,
                   "largest dense path violation / constraint scale (default 1e-2)");
+  cmd->add_option("--local-error-tolerance", o->tolerances.local_error,
+                  "largest local error estimate / state scale, over every segment of "
+                  "every group (default 1e-4)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--local-error-points", o->propagation.local_error_points,
+                  "comparison points per segment of the local error estimate "
+                  "(default 16)")
+      ->check(CLI::Range(1, 1000));
   cmd->final_callback([o]() {
     int code;
     try {
