@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -47,6 +48,42 @@ TEST(VerifyCommand, ReportsEveryCheckOfTheSolvedFile) {
   for (const json& e : r["propagation"]["states"]) {
     EXPECT_TRUE(e["max_scaled"].is_number()) << e.dump();  // finite, not null
   }
+}
+
+TEST(VerifyCommand, LocalErrorPerSegmentOfEachGroupAndItsTolerance) {
+  const std::string report = Scratch("local_error.json");
+  ASSERT_EQ(RunTtc("verify " + kSolution + " --json > " + report), 3);
+  const json r = ReadJson(report);
+  const json& le = r["local_error"];
+  EXPECT_EQ(r["tolerances"]["max_scaled_local_error"].get<double>(), 1e-4);
+  ASSERT_EQ(le["groups"].size(), 2u);
+  EXPECT_EQ(le["groups"][0]["group"], "translational");
+  EXPECT_EQ(le["groups"][0]["segments"].size(), 6u);
+  EXPECT_EQ(le["groups"][1]["segments"].size(), 24u);
+  const double T = r["final_time"].get<double>();
+  for (const json& g : le["groups"]) {
+    EXPECT_EQ(g["segments"].front()["t_start"].get<double>(), 0.0);
+    EXPECT_NEAR(g["segments"].back()["t_end"].get<double>(), T, 1e-9 * T);
+    double largest = 0;
+    for (const json& e : g["segments"]) {
+      ASSERT_TRUE(e["max_scaled"].is_number()) << e.dump();
+      largest = std::max(largest, e["max_scaled"].get<double>());
+    }
+    EXPECT_EQ(g["max_scaled"].get<double>(), largest);
+  }
+  // The 6/24 rotational grid does not resolve the body rates: far above 1e-4.
+  const std::vector<std::string> failed = r["failed"];
+  EXPECT_NE(std::find(failed.begin(), failed.end(), "local error"), failed.end());
+
+  const std::string loose = Scratch("local_error_loose.json");
+  ASSERT_EQ(
+      RunTtc("verify " + kSolution + " --json --local-error-tolerance 1e3 > " + loose),
+      3);  // propagation still fails
+  const std::vector<std::string> loose_failed = ReadJson(loose)["failed"];
+  EXPECT_EQ(std::find(loose_failed.begin(), loose_failed.end(), "local error"),
+            loose_failed.end());
+  EXPECT_EQ(RunTtc("verify " + kSolution + " --local-error-tolerance -1 2>/dev/null"), 2);
+  EXPECT_EQ(RunTtc("verify " + kSolution + " --local-error-points 0 2>/dev/null"), 2);
 }
 
 TEST(VerifyCommand, MovedNodeIsFlaggedAtItsSegment) {
