@@ -54,6 +54,7 @@ add_library(ttc_core STATIC
   src/transcription/transcription.cc
   src/transcription/local_derivative_cache.cc
   src/transcription/scheme.cc
+  src/transcription/mesh_bisection.cc
   src/check/jacobian_structure.cc
   src/check/normal_equations.cc
   src/check/verify.cc

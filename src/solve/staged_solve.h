@@ -88,8 +88,11 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
 
   const int segments = p.scheme.segments.front();
   const int seed_ratio = options.seed_ratio;
-  if (from_guess && internal::IsSingleGrid(p.scheme) && segments % seed_ratio == 0 &&
-      segments > seed_ratio) {
+  // Both strategies are for the paper's equal-segment meshes; a refined mesh starts from
+  // a solution anyway (mesh_refinement.h).
+  const bool equal_segments = !p.scheme.refined();
+  if (from_guess && equal_segments && internal::IsSingleGrid(p.scheme) &&
+      segments % seed_ratio == 0 && segments > seed_ratio) {
     const HomotopySettings first_stage_only = [&] {
       HomotopySettings s = settings;
       s.max_steps = 1;
@@ -116,7 +119,7 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
   int seed_iterations = 0;
   const bool halvable = std::all_of(p.scheme.segments.begin(), p.scheme.segments.end(),
                                     [](int n) { return n % 2 == 0; });
-  if (from_guess && !internal::IsSingleGrid(p.scheme) &&
+  if (from_guess && equal_segments && !internal::IsSingleGrid(p.scheme) &&
       segments > options.cold_coarse_segments && halvable) {
     StagedProblem<Problem> half = p;
     for (int& n : half.scheme.segments) n /= 2;

@@ -176,9 +176,11 @@ Outcome Check(const std::string& what, const ttc::HomotopyResult& result,
   const double error = final_time / classical_time - 1;
   std::printf(
       "  T = %.6f s (classical %.6f s, %+.4f%%), %d iterations, propagation %.2e, "
+      "local error %.2e, "
       "verify %s\n",
       final_time, classical_time, 100 * error, result.solver_iterations,
-      verify.propagation.max_scaled, verify.ok() ? "passed" : "FAILED");
+      verify.propagation.max_scaled, verify.local_error.max_scaled,
+      verify.ok() ? "passed" : "FAILED");
   const bool within = std::abs(error) <= 0.005;
   if (!result.converged) std::printf("  FAILED: the homotopy did not bracket T\n");
   if (!within) std::printf("  FAILED: T is not within 0.5%% of the classical time\n");

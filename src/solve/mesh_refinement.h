@@ -1,0 +1,162 @@
+// Error-controlled mesh refinement, each group on its own (solve-strategy.md; issue 14):
+// solve, estimate the local error of every segment of every group (src/check/verify.h,
+// EstimateLocalError: each group's own discretization error, charged to its own
+// segments), bisect the segments above the tolerance (src/transcription/mesh_bisection.h:
+// the finer groups split only where nesting needs it), carry the solution onto the new
+// mesh with its own quintics and quartics (mesh_resample.h) and solve again, until the
+// largest estimate is within the tolerance or a budget is spent.
+#ifndef TTC_SRC_SOLVE_MESH_REFINEMENT_H_
+#define TTC_SRC_SOLVE_MESH_REFINEMENT_H_
+
+#include <chrono>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "src/check/verify.h"
+#include "src/solve/staged_solve.h"
+#include "src/transcription/mesh_bisection.h"
+#include "src/transcription/mesh_resample.h"
+
+namespace ttc {
+
+struct MeshRefinementSettings {
+  double tolerance = 1e-4;  // local error / the state's scale, every segment of every group
+  int max_passes = 8;       // solves, the first included
+  int max_segments = 4000;  // finest group's segments after a bisection
+  PropagationOptions estimate;  // integrator tolerances and comparison points
+};
+
+// One solve of the refinement and what its estimate said.
+struct MeshPass {
+  Scheme scheme;
+  std::vector<double> group_max_error;  // coarse to fine
+  double max_error = 0;
+  double objective = 0;
+  bool feasible = false;
+  int iterations = 0;
+  double seconds = 0;  // the solve and the estimate
+};
+
+struct RefinedSolution {
+  StagedSolution solution;         // the last pass's point
+  LocalErrorReport local_error;    // its estimate
+  std::vector<MeshPass> history;   // every pass, in order
+  bool mesh_converged = false;     // largest estimate within the tolerance
+  double tolerance = 0;
+  std::string message;             // how the refinement ended
+};
+
+namespace internal {
+
+inline MeshPass DescribePass(const Scheme& scheme, const LocalErrorReport& estimate,
+                             const HomotopyResult& result, double seconds) {
+  MeshPass pass;
+  pass.scheme = scheme;
+  for (const GroupLocalError& g : estimate.groups) pass.group_max_error.push_back(g.max_scaled);
+  pass.max_error = estimate.max_scaled;
+  pass.objective = result.objective;
+  pass.feasible = result.feasible;
+  pass.iterations = result.solver_iterations;
+  pass.seconds = seconds;
+  return pass;
+}
+
+inline std::string SegmentsText(const Scheme& scheme) {
+  std::string s;
+  for (size_t g = 0; g < scheme.segments.size(); ++g)
+    s += (g ? "/" : "") + std::to_string(scheme.segments[g]);
+  return s;
+}
+
+}  // namespace internal
+
+// Solves p.scheme from `start` (nullptr: the guess, with SolveStaged's strategies), then
+// refines. The result's solution.result is the last pass's homotopy, its iterations the
+// sum over the passes; `message` says how the refinement ended, and the homotopy's own
+// message follows it in solution.result.message. `pass_done` (optional) hears of each pass.
+template <typename Problem>
+RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
+                             std::unique_ptr<VariableLayout> start,
+                             const HomotopySettings& settings,
+                             const std::function<void(const HomotopyStep&)>& progress,
+                             const MeshRefinementSettings& mesh,
+                             const std::function<void(const MeshPass&)>& pass_done = {}) {
+  using Clock = std::chrono::steady_clock;
+  RefinedSolution out;
+  out.tolerance = mesh.tolerance;
+  StagedProblem<Problem> current = p;
+  int iterations = 0;
+  for (int pass = 0;; ++pass) {
+    const auto began = Clock::now();
+    out.solution = SolveStaged(current, std::move(start), settings, progress);
+    iterations += out.solution.result.solver_iterations;
+    out.local_error =
+        EstimateLocalError(p.problem, *out.solution.map, *out.solution.layout, mesh.estimate);
+    const double seconds = std::chrono::duration<double>(Clock::now() - began).count();
+    out.history.push_back(internal::DescribePass(
+        SchemeOfLayout(p.scheme.name, *out.solution.layout), out.local_error,
+        out.solution.result, seconds));
+    if (pass_done) pass_done(out.history.back());
+
+    char head[160];
+    std::snprintf(head, sizeof head, "mesh: %d pass%s, largest local error %.3g (tolerance %.3g)",
+                  pass + 1, pass == 0 ? "" : "es", out.local_error.max_scaled, mesh.tolerance);
+    out.message = head;
+    if (out.solution.result.interrupted) {
+      out.message += ", stopped: interrupted";
+      break;
+    }
+    if (!out.solution.result.feasible) {
+      out.message += ", stopped: this mesh's solve found no feasible point";
+      break;
+    }
+    if (out.local_error.max_scaled <= mesh.tolerance) {
+      out.mesh_converged = true;
+      out.message += ", within the tolerance";
+      break;
+    }
+    if (pass + 1 >= mesh.max_passes) {
+      out.message += ", NOT within the tolerance: budget of " +
+                     std::to_string(mesh.max_passes) + " passes spent";
+      break;
+    }
+    // Bisect every segment above the tolerance, each group on its own.
+    std::vector<SegmentEdges> edges;
+    std::vector<std::vector<bool>> split;
+    for (int g = 0; g < out.solution.layout->num_groups(); ++g) {
+      edges.push_back(out.solution.layout->grid(g).edges);
+      split.emplace_back();
+      for (const SegmentLocalError& s : out.local_error.groups[g].segments)
+        split.back().push_back(!(s.max_scaled <= mesh.tolerance));
+    }
+    const std::vector<SegmentEdges> refined = BisectSegments(edges, split);
+    if (refined.back().segments() > mesh.max_segments) {
+      out.message += ", NOT within the tolerance: the next mesh would have " +
+                     std::to_string(refined.back().segments()) +
+                     " finest segments, over the budget of " +
+                     std::to_string(mesh.max_segments);
+      break;
+    }
+    current.scheme.edges = refined;
+    current.scheme.segments.clear();
+    for (const SegmentEdges& e : refined) current.scheme.segments.push_back(e.segments());
+    start = MakeLayout(p.problem.spec(), current.scheme);
+    ResampleLayout(p.problem, *out.solution.layout, *out.solution.map, start.get());
+    ApplyBoundaryConditions(p.problem.spec(), start.get());
+  }
+  out.solution.result.solver_iterations = iterations;
+  std::string meshes;
+  for (const MeshPass& pass : out.history) {
+    meshes += (meshes.empty() ? "" : " -> ") + internal::SegmentsText(pass.scheme);
+  }
+  out.message += " (segments " + meshes + ")";
+  out.solution.result.message = out.message + "; " + out.solution.result.message;
+  return out;
+}
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_SOLVE_MESH_REFINEMENT_H_

@@ -1,0 +1,141 @@
+// Error-controlled refinement on a problem whose difficulty sits in one place: a fast
+// oscillator whose frequency rises 17-fold over the horizon. Refinement reaches the
+// tolerance with fewer fast segments than equal segments need, and the closed-form
+// error of the result is of the size of the estimate.
+#include "src/solve/mesh_refinement.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "src/transcription/scheme.h"
+
+namespace ttc {
+namespace {
+
+//   x' = u + eps y1 (slow);  y1' = omega(t) y2,  y2' = -omega(t) y1 (fast),
+//   omega(t) = omega0 + omega1 t:  y1 = cos(theta), y2 = -sin(theta),
+//   theta = omega0 t + omega1 t^2 / 2.
+class Chirp {
+ public:
+  double omega0 = 5.0, omega1 = 40.0, eps = 0.5, final_time = 2.0;
+
+  Chirp() {
+    spec_.name = "chirp";
+    spec_.groups = {{"slow", {{"x", {-10, 10}, 1.0}}},
+                    {"fast", {{"y1", {-2, 2}, 1.0}, {"y2", {-2, 2}, 1.0}}}};
+    spec_.controls = {{"u", {1.0, 1.0}, 1.0}};
+    spec_.initial_conditions = {{0, 0.0}, {1, 1.0}, {2, 0.0}};
+    spec_.final_time = {"T", {final_time, final_time}, 1.0};
+    spec_.objective_state = 0;
+  }
+  const ProblemSpec& spec() const { return spec_; }
+  template <typename T>
+  void Rates(const T* x, const T* u, const T& t, T* xdot) const {
+    const T omega = omega0 + omega1 * t;
+    xdot[0] = u[0] + eps * x[1];
+    xdot[1] = omega * x[2];
+    xdot[2] = -omega * x[1];
+  }
+  template <typename T>
+  void PathConstraints(const T*, const T*, const T&, T*) const {}
+  template <typename T>
+  void TerminalConstraints(const T*, T*) const {}
+
+  double Theta(double t) const { return omega0 * t + 0.5 * omega1 * t * t; }
+
+ private:
+  ProblemSpec spec_;
+};
+
+StagedProblem<Chirp> Staged(const Chirp& chirp, const Scheme& scheme) {
+  return {chirp,
+          [&chirp](VariableLayout* layout) {
+            *layout->final_time() = chirp.final_time;
+            for (int p = 0; p < layout->num_control_points(); ++p) layout->control(p)[0] = 1;
+            for (int n = 0; n < layout->grid(1).num_nodes(); ++n) layout->state(1, n)[0] = 1;
+          },
+          scheme};
+}
+
+HomotopySettings FeasibilityOnly() {
+  HomotopySettings s;
+  s.max_steps = 1;  // the objective is fixed by the dynamics: only feasibility matters
+  s.defect_tolerance = 1e-10;
+  return s;
+}
+
+// Largest |y - closed form| over the fast group's nodes.
+double ExactFastError(const Chirp& chirp, const VariableLayout& layout) {
+  double worst = 0;
+  for (int n = 0; n < layout.grid(1).num_nodes(); ++n) {
+    const double theta = chirp.Theta(layout.grid(1).node_tau[n] * chirp.final_time);
+    worst = std::max({worst, std::abs(layout.state(1, n)[0] - std::cos(theta)),
+                      std::abs(layout.state(1, n)[1] + std::sin(theta))});
+  }
+  return worst;
+}
+
+TEST(MeshRefinement, ReachesTheToleranceWithFewerSegmentsThanEqualOnes) {
+  const Chirp chirp;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-6;
+  mesh.max_passes = 12;
+  const RefinedSolution refined = SolveRefined(
+      Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr, FeasibilityOnly(), nullptr, mesh);
+  ASSERT_TRUE(refined.mesh_converged) << refined.message;
+  EXPECT_LE(refined.local_error.max_scaled, mesh.tolerance);
+  const int refined_fast = refined.solution.layout->grid(1).segments;
+  const double refined_exact = ExactFastError(chirp, *refined.solution.layout);
+  std::cout << refined.message << "\n  closed-form error at the fast nodes "
+            << refined_exact << "\n";
+  // The slow group is refined less than the fast one: each on its own.
+  EXPECT_LT(refined.solution.layout->grid(0).segments, refined_fast);
+
+  // Equal segments, doubled until the estimate is within the tolerance.
+  int uniform_fast = 0;
+  for (int slow = 2; slow <= 256 && uniform_fast == 0; slow *= 2) {
+    const StagedSolution s = SolveStaged(Staged(chirp, TwoTimescaleScheme(2, slow, 4)),
+                                         nullptr, FeasibilityOnly(), nullptr);
+    const LocalErrorReport e = EstimateLocalError(chirp, *s.map, *s.layout);
+    std::cout << "  equal " << slow << "/" << 4 * slow << ": largest estimate "
+              << e.max_scaled << ", closed-form error " << ExactFastError(chirp, *s.layout)
+              << "\n";
+    if (e.max_scaled <= mesh.tolerance) uniform_fast = 4 * slow;
+  }
+  ASSERT_GT(uniform_fast, 0);
+  EXPECT_LT(refined_fast, uniform_fast);
+  // The estimate is local, the closed-form error global (it accumulates over the
+  // segments); within the tolerance it stays within a small multiple of it.
+  EXPECT_LT(refined_exact, 20 * mesh.tolerance);
+  // Every pass is recorded, each finer than the last in some group and coarser in none.
+  ASSERT_GE(refined.history.size(), 2u);
+  for (size_t k = 1; k < refined.history.size(); ++k) {
+    const std::vector<int>& now = refined.history[k].scheme.segments;
+    const std::vector<int>& before = refined.history[k - 1].scheme.segments;
+    EXPECT_GE(now[0], before[0]);
+    EXPECT_GE(now[1], before[1]);
+    EXPECT_GT(now[0] + now[1], before[0] + before[1]);
+  }
+}
+
+TEST(MeshRefinement, StopsAtItsBudgetAndSaysSo) {
+  const Chirp chirp;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-9;
+  mesh.max_passes = 2;
+  const RefinedSolution r = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr,
+                                         FeasibilityOnly(), nullptr, mesh);
+  EXPECT_FALSE(r.mesh_converged);
+  EXPECT_EQ(r.history.size(), 2u);
+  EXPECT_NE(r.message.find("NOT within the tolerance"), std::string::npos) << r.message;
+  mesh.max_passes = 10;
+  mesh.max_segments = 20;
+  const RefinedSolution s = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr,
+                                         FeasibilityOnly(), nullptr, mesh);
+  EXPECT_FALSE(s.mesh_converged);
+  EXPECT_NE(s.message.find("over the budget of 20"), std::string::npos) << s.message;
+}
+
+}  // namespace
+}  // namespace ttc
