@@ -320,6 +320,21 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
     if (setup.first_step <= 0)
       throw ProblemFileError("homotopy.first_step", "must be positive");
   }
+  if (root.Has("mesh")) {  // optional: absent, the scheme's mesh is solved as it is
+    Reader m = root.Object("mesh");
+    setup.refine_mesh = true;
+    setup.mesh.tolerance = m.Number("tolerance");
+    if (!(setup.mesh.tolerance > 0))
+      throw ProblemFileError(m.Path("tolerance"), "must be positive");
+    setup.mesh.max_passes = m.Integer("max_passes", 1, 100);
+    setup.mesh.max_segments = m.Integer("max_segments", 1, kMaxSegments);
+    if (setup.mesh.max_segments < setup.scheme.segments.back()) {
+      throw ProblemFileError(m.Path("max_segments"),
+                             "is below the scheme's own " +
+                                 std::to_string(setup.scheme.segments.back()) +
+                                 " finest segments");
+    }
+  }
   return setup;
 }
 

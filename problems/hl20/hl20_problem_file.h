@@ -10,6 +10,7 @@
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
 #include "src/solve/homotopy.h"
+#include "src/solve/mesh_refinement.h"
 #include "src/transcription/scheme.h"
 
 namespace ttc::hl20 {
@@ -30,6 +31,10 @@ struct Hl20Setup {
   Scheme scheme;
   double bracket = 0.1;
   double first_step = 0.1;
+  // The file's `mesh` section: refine until the local error is within its tolerance.
+  // Absent: the scheme's mesh is solved as it is.
+  bool refine_mesh = false;
+  MeshRefinementSettings mesh;
 };
 
 // Limits on a problem file's scheme (the command line's overrides use the same): beyond

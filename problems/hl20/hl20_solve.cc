@@ -42,11 +42,18 @@ std::unique_ptr<VariableLayout> WarmLayout(const Hl20Setup& setup,
 
 Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
                        const std::function<void(const HomotopyStep&)>& progress,
-                       const Hl20Start& start) {
+                       const Hl20Start& start, MeshOutcome* mesh,
+                       const std::function<void(const MeshPass&)>& pass_done) {
   settings.bracket = setup.bracket;
   settings.first_step = setup.first_step;
-  return SolveStaged(MakeStagedProblem(setup), WarmLayout(setup, start), settings,
-                     progress);
+  if (!setup.refine_mesh) {
+    return SolveStaged(MakeStagedProblem(setup), WarmLayout(setup, start), settings,
+                       progress);
+  }
+  RefinedSolution refined = SolveRefined(MakeStagedProblem(setup), WarmLayout(setup, start),
+                                         settings, progress, setup.mesh, pass_done);
+  if (mesh != nullptr) *mesh = refined;
+  return std::move(refined.solution);
 }
 
 Hl20Solution SolveHl20WithIpopt(const Hl20Setup& setup, const IpoptSettings& settings,

@@ -34,10 +34,13 @@ std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
                                                 const Hl20Start& start);
 
 // `settings` as given, with the file's bracket and first step; from the guess with the
-// staged strategies of SolveStaged (mesh continuation, scheme transfer).
+// staged strategies of SolveStaged (mesh continuation, scheme transfer). With
+// setup.refine_mesh, refined until the local error is within setup.mesh.tolerance
+// (SolveRefined), and `mesh` (if given) receives how that went.
 Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
                        const std::function<void(const HomotopyStep&)>& progress,
-                       const Hl20Start& start = {});
+                       const Hl20Start& start = {}, MeshOutcome* mesh = nullptr,
+                       const std::function<void(const MeshPass&)>& pass_done = {});
 
 // The same NLP solved by IPOPT from the same start (SolveStagedWithIpopt).
 Hl20Solution SolveHl20WithIpopt(const Hl20Setup& setup, const IpoptSettings& settings,

@@ -40,6 +40,8 @@ struct SolveOptions {
   int ipopt_max_iterations = 3000;               // IPOPT's own default
   std::string ipopt_hessian = "limited-memory";  // or exact
   double time_limit = 0;                         // s, 0: none
+  double mesh_tolerance = 0;                     // > 0: refine to it (overrides the file)
+  bool fixed_mesh = false;                       // solve exactly the mesh given
 };
 
 // The scheme to solve: the problem file's (or the warm start's), with the command
@@ -92,6 +94,15 @@ int Run(const SolveOptions& o) {
     setup.scheme = warm_start.scheme();  // unless the command line says otherwise
   }
   setup.scheme = ChooseScheme(o, setup.scheme);
+  if (o.fixed_mesh && o.mesh_tolerance > 0)
+    throw std::invalid_argument("--fixed-mesh and --mesh-tolerance contradict each other");
+  if (o.fixed_mesh) setup.refine_mesh = false;
+  if (o.mesh_tolerance > 0) {
+    setup.refine_mesh = true;
+    setup.mesh.tolerance = o.mesh_tolerance;
+  }
+  if (setup.refine_mesh && o.solver == "ipopt")
+    throw std::invalid_argument("--solver ipopt solves one mesh: add --fixed-mesh");
   if (from.warm_start != nullptr) {
     try {
       hl20::MakeStartLayout(setup, from);  // fails here, before --out is created
@@ -134,6 +145,7 @@ int Run(const SolveOptions& o) {
                  s.feasible ? "feasible" : "not feasible");
   };
   hl20::Hl20Solution solved;
+  MeshOutcome mesh;
   if (o.solver == "ipopt") {
     IpoptSettings ipopt;
     ipopt.warm = from.warm_start != nullptr;
@@ -145,15 +157,32 @@ int Run(const SolveOptions& o) {
     solved = hl20::SolveHl20WithIpopt(setup, ipopt, from);
     progress(solved.result.steps.back());
   } else {
-    solved = hl20::SolveHl20(setup, settings, progress, from);
+    auto pass_done = [&o](const MeshPass& p) {
+      if (o.quiet) return;
+      std::string groups;
+      for (double e : p.group_max_error) {
+        char b[32];
+        std::snprintf(b, sizeof b, "%s%.3g", groups.empty() ? "" : "/", e);
+        groups += b;
+      }
+      std::fprintf(stderr,
+                   "mesh pass: segments %s, largest local error %.3g (per group %s), "
+                   "V(tf) %.4f, %s, %d iterations, %.1f s\n",
+                   internal::SegmentsText(p.scheme).c_str(), p.max_error, groups.c_str(),
+                   p.objective, p.feasible ? "feasible" : "NOT feasible", p.iterations,
+                   p.seconds);
+    };
+    solved = hl20::SolveHl20(setup, settings, progress, from, &mesh, pass_done);
   }
   const HomotopyResult& result = solved.result;
   VariableLayout* layout = solved.layout.get();
   const CrossGridMap* map = solved.map.get();
+  const Scheme solved_scheme = SchemeOfLayout(setup.scheme.name, *layout);
+  const bool mesh_ok = !setup.refine_mesh || mesh.mesh_converged;
 
   // Size of what was solved, for the file.
   SolutionSize size;
-  size.paper = CountPaperSize(spec, setup.scheme);
+  size.paper = CountPaperSize(spec, solved_scheme);
   {
     TranscriptionOptions probe_options;
     probe_options.constraint_functions = true;
@@ -186,9 +215,13 @@ int Run(const SolveOptions& o) {
     status.message = buffer + result.message;
   }
   nlohmann::json solution =
-      SolutionJson(spec, setup.scheme, *layout, setup.problem.vehicle().rate_damping,
+      SolutionJson(spec, solved_scheme, *layout, setup.problem.vehicle().rate_damping,
                    "touchdown_velocity", status, size);
   solution["model"]["aero"] = setup.problem.vehicle().AeroModelName();
+  if (setup.refine_mesh && !mesh.history.empty()) {
+    solution["mesh"] = MeshSectionJson(mesh);
+    solution["accuracy"] = AccuracySectionJson(mesh.local_error, mesh.tolerance);
+  }
   WriteSolution(solution, spec, *layout, o.out_dir, "solution");
   if (!o.quiet) {
     std::fprintf(stderr,
@@ -199,13 +232,17 @@ int Run(const SolveOptions& o) {
                  result.report.bound.where.c_str());
   }
   std::printf(
-      "%s: touchdown velocity %.4f m/s, final time %.3f s, %s, %s; wrote "
+      "%s: touchdown velocity %.4f m/s, final time %.3f s, %s, %s%s; wrote "
       "%s/solution.json\n",
-      setup.scheme.Describe().c_str(), result.objective, *layout->final_time(),
+      solved_scheme.Describe().c_str(), result.objective, *layout->final_time(),
       result.converged ? "converged" : "NOT converged",
-      result.feasible ? "feasible" : "NOT feasible", o.out_dir.c_str());
+      result.feasible ? "feasible" : "NOT feasible",
+      !setup.refine_mesh ? ""
+      : mesh_ok          ? ", local error within the mesh tolerance"
+                         : ", local error NOT within the mesh tolerance",
+      o.out_dir.c_str());
   if (result.interrupted && !timed_out) return ExitCodeForSignal(InterruptSignal());
-  return result.converged && result.feasible ? kExitOk : kExitNotConverged;
+  return result.converged && result.feasible && mesh_ok ? kExitOk : kExitNotConverged;
 }
 
 }  // namespace
@@ -256,6 +293,14 @@ void RegisterSolveCommand(CLI::App& app) {
                   "stop either solver after this many seconds of wall time, saving the "
                   "point reached (exit 3, not converged)")
       ->check(CLI::Range(0.0, 1e9));
+  cmd->add_option("--mesh-tolerance", options->mesh_tolerance,
+                  "refine the mesh, each group on its own, until every segment's local "
+                  "error is at most this fraction of each state's scale (overrides the "
+                  "problem file's mesh.tolerance)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--fixed-mesh", options->fixed_mesh,
+                "solve exactly the mesh given (the scheme's, or the warm start's), "
+                "without refinement");
   cmd->final_callback([options]() {
     int code;
     try {

@@ -19,6 +19,9 @@ struct VerifyOptions {
   std::string problem_file;
   bool json = false;
   VerifyTolerances tolerances;
+  // --local-error-tolerance; 0: the tolerance the file was solved for (its `mesh`
+  // section), else VerifyTolerances' default.
+  double local_error_tolerance = 0;
   PropagationOptions propagation;
 };
 
@@ -34,8 +37,14 @@ int Run(const VerifyOptions& o) {
     std::cerr << "ttc verify: " << o.solution_file << ": " << e.what() << "\n";
     return kExitBadInput;
   }
+  VerifyTolerances tolerances = o.tolerances;
+  if (o.local_error_tolerance > 0) {
+    tolerances.local_error = o.local_error_tolerance;
+  } else if (s.data.mesh_tolerance > 0) {
+    tolerances.local_error = s.data.mesh_tolerance;
+  }
   const VerifyReport report =
-      Verify(s.problem, *s.map, s.layout.get(), o.tolerances, o.propagation);
+      Verify(s.problem, *s.map, s.layout.get(), tolerances, o.propagation);
   if (o.json) {
     nlohmann::json j = ToJson(report);
     j["solution"] = o.solution_file;
@@ -78,9 +87,9 @@ void RegisterVerifyCommand(CLI::App& app) {
                   "largest |propagated - collocated| / state scale (default 1e-2)");
   cmd->add_option("--dense-path-tol", o->tolerances.dense_path,
                   "largest dense path violation / constraint scale (default 1e-2)");
-  cmd->add_option("--local-error-tolerance", o->tolerances.local_error,
+  cmd->add_option("--local-error-tolerance", o->local_error_tolerance,
                   "largest local error estimate / state scale, over every segment of "
-                  "every group (default 1e-4)")
+                  "every group (default: the file's mesh.tolerance, else 1e-4)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--local-error-points", o->propagation.local_error_points,
                   "comparison points per segment of the local error estimate "

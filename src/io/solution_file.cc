@@ -29,6 +29,30 @@ double ForPeople(const std::string& name, double v) {
 
 }  // namespace
 
+nlohmann::json MeshSectionJson(const MeshOutcome& mesh) {
+  nlohmann::json passes = nlohmann::json::array();
+  for (const MeshPass& p : mesh.history) {
+    passes.push_back({{"segments", p.scheme.segments},
+                      {"max_local_error", p.max_error},
+                      {"group_max_local_error", p.group_max_error},
+                      {"objective", p.objective},
+                      {"feasible", p.feasible},
+                      {"solver_iterations", p.iterations},
+                      {"wall_time_s", p.seconds}});
+  }
+  return {{"tolerance", mesh.tolerance},
+          {"max_local_error", mesh.local_error.max_scaled},
+          {"converged", mesh.mesh_converged},
+          {"message", mesh.message},
+          {"passes", passes}};
+}
+
+nlohmann::json AccuracySectionJson(const LocalErrorReport& estimate, double tolerance) {
+  nlohmann::json a = ToJson(estimate);
+  a["tolerance"] = tolerance;
+  return a;
+}
+
 nlohmann::json SolutionJson(const ProblemSpec& spec, const Scheme& scheme,
                             const VariableLayout& layout, bool rate_damping,
                             const std::string& objective_name,

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "src/solve/homotopy.h"
+#include "src/solve/mesh_refinement.h"
 #include "src/transcription/problem_size.h"
 #include "src/transcription/scheme.h"
 #include "src/transcription/variable_layout.h"
@@ -34,6 +35,12 @@ nlohmann::json SolutionJson(const ProblemSpec& spec, const Scheme& scheme,
 // Writes DIR/STEM.json and DIR/STEM_<group>.csv, DIR/STEM_controls.csv; angles in the
 // CSVs in degrees (columns *_deg, body rates *_deg_s). Each file is written to a
 // temporary in DIR and renamed into place (src/io/atomic_file.h), the JSON last.
+// The optional sections of a refined solve (solution-format.md): `mesh`, how the mesh
+// was reached (tolerance, whether it was met, the passes), and `accuracy`, the local
+// error estimate of every segment of every group with its maximum.
+nlohmann::json MeshSectionJson(const MeshOutcome& mesh);
+nlohmann::json AccuracySectionJson(const LocalErrorReport& estimate, double tolerance);
+
 void WriteSolution(const nlohmann::json& solution, const ProblemSpec& spec,
                    const VariableLayout& layout, const std::string& directory,
                    const std::string& stem);

@@ -56,6 +56,7 @@ class ObjectReader {
     if (!v.is_string()) throw SolutionFileError(Path(key), "must be a string");
     return v.get<std::string>();
   }
+  bool Has(const std::string& key) const { return j_.contains(key); }
   bool Bool(const std::string& key) {
     const json& v = Get(key);
     if (!v.is_boolean()) throw SolutionFileError(Path(key), "must be true or false");
@@ -316,6 +317,16 @@ SolutionData ParseSolution(const json& document) {
   ReadSize(root.Object("size"), &s.size);
   ReadNodes(root.Object("nodes"), &s);
   ReadControlPoints(root.Object("control_points"), &s);
+  // Optional sections (solution-format.md): what a reader needs of them is read
+  // strictly; the rest is for people and other tools.
+  if (root.Has("mesh")) {
+    ObjectReader mesh = root.Object("mesh");
+    s.mesh_tolerance = mesh.Number("tolerance");
+    if (!(s.mesh_tolerance > 0)) throw SolutionFileError("mesh.tolerance", "must be positive");
+  }
+  for (const char* section : {"accuracy", "multipliers", "optimality"}) {
+    if (root.Has(section)) root.Object(section);  // an object, not read further
+  }
   root.Finish();
   return s;
 }

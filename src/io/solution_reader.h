@@ -53,6 +53,9 @@ struct SolutionData {
   SolutionSize size;
   std::vector<double> control_t;               // 4n+1 of the control grid
   std::vector<std::vector<double>> control_u;  // per control point
+  // The `mesh` section's tolerance: the local error the file was solved for; 0 when the
+  // file has no `mesh` section (a fixed mesh).
+  double mesh_tolerance = 0;
 
   Scheme scheme() const;
 };

@@ -40,13 +40,17 @@ struct MeshPass {
   double seconds = 0;  // the solve and the estimate
 };
 
-struct RefinedSolution {
-  StagedSolution solution;         // the last pass's point
-  LocalErrorReport local_error;    // its estimate
-  std::vector<MeshPass> history;   // every pass, in order
-  bool mesh_converged = false;     // largest estimate within the tolerance
+// How a refinement went: what the solution file's `mesh` and `accuracy` sections hold.
+struct MeshOutcome {
+  LocalErrorReport local_error;   // the last pass's estimate
+  std::vector<MeshPass> history;  // every pass, in order
+  bool mesh_converged = false;    // largest estimate within the tolerance
   double tolerance = 0;
-  std::string message;             // how the refinement ended
+  std::string message;            // how the refinement ended
+};
+
+struct RefinedSolution : MeshOutcome {
+  StagedSolution solution;  // the last pass's point
 };
 
 namespace internal {

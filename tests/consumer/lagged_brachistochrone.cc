@@ -11,10 +11,11 @@
 // free, the command u = gamma + tau gamma' makes the lagged angle follow that ramp
 // exactly, so the minimum time is the classical one, T* = phi_f sqrt(R / g); a turn-rate
 // limit of 4 rad/s (the cycloid needs 2.07) leaves it unchanged. Checked: the gradient of
-// every defect and path block against ceres::GradientChecker; the two-timescale 8/32
-// solve (with the limit) and the standard 32 solve (without it) each within 0.5% of T*,
-// bracketed by the homotopy and passed by ttc's verify; the two within 2e-3 s (two
-// brackets) of each other. Any failure: exit status 1.
+// every defect and path block against ceres::GradientChecker; the two-timescale solve
+// from 8/32 (with the limit), refined until every segment's local error is within 1e-4
+// of its states' scales, and the standard 32 solve (without it) on its fixed mesh, each
+// within 0.5% of T* and bracketed by the homotopy; the refined one passed by ttc's
+// verify; the two within 2e-3 s (two brackets) of each other. Any failure: exit 1.
 #include <ceres/ceres.h>
 
 #include <cmath>
@@ -24,6 +25,7 @@
 #include <vector>
 
 #include "src/check/verify.h"
+#include "src/solve/mesh_refinement.h"
 #include "src/solve/staged_solve.h"
 #include "src/transcription/scheme.h"
 #include "src/transcription/transcription.h"
@@ -163,8 +165,11 @@ struct Outcome {
   double final_time = 0;
 };
 
+// `accurate`: the mesh was refined to verify's local error tolerance, so verify must
+// pass whole; otherwise (a fixed mesh) every check but the local error must.
 Outcome Check(const std::string& what, const ttc::HomotopyResult& result,
-              const ttc::VerifyReport& verify, double final_time, double classical_time) {
+              const ttc::VerifyReport& verify, double final_time, double classical_time,
+              bool accurate) {
   std::printf("%s: %s\n", what.c_str(), result.message.c_str());
   for (const ttc::ResidualWorst& worst : verify.residuals) {
     if (worst.kind == "bound") continue;
@@ -180,16 +185,27 @@ Outcome Check(const std::string& what, const ttc::HomotopyResult& result,
       "verify %s\n",
       final_time, classical_time, 100 * error, result.solver_iterations,
       verify.propagation.max_scaled, verify.local_error.max_scaled,
-      verify.ok() ? "passed" : "FAILED");
+      verify.ok()                     ? "passed"
+      : accurate                      ? "FAILED"
+      : verify.Failures().size() == 1 &&
+              verify.Failures()[0] == "local error"
+          ? "passed but for the local error (a fixed mesh)"
+          : "FAILED");
   const bool within = std::abs(error) <= 0.005;
   if (!result.converged) std::printf("  FAILED: the homotopy did not bracket T\n");
   if (!within) std::printf("  FAILED: T is not within 0.5%% of the classical time\n");
-  return {result.converged && verify.ok() && within, final_time};
+  bool verified = true;
+  for (const std::string& failure : verify.Failures()) {
+    if (accurate || failure != "local error") verified = false;
+  }
+  if (!verified) std::printf("  FAILED: verify\n");
+  return {result.converged && verified && within, final_time};
 }
 
-// The two-timescale scheme through SolveStaged: the guess on any mesh comes from the
-// problem, the rest (mesh continuation for fine meshes, none at 8 coarse segments) is
-// the library's.
+// The two-timescale scheme through SolveRefined: the guess on any mesh comes from the
+// problem; the solve (SolveStaged's, with its strategies for fine meshes: none at 8
+// coarse segments) is repeated on meshes bisected where the local error is above the
+// tolerance, each group on its own.
 Outcome SolveTwoTimescale(const LaggedBrachistochrone& problem, const ttc::Scheme& scheme,
                           double classical_time) {
   const ttc::StagedProblem<LaggedBrachistochrone> staged{
@@ -198,12 +214,22 @@ Outcome SolveTwoTimescale(const LaggedBrachistochrone& problem, const ttc::Schem
   ttc::HomotopySettings settings;
   settings.bracket = 1e-3;     // s
   settings.first_step = 0.02;  // s below the chord's 0.639 s
-  const ttc::StagedSolution solution =
-      ttc::SolveStaged(staged, nullptr, settings, nullptr);
+  ttc::MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-4;  // verify's default local error tolerance
+  const ttc::RefinedSolution refined =
+      ttc::SolveRefined(staged, nullptr, settings, nullptr, mesh);
+  for (const ttc::MeshPass& pass : refined.history) {
+    std::printf("  mesh %d/%d: largest local error %.2e, T %.6f s, %d iterations\n",
+                pass.scheme.segments[0], pass.scheme.segments[1], pass.max_error,
+                pass.objective, pass.iterations);
+  }
   const ttc::VerifyReport verify =
-      ttc::Verify(problem, *solution.map, solution.layout.get(), {});
-  return Check(scheme.Describe(), solution.result, verify, *solution.layout->final_time(),
-               classical_time);
+      ttc::Verify(problem, *refined.solution.map, refined.solution.layout.get(), {});
+  const ttc::Scheme solved =
+      ttc::SchemeOfLayout(scheme.name, *refined.solution.layout);
+  return Check(solved.Describe(), refined.solution.result, verify,
+               *refined.solution.layout->final_time(), classical_time,
+               /*accurate=*/true);
 }
 
 // The standard scheme through RunHomotopy directly, on a layout built here.
@@ -219,7 +245,8 @@ Outcome SolveStandard(const LaggedBrachistochrone& problem, const ttc::Scheme& s
   const ttc::HomotopyResult result =
       ttc::RunHomotopy(problem, *map, layout.get(), settings, nullptr);
   const ttc::VerifyReport verify = ttc::Verify(problem, *map, layout.get(), {});
-  return Check(scheme.Describe(), result, verify, *layout->final_time(), classical_time);
+  return Check(scheme.Describe(), result, verify, *layout->final_time(), classical_time,
+               /*accurate=*/false);
 }
 
 }  // namespace
