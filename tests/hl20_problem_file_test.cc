@@ -124,6 +124,35 @@ std::vector<BadFile> BadFiles() {
       {"guess alpha outside the path constraint",
        Mutated([](json& j) { j["guess"]["alpha_deg"]["final"] = 20.0; }),
        "guess.alpha_deg.final", "outside path_constraints.alpha_deg"},
+      {"missing beta path constraint",
+       Mutated([](json& j) { j["path_constraints"].erase("beta_deg"); }),
+       "path_constraints.beta_deg", "missing"},
+      {"beta range wider than the database's",
+       Mutated([](json& j) { j["path_constraints"]["beta_deg"]["upper"] = 12.0; }),
+       "path_constraints.beta_deg.upper",
+       "12 is outside NASA TM-4302's data range [-10, 10]"},
+      {"beta range wider than the database's (lower)",
+       Mutated([](json& j) { j["path_constraints"]["beta_deg"]["lower"] = -10.5; }),
+       "path_constraints.beta_deg.lower",
+       "-10.5 is outside NASA TM-4302's data range [-10, 10]"},
+      {"beta lower above upper", Mutated([](json& j) {
+         j["path_constraints"]["beta_deg"]["lower"] = 5.0;
+         j["path_constraints"]["beta_deg"]["upper"] = -5.0;
+       }),
+       "path_constraints.beta_deg.lower", "5 is above upper (-5)"},
+      {"beta bound as a string",
+       Mutated([](json& j) { j["path_constraints"]["beta_deg"]["upper"] = "10"; }),
+       "path_constraints.beta_deg.upper", "must be a number"},
+      {"beta source not a string",
+       Mutated([](json& j) { j["path_constraints"]["beta_deg"]["source"] = 4302; }),
+       "path_constraints.beta_deg.source", "must be a string"},
+      {"unknown key in the beta constraint",
+       Mutated([](json& j) { j["path_constraints"]["beta_deg"]["mid"] = 0.0; }),
+       "path_constraints.beta_deg.mid", "unknown key"},
+      {"alpha range wider than the database's",
+       Mutated([](json& j) { j["path_constraints"]["alpha_deg"]["upper"] = 35.0; }),
+       "path_constraints.alpha_deg.upper",
+       "35 is outside NASA TM-4302's data range [-10, 30]"},
       {"guess final time outside its bounds",
        Mutated([](json& j) { j["guess"]["final_time"] = 5000.0; }), "guess.final_time",
        "outside final_time"},
@@ -208,6 +237,26 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   EXPECT_DOUBLE_EQ(s.guess.alpha_final, 15.0 * kRadPerDeg);
   EXPECT_EQ(spec.final_conditions.size(), 4u);
   EXPECT_DOUBLE_EQ(s.bracket, 0.1);
+  const NamedQuantity& beta = spec.path_constraints[Hl20Problem::kPathBeta];
+  EXPECT_EQ(beta.name, "beta");
+  EXPECT_DOUBLE_EQ(beta.bounds.lower, -10.0 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(beta.bounds.upper, 10.0 * kRadPerDeg);
+  // The paper's size table counts its own three path constraints, not beta's.
+  EXPECT_EQ(spec.path_constraints.size(), 4u);
+  EXPECT_EQ(spec.paper_path_constraints, 3);
+  ASSERT_EQ(spec.model_validity.size(), 2u);
+  EXPECT_EQ(spec.model_validity[Hl20Problem::kValidityBeta].name, "beta_deg");
+  EXPECT_EQ(spec.model_validity[Hl20Problem::kValidityBeta].range.upper, 10.0);
+  EXPECT_EQ(spec.model_validity[Hl20Problem::kValidityAlpha].range.upper, 30.0);
+}
+
+TEST(Hl20ProblemFile, BetaMayBeNarrowerThanTheDatabaseAndSourceIsOptional) {
+  json j = json::parse(RealFileText());
+  j["path_constraints"]["beta_deg"] = {{"lower", -5.0}, {"upper", 8.0}};
+  const Hl20Setup s = ParseHl20Problem(j.dump());
+  const ScalarBounds b = s.problem.spec().path_constraints[Hl20Problem::kPathBeta].bounds;
+  EXPECT_DOUBLE_EQ(b.lower, -5.0 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(b.upper, 8.0 * kRadPerDeg);
 }
 
 TEST(Hl20ProblemFile, AbsSmoothingIsOptionalAndNamesTheModel) {

@@ -5,6 +5,7 @@
 #define TTC_PROBLEMS_HL20_HL20_PROBLEM_H_
 
 #include <cmath>
+#include <string>
 
 #include "problems/hl20/dynamics.h"
 #include "src/transcription/problem_spec.h"
@@ -26,6 +27,7 @@ struct Hl20Scales {
   double quaternion = 1.0;
   double control = 1.0;      // rad
   double alpha = 0.1;        // rad, path: alpha bounds
+  double beta = 0.1;         // rad, path: beta bounds (the database's range)
   double gamma_rate = 0.01;  // rad/s, path: d(gamma)/dt >= 0
   double quaternion_norm = 0.01;
   double sink_rate = 1.0;         // m/s, terminal
@@ -35,7 +37,11 @@ struct Hl20Scales {
 
 class Hl20Problem {
  public:
-  static constexpr int kPathAlpha = 0, kPathGammaRate = 1, kPathQuaternionNorm = 2;
+  static constexpr int kPathAlpha = 0, kPathGammaRate = 1, kPathQuaternionNorm = 2,
+                       kPathBeta = 3;
+  // The paper's three path constraints come first; beta's is not the paper's.
+  static constexpr int kPaperPathConstraints = 3;
+  static constexpr int kValidityAlpha = 0, kValidityBeta = 1;
 
   explicit Hl20Problem(const Vehicle& vehicle = {}, const Hl20Scales& scales = {})
       : vehicle_(vehicle) {
@@ -62,9 +68,18 @@ class Hl20Problem {
         {"d_bfll", {0.0, 60 * d}, s.control},    {"d_bflr", {0.0, 60 * d}, s.control},
         {"d_wfl", {-30 * d, 30 * d}, s.control}, {"d_wfr", {-30 * d, 30 * d}, s.control},
         {"d_r", {-30 * d, 30 * d}, s.control}};
-    spec_.path_constraints = {{"alpha", {0.0, 15 * d}, s.alpha},
-                              {"gamma_rate", {0.0, kUnbounded}, s.gamma_rate},
-                              {"quaternion_norm", {0.98, 1.02}, s.quaternion_norm}};
+    spec_.path_constraints = {
+        {"alpha", {0.0, 15 * d}, s.alpha},
+        {"gamma_rate", {0.0, kUnbounded}, s.gamma_rate},
+        {"quaternion_norm", {0.98, 1.02}, s.quaternion_norm},
+        {"beta", {aero::tm4302::kBetaMinDeg * d, aero::tm4302::kBetaMaxDeg * d}, s.beta}};
+    spec_.paper_path_constraints = kPaperPathConstraints;
+    // Outside the data TM-4302's fits were made from, aero/tm4302.h holds the edge
+    // value: a plateau of the implementation, not of the vehicle.
+    const std::string database = "NASA TM-4302 data range (aero/tm4302.h clamps outside)";
+    spec_.model_validity = {
+        {"alpha_deg", {aero::tm4302::kAlphaMinDeg, aero::tm4302::kAlphaMaxDeg}, database},
+        {"beta_deg", {aero::tm4302::kBetaMinDeg, aero::tm4302::kBetaMaxDeg}, database}};
     spec_.terminal_constraints = {{"sink_rate", {-1.0, 0.0}, s.sink_rate}};
     spec_.initial_conditions = {{kPhi, 20 * d}, {kLambda, 20 * d}, {kPsi, 0.0}};
     spec_.final_conditions = {
@@ -83,7 +98,7 @@ class Hl20Problem {
     StateRates(vehicle_, x, u, xdot);
   }
 
-  // alpha, d(gamma)/dt (eq. 5) and |e|.
+  // alpha, d(gamma)/dt (eq. 5), |e| and beta.
   template <typename T>
   void PathConstraints(const T* x, const T* u, const T& /*t*/, T* g) const {
     using std::sqrt;
@@ -94,6 +109,15 @@ class Hl20Problem {
     g[kPathGammaRate] = xdot[kGamma];
     g[kPathQuaternionNorm] =
         sqrt(x[kE1] * x[kE1] + x[kE2] * x[kE2] + x[kE3] * x[kE3] + x[kE4] * x[kE4]);
+    g[kPathBeta] = fc.beta;
+  }
+
+  // alpha and beta in degrees, the aerodynamic database's inputs (spec().model_validity).
+  template <typename T>
+  void ModelValidityQuantities(const T* x, const T* /*u*/, const T& /*t*/, T* v) const {
+    const AerodynamicAngles<T> angles = AnglesFromStates(x[kGamma], x[kPsi], x + kE1);
+    v[kValidityAlpha] = angles.alpha * kDegPerRad;
+    v[kValidityBeta] = angles.beta * kDegPerRad;
   }
 
   // Sink rate V(tf) sin(gamma(tf)).

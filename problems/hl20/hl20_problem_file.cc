@@ -141,7 +141,8 @@ std::string Number(double v) {
   return s.str();
 }
 
-ScalarBounds ReadBounds(Reader r, double factor) {
+// "lower" and "upper" of the object `r` reads, times `factor`.
+ScalarBounds LowerUpper(Reader& r, double factor) {
   const double lower = r.Number("lower"), upper = r.Number("upper");
   if (lower > upper) {
     throw ProblemFileError(r.Path("lower"),
@@ -149,6 +150,7 @@ ScalarBounds ReadBounds(Reader r, double factor) {
   }
   return {lower * factor, upper * factor};
 }
+ScalarBounds ReadBounds(Reader r, double factor) { return LowerUpper(r, factor); }
 
 // `value` (internal units) inside `bounds`, else an error at `path` in file units.
 void CheckInside(double value, const ScalarBounds& bounds, double to_internal,
@@ -158,6 +160,21 @@ void CheckInside(double value, const ScalarBounds& bounds, double to_internal,
                                    bounds_name + " [" +
                                    Number(bounds.lower / to_internal) + ", " +
                                    Number(bounds.upper / to_internal) + "]");
+}
+
+// An angle's path-constraint bounds (degrees in the file), which must lie inside the
+// aerodynamic database's range [lowest, highest] deg: outside it aero/tm4302.h holds the
+// edge value, a plateau no solution may use. Refused, not warned about: a wider range
+// would let a solution's numbers depend on that extrapolation. An optional "source"
+// string says where the range comes from.
+ScalarBounds ReadAngleInsideDatabase(Reader r, double lowest, double highest) {
+  if (r.Has("source")) r.String("source");
+  const ScalarBounds b = LowerUpper(r, kRadPerDeg);
+  const ScalarBounds database{lowest * kRadPerDeg, highest * kRadPerDeg};
+  const std::string range = "NASA TM-4302's data range";
+  CheckInside(b.lower, database, kRadPerDeg, r.Path("lower"), range);
+  CheckInside(b.upper, database, kRadPerDeg, r.Path("upper"), range);
+  return b;
 }
 
 int StateIndex(const ProblemSpec& spec, const std::string& key, const std::string& path) {
@@ -241,12 +258,14 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
   }
   {
     Reader r = root.Object("path_constraints");
-    spec.path_constraints[Hl20Problem::kPathAlpha].bounds =
-        ReadBounds(r.Object("alpha_deg"), kRadPerDeg);
+    spec.path_constraints[Hl20Problem::kPathAlpha].bounds = ReadAngleInsideDatabase(
+        r.Object("alpha_deg"), aero::tm4302::kAlphaMinDeg, aero::tm4302::kAlphaMaxDeg);
     spec.path_constraints[Hl20Problem::kPathGammaRate].bounds = {
         r.Number("gamma_rate_lower"), kUnbounded};
     spec.path_constraints[Hl20Problem::kPathQuaternionNorm].bounds =
         ReadBounds(r.Object("quaternion_norm"), 1.0);
+    spec.path_constraints[Hl20Problem::kPathBeta].bounds = ReadAngleInsideDatabase(
+        r.Object("beta_deg"), aero::tm4302::kBetaMinDeg, aero::tm4302::kBetaMaxDeg);
   }
   {
     Reader r = root.Object("terminal_constraints");

@@ -70,6 +70,8 @@ std::vector<std::string> VerifyReport::Failures() const {
   if (propagation.max_scaled > tol.propagation) failures.push_back("propagation");
   if (dense_path.worst.scaled > tol.dense_path)
     failures.push_back("dense path constraints");
+  if (!(model_range.max_excursion <= tol.model_range))
+    failures.push_back("model validity range");
   return failures;
 }
 
@@ -108,12 +110,29 @@ nlohmann::json ToJson(const VerifyReport& report) {
   json per_constraint = json::array();
   for (const PathPointViolation& v : report.dense_path.per_constraint)
     per_constraint.push_back(violation(v));
+  json ranges = json::array();
+  for (const RangeExcursion& e : report.model_range.per_quantity) {
+    json r = {{"quantity", e.quantity},
+              {"source", e.source},
+              {"lower", e.range.lower},
+              {"upper", e.range.upper},
+              {"largest_excursion", e.excursion}};
+    if (report.model_range.points > 0) {
+      r["min"] = e.min;
+      r["max"] = e.max;
+      r["value_at_largest_excursion"] = e.value;
+      r["t"] = e.t;
+      r["segment"] = e.segment;
+    }
+    ranges.push_back(r);
+  }
   json failures = report.Failures();
   return {{"tolerances",
            {{"max_scaled_defect", tol.defect},
             {"max_violation_at_points", tol.violation},
             {"max_scaled_dense_path_violation", tol.dense_path},
-            {"max_scaled_propagation_error", tol.propagation}}},
+            {"max_scaled_propagation_error", tol.propagation},
+            {"max_model_range_excursion", tol.model_range}}},
           {"residuals",
            {{"defect", worst(f.defect)},
             {"path", worst(f.path)},
@@ -145,6 +164,13 @@ nlohmann::json ToJson(const VerifyReport& report) {
             {"points", report.dense_path.points},
             {"worst", violation(report.dense_path.worst)},
             {"per_constraint", per_constraint}}},
+          {"model_range",
+           {{"what",
+             "quantities the problem's model is valid for only inside a range, at the "
+             "dense path points; excursion in the quantity's own units"},
+            {"points", report.model_range.points},
+            {"max_excursion", report.model_range.max_excursion},
+            {"per_quantity", ranges}}},
           {"within_tolerances", report.ok()},
           {"failed", failures}};
 }
@@ -183,11 +209,28 @@ std::string Describe(const VerifyReport& report) {
          " (scaled " + Format("%.2e", v.scaled) + ") at t = " + Format("%.3f", v.t) +
          " s, finest segment " + std::to_string(v.segment) + "\n";
   }
+  const ModelRangeReport& m = report.model_range;
+  if (!m.per_quantity.empty()) {
+    s += "model validity range (at the " + std::to_string(m.points) +
+         " dense points; the model extrapolates outside):\n";
+    for (const RangeExcursion& e : m.per_quantity) {
+      s += "  " + e.quantity + " in [" + Format("%g", e.range.lower) + ", " +
+           Format("%g", e.range.upper) + "] (" + e.source + "): seen [" +
+           Format("%.4f", e.min) + ", " + Format("%.4f", e.max) + "], ";
+      s += e.excursion > 0
+               ? "largest excursion " + Format("%.4g", e.excursion) + " (" +
+                     Format("%.4f", e.value) + " at t = " + Format("%.3f", e.t) +
+                     " s, finest segment " + std::to_string(e.segment) + ")\n"
+               : "inside everywhere\n";
+    }
+  }
   const VerifyTolerances& tol = report.tolerances;
   s += "tolerances: scaled defect " + Format("%.0e", tol.defect) +
        ", violations at the points " + Format("%.0e", tol.violation) +
        " (own units), dense path " + Format("%.0e", tol.dense_path) +
-       " (scaled), propagation " + Format("%.0e", tol.propagation) + " (scaled)\n";
+       " (scaled), propagation " + Format("%.0e", tol.propagation) +
+       " (scaled), model range excursion " + Format("%g", tol.model_range) +
+       " (own units)\n";
   const std::vector<std::string> failures = report.Failures();
   if (failures.empty()) {
     s += "within tolerances\n";

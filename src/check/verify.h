@@ -8,7 +8,10 @@
 //    compared with the collocated states at every node of each group;
 //  - path constraints on a dense grid between the collocation points, with the
 //    transcription's own interpolants (each group's segment quintic, the control
-//    quartic).
+//    quartic);
+//  - on the same dense grid, the quantities the problem declares its model valid for
+//    (ProblemSpec::model_validity, e.g. an aerodynamic database's alpha and beta
+//    range): the largest excursion outside each range.
 #ifndef TTC_SRC_CHECK_VERIFY_H_
 #define TTC_SRC_CHECK_VERIFY_H_
 
@@ -17,6 +20,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "src/solve/feasibility.h"
@@ -108,6 +113,24 @@ struct DensePathReport {
   PathPointViolation worst;  // largest scaled violation
 };
 
+// One model_validity quantity over the dense check points: the values seen, and the
+// largest excursion outside its range (0 when inside everywhere) and where.
+struct RangeExcursion {
+  std::string quantity, source;
+  ScalarBounds range;
+  double min = kUnbounded, max = -kUnbounded;  // over the points
+  double excursion = 0;  // own units, beyond the nearer end of the range
+  double value = 0;      // the quantity at the largest excursion
+  double t = 0;
+  int segment = 0;  // of the finest grid
+};
+
+struct ModelRangeReport {
+  int points = 0;
+  std::vector<RangeExcursion> per_quantity;  // in the order of spec().model_validity
+  double max_excursion = 0;                  // over all quantities, own units
+};
+
 // Worst residual of one (kind, group): scaled, and in the quantity's own units.
 struct ResidualWorst {
   std::string kind, group;
@@ -120,6 +143,9 @@ struct VerifyTolerances {
   double violation = 1e-6;    // path, terminal, bound violations at the points, own units
   double dense_path = 1e-2;   // dense path violation / the constraint's scale
   double propagation = 1e-2;  // |propagated - collocated| / the state's scale
+  // Excursion outside a model validity range, in the quantity's own units. Zero: any
+  // point outside fails, however small (a solution there uses the model's extrapolation).
+  double model_range = 0.0;
 };
 
 struct VerifyReport {
@@ -128,6 +154,7 @@ struct VerifyReport {
   std::vector<ResidualWorst> residuals;
   PropagationReport propagation;
   DensePathReport dense_path;
+  ModelRangeReport model_range;
   // Names of the checks that are not within their tolerance.
   std::vector<std::string> Failures() const;
   bool ok() const { return Failures().empty(); }
@@ -154,7 +181,14 @@ template <class Problem>
 DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
                                const VariableLayout& layout, int points_per_segment);
 
-// All three checks; the layout holds the trajectory (LoadIntoLayout).
+// Every spec().model_validity quantity at the dense points of CheckDensePath. Throws
+// std::logic_error when the spec declares ranges the problem cannot evaluate (it has no
+// ModelValidityQuantities).
+template <class Problem>
+ModelRangeReport CheckModelRange(const Problem& problem, const CrossGridMap& map,
+                                 const VariableLayout& layout, int points_per_segment);
+
+// All the checks; the layout holds the trajectory (LoadIntoLayout).
 template <class Problem>
 VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
                     VariableLayout* layout, const VerifyTolerances& tolerances,

@@ -197,13 +197,26 @@ void PropagateSegments(const Problem& problem, const CrossGridMap& map,
   }
 }
 
+// Calls visit(t, segment, x, u) at the dense check points: points_per_segment equal
+// steps across each finest segment, from t = 0 to T, each time once.
+template <class Problem, class Visit>
+void ForEachDensePoint(const CollocatedTrajectory<Problem>& trajectory,
+                       const CrossGridMap& map, int points_per_segment, Visit visit) {
+  const double T = trajectory.final_time();
+  const int fine_segments = map.grid(map.num_groups() - 1).segments;
+  for (int segment = 0; segment < fine_segments; ++segment) {
+    for (int k = segment == 0 ? 0 : 1; k <= points_per_segment; ++k) {
+      const double t = T * (segment + double(k) / points_per_segment) / fine_segments;
+      visit(t, segment, trajectory.State(t), trajectory.Control(t));
+    }
+  }
+}
+
 template <class Problem>
 DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
                                const VariableLayout& layout, int points_per_segment) {
   const ProblemSpec& spec = problem.spec();
   const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
-  const double T = trajectory.final_time();
-  const int fine_segments = map.grid(map.num_groups() - 1).segments;
   const int num_path = static_cast<int>(spec.path_constraints.size());
   DensePathReport report;
   report.points_per_segment = points_per_segment;
@@ -212,28 +225,79 @@ DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,
     report.per_constraint[c].constraint = spec.path_constraints[c].name;
   }
   std::vector<double> g(num_path);
-  for (int segment = 0; segment < fine_segments; ++segment) {
-    for (int k = segment == 0 ? 0 : 1; k <= points_per_segment; ++k) {
-      const double t = T * (segment + double(k) / points_per_segment) / fine_segments;
-      const std::vector<double> x = trajectory.State(t);
-      const std::vector<double> u = trajectory.Control(t);
-      problem.PathConstraints(x.data(), u.data(), t, g.data());
-      ++report.points;
-      for (int c = 0; c < num_path; ++c) {
-        const NamedQuantity& q = spec.path_constraints[c];
-        const double violation =
-            std::isfinite(g[c])
-                ? std::max({q.bounds.lower - g[c], g[c] - q.bounds.upper, 0.0})
-                : kUnbounded;
-        PathPointViolation& worst = report.per_constraint[c];
-        if (violation > worst.violation || (report.points == 1)) {
-          worst = {q.name, violation, violation / q.scale, t, segment};
-        }
-      }
-    }
-  }
+  ForEachDensePoint(trajectory, map, points_per_segment,
+                    [&](double t, int segment, const std::vector<double>& x,
+                        const std::vector<double>& u) {
+                      problem.PathConstraints(x.data(), u.data(), t, g.data());
+                      ++report.points;
+                      for (int c = 0; c < num_path; ++c) {
+                        const NamedQuantity& q = spec.path_constraints[c];
+                        const double violation =
+                            std::isfinite(g[c]) ? std::max({q.bounds.lower - g[c],
+                                                            g[c] - q.bounds.upper, 0.0})
+                                                : kUnbounded;
+                        PathPointViolation& worst = report.per_constraint[c];
+                        if (violation > worst.violation || (report.points == 1)) {
+                          worst = {q.name, violation, violation / q.scale, t, segment};
+                        }
+                      }
+                    });
   for (const PathPointViolation& v : report.per_constraint) {
     if (v.scaled >= report.worst.scaled) report.worst = v;
+  }
+  return report;
+}
+
+// Whether Problem provides ModelValidityQuantities (problem_spec.h).
+template <class Problem, class = void>
+struct HasModelValidityQuantities : std::false_type {};
+template <class Problem>
+struct HasModelValidityQuantities<
+    Problem, std::void_t<decltype(std::declval<const Problem&>().ModelValidityQuantities(
+                 std::declval<const double*>(), std::declval<const double*>(),
+                 std::declval<const double&>(), std::declval<double*>()))>>
+    : std::true_type {};
+
+template <class Problem>
+ModelRangeReport CheckModelRange(const Problem& problem, const CrossGridMap& map,
+                                 const VariableLayout& layout, int points_per_segment) {
+  const std::vector<ValidityRange>& ranges = problem.spec().model_validity;
+  ModelRangeReport report;
+  for (const ValidityRange& r : ranges)
+    report.per_quantity.push_back({r.name, r.source, r.range});
+  if (ranges.empty()) return report;
+  if constexpr (!HasModelValidityQuantities<Problem>::value) {
+    throw std::logic_error(problem.spec().name +
+                           " declares model validity ranges but has no "
+                           "ModelValidityQuantities");
+  } else {
+    const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
+    std::vector<double> v(ranges.size());
+    ForEachDensePoint(trajectory, map, points_per_segment,
+                      [&](double t, int segment, const std::vector<double>& x,
+                          const std::vector<double>& u) {
+                        problem.ModelValidityQuantities(x.data(), u.data(), t, v.data());
+                        ++report.points;
+                        for (size_t q = 0; q < ranges.size(); ++q) {
+                          RangeExcursion& e = report.per_quantity[q];
+                          e.min = std::min(e.min, v[q]);
+                          e.max = std::max(e.max, v[q]);
+                          // A quantity that cannot be evaluated is outside every range.
+                          const double excursion =
+                              std::isfinite(v[q])
+                                  ? std::max({ranges[q].range.lower - v[q],
+                                              v[q] - ranges[q].range.upper, 0.0})
+                                  : kUnbounded;
+                          if (excursion > e.excursion || report.points == 1) {
+                            e.excursion = excursion;
+                            e.value = v[q];
+                            e.t = t;
+                            e.segment = segment;
+                          }
+                        }
+                      });
+    for (const RangeExcursion& e : report.per_quantity)
+      report.max_excursion = std::max(report.max_excursion, e.excursion);
   }
   return report;
 }
@@ -251,6 +315,7 @@ VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
   }
   report.propagation = Propagate(problem, map, *layout, options);
   report.dense_path = CheckDensePath(problem, map, *layout, options.points_per_segment);
+  report.model_range = CheckModelRange(problem, map, *layout, options.points_per_segment);
   return report;
 }
 

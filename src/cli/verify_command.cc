@@ -1,6 +1,7 @@
 // `ttc verify SOLUTION.json`: re-evaluates every defect and constraint from the file,
 // propagates the equations of motion under the file's control history, and checks the
-// path constraints between the collocation points. Exit 0 when every check is within
+// path constraints and the model's validity range (for the HL-20, TM-4302's alpha and
+// beta range) between the collocation points. Exit 0 when every check is within
 // its tolerance, 3 when one is not, 2 on bad input (nothing is written then).
 #include <iostream>
 #include <memory>
@@ -77,6 +78,10 @@ void RegisterVerifyCommand(CLI::App& app) {
                   "largest |propagated - collocated| / state scale (default 1e-2)");
   cmd->add_option("--dense-path-tol", o->tolerances.dense_path,
                   "largest dense path violation / constraint scale (default 1e-2)");
+  cmd->add_option("--model-range-tol", o->tolerances.model_range,
+                  "largest excursion outside the model's validity range, in the "
+                  "quantity's units (default 0: any excursion fails)")
+      ->check(CLI::NonNegativeNumber);
   cmd->final_callback([o]() {
     int code;
     try {

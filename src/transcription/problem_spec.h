@@ -5,7 +5,11 @@
 //   template <typename T> void Rates(const T* x, const T* u, const T& t, T* xdot) const;
 //   template <typename T> void PathConstraints(const T* x, const T* u, const T& t, T* g)
 //   const; template <typename T> void TerminalConstraints(const T* x_final, T* g) const;
-// with x the full state (all groups, in group order) and u the controls.
+// with x the full state (all groups, in group order) and u the controls. A problem that
+// declares model_validity ranges also provides
+//   template <typename T> void ModelValidityQuantities(const T* x, const T* u, const T&
+//   t, T* v) const;
+// with v in the order of model_validity.
 #ifndef TTC_SRC_TRANSCRIPTION_PROBLEM_SPEC_H_
 #define TTC_SRC_TRANSCRIPTION_PROBLEM_SPEC_H_
 
@@ -33,6 +37,17 @@ struct StateGroupDecl {
   std::vector<NamedQuantity> states;
 };
 
+// A range the problem's model is valid in, e.g. the span of the data an aerodynamic fit
+// came from (outside it the model extrapolates, and a solution there depends on how).
+// Not a constraint of the transcription: a problem that must stay inside imposes a path
+// constraint as well; `ttc verify` evaluates every range at its dense check points and
+// fails on any excursion (src/check/verify.h).
+struct ValidityRange {
+  std::string name;  // with its unit, as the problem evaluates it: "beta_deg"
+  ScalarBounds range;
+  std::string source;  // where the range comes from
+};
+
 // A state component fixed at an end of the trajectory (a boundary condition).
 struct FixedState {
   int state;  // index into the full state vector
@@ -45,6 +60,11 @@ struct ProblemSpec {
   std::vector<NamedQuantity> controls;
   std::vector<NamedQuantity> path_constraints;      // lower <= g(x, u, t) <= upper
   std::vector<NamedQuantity> terminal_constraints;  // lower <= g(x(T)) <= upper
+  // How many of path_constraints (the first ones) the problem's reference counts in its
+  // size table (CountPaperSize, model.md section 6); those after them were added here.
+  // -1: all of them.
+  int paper_path_constraints = -1;
+  std::vector<ValidityRange> model_validity;  // see ModelValidityQuantities above
   std::vector<FixedState> initial_conditions;
   std::vector<FixedState> final_conditions;
   NamedQuantity final_time{"T", {1.0, kUnbounded}, 1.0};

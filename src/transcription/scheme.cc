@@ -56,8 +56,10 @@ PaperSize CountPaperSize(const ProblemSpec& spec, const Scheme& scheme) {
     groups.push_back(
         {static_cast<int>(spec.groups[g].states.size()), scheme.segments.at(g)});
   }
-  return CountPaperSize(groups, static_cast<int>(spec.controls.size()),
-                        static_cast<int>(spec.path_constraints.size()),
+  const int path = spec.paper_path_constraints >= 0
+                       ? spec.paper_path_constraints
+                       : static_cast<int>(spec.path_constraints.size());
+  return CountPaperSize(groups, static_cast<int>(spec.controls.size()), path,
                         static_cast<int>(spec.terminal_constraints.size()));
 }
 

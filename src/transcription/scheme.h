@@ -27,6 +27,8 @@ Scheme TwoTimescaleScheme(int num_groups, int segments, int ratio);
 // Throws std::invalid_argument with the reason when the scheme does not fit the problem.
 std::unique_ptr<VariableLayout> MakeLayout(const ProblemSpec& spec, const Scheme& scheme);
 std::unique_ptr<CrossGridMap> MakeCrossGridMap(const VariableLayout& layout);
+// The paper's counting (model.md section 6), with spec.paper_path_constraints path
+// constraints per point.
 PaperSize CountPaperSize(const ProblemSpec& spec, const Scheme& scheme);
 
 }  // namespace ttc
