@@ -3,10 +3,15 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+
+#include "problems/hl20/attitude.h"
+#include "problems/hl20/dynamics.h"
 
 namespace {
 
@@ -43,7 +48,17 @@ TEST(VerifyCommand, ReportsEveryCheckOfTheSolvedFile) {
   EXPECT_EQ(r["propagation"]["relative_tolerance"].get<double>(), 1e-10);
   EXPECT_GT(r["propagation"]["steps"].get<int>(), 100);
   EXPECT_EQ(r["dense_path"]["points"].get<int>(), 20 * 24 + 1);
-  EXPECT_EQ(r["dense_path"]["per_constraint"].size(), 3u);
+  EXPECT_EQ(r["dense_path"]["per_constraint"].size(),
+            4u);  // alpha, gamma_rate, |e|, beta
+  // The default problem stays inside TM-4302's data range at every dense point.
+  ASSERT_EQ(r["model_range"]["per_quantity"].size(), 2u);
+  EXPECT_EQ(r["model_range"]["points"].get<int>(), 20 * 24 + 1);
+  for (const json& q : r["model_range"]["per_quantity"]) {
+    EXPECT_EQ(q["largest_excursion"].get<double>(), 0.0) << q.dump();
+    EXPECT_GE(q["min"].get<double>(), q["lower"].get<double>()) << q.dump();
+    EXPECT_LE(q["max"].get<double>(), q["upper"].get<double>()) << q.dump();
+  }
+  for (const json& f : r["failed"]) EXPECT_NE(f, "model validity range");
   for (const json& e : r["propagation"]["states"]) {
     EXPECT_TRUE(e["max_scaled"].is_number()) << e.dump();  // finite, not null
   }
@@ -63,6 +78,58 @@ TEST(VerifyCommand, MovedNodeIsFlaggedAtItsSegment) {
   const std::string where = r["residuals"]["defect"]["where"];
   EXPECT_EQ(where.rfind("defect/rotational/13:", 0), 0u) << where;
   EXPECT_GT(r["residuals"]["defect"]["value"].get<double>(), 1e-3);
+}
+
+// A hand-made file: the solved 6/24 trajectory with the attitude at one rotational node
+// turned so that beta = 10.5 deg there (alpha and bank kept), half a degree into the
+// region where TM-4302's fits hold their edge value.
+TEST(VerifyCommand, BetaOutsideTheAeroDatabaseExitsThreeNamingThePoint) {
+  json s = ReadJson(kSolution);
+  // Rotational node 20 is translational node 5 (ratio 4): both groups' states are
+  // the file's own values there, and its time is a dense check point.
+  const int rotational_node = 20, translational_node = 5;
+  const json& xs = s["nodes"]["translational"]["x"][translational_node];
+  json& xr = s["nodes"]["rotational"]["x"][rotational_node];
+  const double gamma = xs[ttc::hl20::kGamma].get<double>();
+  const double psi = xs[ttc::hl20::kPsi].get<double>();
+  double e[4];
+  for (int i = 0; i < 4; ++i) e[i] = xr[3 + i].get<double>();
+  const ttc::hl20::AerodynamicAngles<double> before =
+      ttc::hl20::AnglesFromStates(gamma, psi, e);
+  ASSERT_LT(std::abs(before.beta), 5 * ttc::kRadPerDeg);
+  ttc::hl20::QuaternionFromAngles(gamma, psi, before.alpha, 10.5 * ttc::kRadPerDeg,
+                                  before.sigma, e);
+  const ttc::hl20::AerodynamicAngles<double> after =
+      ttc::hl20::AnglesFromStates(gamma, psi, e);
+  ASSERT_NEAR(after.beta * ttc::kDegPerRad, 10.5, 1e-9);
+  ASSERT_NEAR(after.alpha, before.alpha, 1e-12);
+  for (int i = 0; i < 4; ++i) xr[3 + i] = e[i];
+  const double t_node = s["nodes"]["rotational"]["t"][rotational_node].get<double>();
+
+  const std::string file = Scratch("beta_10_5.json");
+  std::ofstream(file) << s.dump(1);
+  const std::string report = Scratch("beta_10_5_report.json");
+  EXPECT_EQ(RunTtc("verify " + file + " --json > " + report), 3);
+  const json r = ReadJson(report);
+  EXPECT_NE(std::find(r["failed"].begin(), r["failed"].end(), "model validity range"),
+            r["failed"].end())
+      << r["failed"].dump();
+  const json& beta = r["model_range"]["per_quantity"][1];
+  ASSERT_EQ(beta["quantity"], "beta_deg");
+  EXPECT_NEAR(beta["value_at_largest_excursion"].get<double>(), 10.5, 1e-6);
+  EXPECT_NEAR(beta["largest_excursion"].get<double>(), 0.5, 1e-6);
+  EXPECT_NEAR(beta["t"].get<double>(), t_node, 1e-9);
+  EXPECT_EQ(r["model_range"]["per_quantity"][0]["largest_excursion"].get<double>(), 0.0);
+
+  // The text report names the point too.
+  const std::string text = Scratch("beta_10_5_report.txt");
+  EXPECT_EQ(RunTtc("verify " + file + " > " + text), 3);
+  std::ifstream in(text);
+  const std::string out((std::istreambuf_iterator<char>(in)), {});
+  char at[64];
+  std::snprintf(at, sizeof at, "10.5000 at t = %.3f s", t_node);
+  EXPECT_NE(out.find(at), std::string::npos) << at << "\n" << out;
+  EXPECT_NE(out.find("model validity range"), std::string::npos) << out;
 }
 
 TEST(VerifyCommand, DamagedFilesExitTwoNamingTheField) {

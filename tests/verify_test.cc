@@ -11,14 +11,45 @@
 namespace ttc {
 namespace {
 
+// The oscillator whose model is declared valid only for |y1| <= 1.2: a range `verify`
+// checks, not a constraint of the transcription.
+class RangedOscillator : public TwoRateOscillator {
+ public:
+  RangedOscillator() : spec_(TwoRateOscillator::spec()) {
+    spec_.model_validity = {{"y1", {-1.2, 1.2}, "a test's range"}};
+  }
+  const ProblemSpec& spec() const { return spec_; }
+  template <typename T>
+  void ModelValidityQuantities(const T* x, const T* /*u*/, const T& /*t*/, T* v) const {
+    v[0] = x[1];
+  }
+
+ private:
+  ProblemSpec spec_;
+};
+
+// Declares a range but cannot evaluate it.
+class RangeWithoutQuantities : public TwoRateOscillator {
+ public:
+  RangeWithoutQuantities() : spec_(TwoRateOscillator::spec()) {
+    spec_.model_validity = {{"y1", {-1.2, 1.2}, "a test's range"}};
+  }
+  const ProblemSpec& spec() const { return spec_; }
+
+ private:
+  ProblemSpec spec_;
+};
+
+template <class Problem = TwoRateOscillator>
 struct Oscillator {
-  TwoRateOscillator problem;
+  Problem problem;
   std::unique_ptr<VariableLayout> layout;
   std::unique_ptr<CrossGridMap> map;
 };
 
-std::unique_ptr<Oscillator> Make(int slow, int ratio) {
-  auto o = std::make_unique<Oscillator>();
+template <class Problem = TwoRateOscillator>
+std::unique_ptr<Oscillator<Problem>> Make(int slow, int ratio) {
+  auto o = std::make_unique<Oscillator<Problem>>();
   o->layout = MakeLayout(o->problem.spec(), TwoTimescaleScheme(2, slow, ratio));
   o->map = MakeCrossGridMap(*o->layout);
   *o->layout->final_time() = o->problem.final_time;
@@ -29,7 +60,8 @@ std::unique_ptr<Oscillator> Make(int slow, int ratio) {
 }
 
 // The closed form at every node.
-void SetExact(Oscillator* o) {
+template <class Problem>
+void SetExact(Oscillator<Problem>* o) {
   for (int g = 0; g < 2; ++g) {
     const int first = o->problem.spec().first_state_of_group(g);
     for (int n = 0; n < o->layout->grid(g).num_nodes(); ++n) {
@@ -41,7 +73,8 @@ void SetExact(Oscillator* o) {
   }
 }
 
-void Solve(Oscillator* o) {
+template <class Problem>
+void Solve(Oscillator<Problem>* o) {
   Transcription t = BuildTranscription(o->problem, *o->map, o->layout.get(), {});
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
@@ -151,6 +184,64 @@ TEST(Verify, DensePathCheckFindsAViolationInsideItsSegment) {
   EXPECT_EQ(d.worst.constraint, "y1^2+y2^2");
   EXPECT_GE(d.worst.t, 9.0 / 32 * o->problem.final_time);
   EXPECT_LE(d.worst.t, 10.0 / 32 * o->problem.final_time);
+}
+
+TEST(Verify, ModelRangeCheckFindsAnExcursionAtItsPoint) {
+  auto o = Make<RangedOscillator>(8, 4);
+  SetExact(o.get());
+  // |y1| = |cos(omega t)| <= 1: inside everywhere.
+  VerifyReport r = Verify(o->problem, *o->map, o->layout.get(), {});
+  ASSERT_EQ(r.model_range.per_quantity.size(), 1u);
+  EXPECT_EQ(r.model_range.points, 20 * 32 + 1);
+  EXPECT_EQ(r.model_range.max_excursion, 0.0);
+  EXPECT_GE(r.model_range.per_quantity[0].min, -1.0 - 1e-6);
+  EXPECT_LE(r.model_range.per_quantity[0].max, 1.0 + 1e-6);
+  EXPECT_GT(r.model_range.per_quantity[0].max, 0.99);
+  const auto fails_range = [](const VerifyReport& report) {
+    const std::vector<std::string> f = report.Failures();
+    return std::find(f.begin(), f.end(), "model validity range") != f.end();
+  };
+  EXPECT_FALSE(fails_range(r)) << Describe(r);
+
+  // y1 = 1.5 at the end node of fast segment 9, a dense point: 0.3 outside, there.
+  const int node = 2 * 10;
+  o->layout->state(1, node)[0] = 1.5;
+  r = Verify(o->problem, *o->map, o->layout.get(), {});
+  const RangeExcursion& e = r.model_range.per_quantity[0];
+  EXPECT_EQ(e.quantity, "y1");
+  EXPECT_NEAR(e.excursion, 0.3, 1e-9);
+  EXPECT_NEAR(e.value, 1.5, 1e-9);
+  EXPECT_NEAR(e.t, o->layout->grid(1).node_tau[node] * o->problem.final_time, 1e-12);
+  EXPECT_TRUE(e.segment == 9 || e.segment == 10) << e.segment;
+  EXPECT_TRUE(fails_range(r)) << Describe(r);
+  EXPECT_NE(Describe(r).find("y1 in [-1.2, 1.2]"), std::string::npos) << Describe(r);
+  EXPECT_EQ(ToJson(r)["model_range"]["per_quantity"][0]["largest_excursion"],
+            e.excursion);
+}
+
+TEST(Verify, ModelRangeFailsOnAnyExcursionUnlessToleranceSaysOtherwise) {
+  auto o = Make<RangedOscillator>(8, 4);
+  SetExact(o.get());
+  o->layout->state(1, 2 * 10)[0] = 1.2 + 1e-9;
+  VerifyReport r;  // the other checks' reports empty: nothing else fails
+  r.model_range = CheckModelRange(o->problem, *o->map, *o->layout, 20);
+  EXPECT_NEAR(r.model_range.max_excursion, 1e-9, 1e-12);
+  EXPECT_EQ(r.Failures(), std::vector<std::string>{"model validity range"});
+  r.tolerances.model_range = 1e-6;
+  EXPECT_TRUE(r.ok());
+}
+
+TEST(Verify, DeclaredRangeWithoutItsQuantitiesIsAnError) {
+  auto o = Make<RangeWithoutQuantities>(4, 2);
+  SetExact(o.get());
+  EXPECT_THROW(CheckModelRange(o->problem, *o->map, *o->layout, 20), std::logic_error);
+  // A problem without ranges has nothing to check.
+  auto plain = Make(4, 2);
+  SetExact(plain.get());
+  const ModelRangeReport none =
+      CheckModelRange(plain->problem, *plain->map, *plain->layout, 20);
+  EXPECT_TRUE(none.per_quantity.empty());
+  EXPECT_EQ(none.max_excursion, 0.0);
 }
 
 TEST(Verify, BlownUpPropagationFailsInsteadOfPassing) {
