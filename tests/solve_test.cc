@@ -23,6 +23,8 @@
 #include "problems/hl20/attitude.h"
 #include "problems/hl20/dynamics.h"
 #include "problems/hl20/hl20_problem.h"
+#include "src/check/verify.h"
+#include "src/io/solution_reader.h"
 #include "src/solve/feasibility.h"
 #include "src/transcription/scheme.h"
 #include "src/transcription/transcription.h"
@@ -278,6 +280,88 @@ TEST(Solve, ReducedMeshConvergesAndIsFeasibleFromTheFile) {
   EXPECT_NEAR(v_final, 100.39, 0.02 * 100.39);  // within 2% of the trim floor
 }
 
+// The problem file with only the final heading changed to 45 deg (the boundary
+// condition and the guess's end), where the optimum turns with beta at TM-4302's edge.
+std::string Heading45Problem(const std::string& dir) {
+  nlohmann::json j = ReadJson(DefaultProblem());
+  j["final_conditions"]["psi_deg"] = 45.0;
+  j["guess"]["final"]["psi_deg"] = 45.0;
+  const std::string file = dir + "/hl20_heading_45.json";
+  std::ofstream(file) << j.dump(1);
+  return file;
+}
+
+// beta (deg) at every path point of the solution file (the finest grid's nodes and
+// collocation points, where the transcription imposes its path constraints), from the
+// file's numbers and the transcription's interpolants.
+std::vector<double> BetaAtPathPointsDeg(const hl20::Hl20Problem& problem,
+                                        const std::string& solution_file) {
+  const SolutionData data = ReadSolutionFile(solution_file);
+  auto layout = MakeLayout(problem.spec(), data.scheme());
+  auto map = MakeCrossGridMap(*layout);
+  LoadIntoLayout(data, problem.spec(), layout.get());
+  const CollocatedTrajectory<hl20::Hl20Problem> trajectory(problem, *map, *layout);
+  std::vector<double> beta;
+  for (double tau : layout->grid(layout->num_groups() - 1).control_tau) {
+    const std::vector<double> x = trajectory.State(tau * trajectory.final_time());
+    beta.push_back(
+        hl20::AnglesFromStates(x[hl20::kGamma], x[hl20::kPsi], &x[hl20::kE1]).beta *
+        kDegPerRad);
+  }
+  return beta;
+}
+
+// On 6/24 the turn to 45 deg holds beta at the database's edge (issue 18: without the
+// beta constraint the 12/48 optimum rode to 10.01 deg, into TM-4302's clamp): at every
+// path point beta stays inside [-10, 10] deg, to the solver's feasibility tolerance
+// (1e-6 rad).
+TEST(Solve, TurnTo45DegHoldsBetaAtTheDatabaseEdgeAtEveryPathPoint) {
+  const std::string dir = FreshDir("heading_45_6_24");
+  const std::string problem_file = Heading45Problem(dir);
+  ASSERT_EQ(RunTtc("solve " + problem_file + " --segments 6 --ratio 4 --quiet --out " +
+                   dir + "/out"),
+            0);
+  const std::vector<double> beta =
+      BetaAtPathPointsDeg(hl20::Hl20Problem{}, dir + "/out/solution.json");
+  ASSERT_EQ(beta.size(), 4u * 24 + 1);
+  const double tolerance_deg = 1e-6 * kDegPerRad;
+  for (size_t k = 0; k < beta.size(); ++k) {
+    EXPECT_LE(std::abs(beta[k]), 10.0 + tolerance_deg) << "path point " << k;
+  }
+  // The constraint is active: the test exercises it.
+  EXPECT_GT(*std::max_element(beta.begin(), beta.end()), 10.0 - 1e-3);
+}
+
+// On 3/12 the turn to 45 deg stays inside TM-4302's data range at every one of
+// `ttc verify`'s dense check points, which therefore passes its model range check.
+// (Here the optimum keeps |beta| below 9 deg; on 6/24 and 8/32, where beta's
+// constraint is active, the interpolants between path points go 0.05 and 0.02 deg past
+// 10 deg, and verify says so: docs/aero-range.md.)
+TEST(Solve, TurnTo45DegStaysInsideTheAeroDatabaseAtEveryDensePoint) {
+  const std::string dir = FreshDir("heading_45_3_12");
+  const std::string problem_file = Heading45Problem(dir);
+  ASSERT_EQ(RunTtc("solve " + problem_file + " --segments 3 --ratio 4 --quiet --out " +
+                   dir + "/out"),
+            0);
+  const std::string report = dir + "/verify.json";
+  const int code = RunTtc("verify " + dir + "/out/solution.json --problem " +
+                          problem_file + " --json > " + report);
+  ASSERT_TRUE(code == 0 || code == 3) << code;
+  const nlohmann::json r = ReadJson(report);
+  for (const auto& f : r["failed"]) EXPECT_NE(f, "model validity range") << r.dump(1);
+  const nlohmann::json& ranges = r["model_range"]["per_quantity"];
+  ASSERT_EQ(ranges.size(), 2u);
+  EXPECT_EQ(ranges[1]["quantity"], "beta_deg");
+  EXPECT_EQ(r["model_range"]["points"].get<int>(), 20 * 12 + 1);
+  for (const auto& q : ranges) {
+    EXPECT_EQ(q["largest_excursion"].get<double>(), 0.0) << q.dump();
+    EXPECT_GE(q["min"].get<double>(), q["lower"].get<double>()) << q.dump();
+    EXPECT_LE(q["max"].get<double>(), q["upper"].get<double>()) << q.dump();
+  }
+  EXPECT_GE(ranges[1]["min"].get<double>(), -10.0);
+  EXPECT_LE(ranges[1]["max"].get<double>(), 10.0);
+}
+
 TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
   const std::string dir = std::string(TTC_TEST_OUTPUT_DIR) + "/bad_problem";
   std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
@@ -299,6 +383,8 @@ TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
       {"guess_out_of_bounds",
        [](nlohmann::json& j) { j["guess"]["initial"]["V"] = 900.0; }},
       {"bad_segments", [](nlohmann::json& j) { j["scheme"]["segments"] = 0; }},
+      {"beta_beyond_the_database",
+       [](nlohmann::json& j) { j["path_constraints"]["beta_deg"]["upper"] = 15.0; }},
   };
   for (const Case& c : cases) {
     nlohmann::json j = good;
