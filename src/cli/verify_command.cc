@@ -1,7 +1,8 @@
 // `ttc verify SOLUTION.json`: re-evaluates every defect and constraint from the file,
 // propagates the equations of motion under the file's control history, checks the
-// path constraints between the collocation points, and estimates the local error of
-// every segment of every group. Exit 0 when every check is within
+// path constraints and the model's validity range (for the HL-20, TM-4302's alpha and
+// beta range) between the collocation points, and estimates the local error of every
+// segment of every group. Exit 0 when every check is within
 // its tolerance, 3 when one is not, 2 on bad input (nothing is written then).
 #include <iostream>
 #include <memory>
@@ -95,6 +96,10 @@ void RegisterVerifyCommand(CLI::App& app) {
                   "comparison points per segment of the local error estimate "
                   "(default 16)")
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--model-range-tol", o->tolerances.model_range,
+                  "largest excursion outside the model's validity range, in the "
+                  "quantity's units (default 0: any excursion fails)")
+      ->check(CLI::NonNegativeNumber);
   cmd->final_callback([o]() {
     int code;
     try {
