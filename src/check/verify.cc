@@ -296,8 +296,9 @@ std::string Describe(const VerifyReport& report) {
        ", violations at the points " + Format("%.0e", tol.violation) +
        " (own units), dense path " + Format("%.0e", tol.dense_path) +
        " (scaled), propagation " + Format("%.0e", tol.propagation) +
-       " (scaled), local error " + Format("%.0e", tol.local_error) + " (scaled)\n";
-  " (scaled), model range excursion " + Format("%g", tol.model_range) + " (own units)\n";
+       " (scaled), local error " + Format("%.0e", tol.local_error) +
+       " (scaled), model range excursion " + Format("%g", tol.model_range) +
+       " (own units)\n";
   const std::vector<std::string> failures = report.Failures();
   if (failures.empty()) {
     s += "within tolerances\n";
