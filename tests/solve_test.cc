@@ -311,10 +311,11 @@ std::vector<double> BetaAtPathPointsDeg(const hl20::Hl20Problem& problem,
   return beta;
 }
 
-// On 6/24 the turn to 45 deg holds beta at the database's edge (issue 18: without the
-// beta constraint the 12/48 optimum rode to 10.01 deg, into TM-4302's clamp): at every
-// path point beta stays inside [-10, 10] deg, to the solver's feasibility tolerance
-// (1e-6 rad).
+// On 6/24 the turn to 45 deg holds beta at its limit (issue 18: without the beta
+// constraint the 12/48 optimum rode to 10.01 deg, into TM-4302's clamp): at every path
+// point beta stays inside the file's [-9.9, 9.9] deg, to the solver's feasibility
+// tolerance (1e-6 rad), and at every one of `ttc verify`'s dense check points inside
+// TM-4302's data range [-10, 10], which verify's model range check confirms.
 TEST(Solve, TurnTo45DegHoldsBetaAtTheDatabaseEdgeAtEveryPathPoint) {
   const std::string dir = FreshDir("heading_45_6_24");
   const std::string problem_file = Heading45Problem(dir);
@@ -326,10 +327,22 @@ TEST(Solve, TurnTo45DegHoldsBetaAtTheDatabaseEdgeAtEveryPathPoint) {
   ASSERT_EQ(beta.size(), 4u * 24 + 1);
   const double tolerance_deg = 1e-6 * kDegPerRad;
   for (size_t k = 0; k < beta.size(); ++k) {
-    EXPECT_LE(std::abs(beta[k]), 10.0 + tolerance_deg) << "path point " << k;
+    EXPECT_LE(std::abs(beta[k]), 9.9 + tolerance_deg) << "path point " << k;
   }
   // The constraint is active: the test exercises it.
-  EXPECT_GT(*std::max_element(beta.begin(), beta.end()), 10.0 - 1e-3);
+  EXPECT_GT(*std::max_element(beta.begin(), beta.end()), 9.9 - 1e-3);
+  const std::string report = dir + "/verify.json";
+  const int code = RunTtc("verify " + dir + "/out/solution.json --problem " +
+                          problem_file + " --json > " + report);
+  ASSERT_TRUE(code == 0 || code == 3) << code;
+  const nlohmann::json r = ReadJson(report);
+  for (const auto& f : r["failed"]) EXPECT_NE(f, "model validity range") << r.dump(1);
+  const nlohmann::json& ranges = r["model_range"]["per_quantity"];
+  ASSERT_EQ(ranges.size(), 2u);
+  EXPECT_EQ(ranges[1]["quantity"], "beta_deg");
+  EXPECT_EQ(ranges[1]["largest_excursion"].get<double>(), 0.0) << ranges[1].dump();
+  EXPECT_GE(ranges[1]["min"].get<double>(), -10.0);
+  EXPECT_LE(ranges[1]["max"].get<double>(), 10.0);
 }
 
 // On 3/12 the turn to 45 deg stays inside TM-4302's data range at every one of

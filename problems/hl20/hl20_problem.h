@@ -39,6 +39,10 @@ class Hl20Problem {
  public:
   static constexpr int kPathAlpha = 0, kPathGammaRate = 1, kPathQuaternionNorm = 2,
                        kPathBeta = 3;
+  // |beta| at the path points: 0.1 deg inside TM-4302's data range (|beta| <= 10 deg),
+  // so that the interpolants between the path points stay inside it too (measured:
+  // up to 0.054 deg past the path points' value at 6/24, docs/aero-range.md).
+  static constexpr double kBetaPathLimitDeg = 9.9;
   // The paper's three path constraints come first; beta's is not the paper's.
   static constexpr int kPaperPathConstraints = 3;
   static constexpr int kValidityAlpha = 0, kValidityBeta = 1;
@@ -72,7 +76,7 @@ class Hl20Problem {
         {"alpha", {0.0, 15 * d}, s.alpha},
         {"gamma_rate", {0.0, kUnbounded}, s.gamma_rate},
         {"quaternion_norm", {0.98, 1.02}, s.quaternion_norm},
-        {"beta", {aero::tm4302::kBetaMinDeg * d, aero::tm4302::kBetaMaxDeg * d}, s.beta}};
+        {"beta", {-kBetaPathLimitDeg * d, kBetaPathLimitDeg * d}, s.beta}};
     spec_.paper_path_constraints = kPaperPathConstraints;
     // Outside the data TM-4302's fits were made from, aero/tm4302.h holds the edge
     // value: a plateau of the implementation, not of the vehicle.
