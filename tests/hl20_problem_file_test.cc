@@ -239,8 +239,11 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   EXPECT_DOUBLE_EQ(s.bracket, 0.1);
   const NamedQuantity& beta = spec.path_constraints[Hl20Problem::kPathBeta];
   EXPECT_EQ(beta.name, "beta");
-  EXPECT_DOUBLE_EQ(beta.bounds.lower, -10.0 * kRadPerDeg);
-  EXPECT_DOUBLE_EQ(beta.bounds.upper, 10.0 * kRadPerDeg);
+  // 0.1 deg inside TM-4302's data range, as the built-in default.
+  EXPECT_DOUBLE_EQ(beta.bounds.lower, -9.9 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(beta.bounds.upper, 9.9 * kRadPerDeg);
+  EXPECT_DOUBLE_EQ(beta.bounds.upper,
+                   Hl20Problem{}.spec().path_constraints[Hl20Problem::kPathBeta].bounds.upper);
   // The paper's size table counts its own three path constraints, not beta's.
   EXPECT_EQ(spec.path_constraints.size(), 4u);
   EXPECT_EQ(spec.paper_path_constraints, 3);
