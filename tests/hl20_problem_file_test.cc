@@ -143,6 +143,34 @@ std::vector<BadFile> BadFiles() {
       {"beta bound as a string",
        Mutated([](json& j) { j["path_constraints"]["beta_deg"]["upper"] = "10"; }),
        "path_constraints.beta_deg.upper", "must be a number"},
+      // The optional mesh section (refinement): every field required in it, each checked.
+      {"mesh tolerance zero", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 0.0}, {"max_passes", 4}, {"max_segments", 500}};
+       }),
+       "mesh.tolerance", "must be positive"},
+      {"mesh tolerance missing", Mutated([](json& j) {
+         j["mesh"] = {{"max_passes", 4}, {"max_segments", 500}};
+       }),
+       "mesh.tolerance", "missing"},
+      {"mesh passes zero", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 1e-4}, {"max_passes", 0}, {"max_segments", 500}};
+       }),
+       "mesh.max_passes", "must be from 1 to 100"},
+      {"mesh segments below the scheme's", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 1e-4}, {"max_passes", 4}, {"max_segments", 40}};
+       }),
+       "mesh.max_segments", "below the scheme's own 48"},
+      {"mesh unknown key", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 1e-4},
+                      {"max_passes", 4},
+                      {"max_segments", 500},
+                      {"merge", true}};
+       }),
+       "mesh.merge", "unknown key"},
+      {"mesh tolerance as a string", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", "1e-4"}, {"max_passes", 4}, {"max_segments", 500}};
+       }),
+       "mesh.tolerance", "must be a number"},
       {"beta source not a string",
        Mutated([](json& j) { j["path_constraints"]["beta_deg"]["source"] = 4302; }),
        "path_constraints.beta_deg.source", "must be a string"},
@@ -242,8 +270,10 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   // 0.1 deg inside TM-4302's data range, as the built-in default.
   EXPECT_DOUBLE_EQ(beta.bounds.lower, -9.9 * kRadPerDeg);
   EXPECT_DOUBLE_EQ(beta.bounds.upper, 9.9 * kRadPerDeg);
-  EXPECT_DOUBLE_EQ(beta.bounds.upper,
-                   Hl20Problem{}.spec().path_constraints[Hl20Problem::kPathBeta].bounds.upper);
+  EXPECT_DOUBLE_EQ(
+      beta.bounds.upper,
+      Hl20Problem{}.spec().path_constraints[Hl20Problem::kPathBeta].bounds.upper);
+  EXPECT_FALSE(s.refine_mesh);  // no mesh section: the scheme's mesh as it is
   // The paper's size table counts its own three path constraints, not beta's.
   EXPECT_EQ(spec.path_constraints.size(), 4u);
   EXPECT_EQ(spec.paper_path_constraints, 3);
@@ -271,6 +301,16 @@ TEST(Hl20ProblemFile, AbsSmoothingIsOptionalAndNamesTheModel) {
   EXPECT_EQ(v.abs_smoothing_deg, 1.0);
   EXPECT_EQ(v.AeroModelName(),
             "NASA TM-4302 with |x| smoothed to sqrt(x^2 + e^2) - e, e = 1 deg");
+}
+
+TEST(Hl20ProblemFile, MeshSectionAsksForRefinement) {
+  json j = json::parse(RealFileText());
+  j["mesh"] = {{"tolerance", 1e-5}, {"max_passes", 6}, {"max_segments", 2000}};
+  const Hl20Setup s = ParseHl20Problem(j.dump());
+  EXPECT_TRUE(s.refine_mesh);
+  EXPECT_EQ(s.mesh.tolerance, 1e-5);
+  EXPECT_EQ(s.mesh.max_passes, 6);
+  EXPECT_EQ(s.mesh.max_segments, 2000);
 }
 
 TEST(Hl20ProblemFile, StandardSchemeMayStateRatioOne) {

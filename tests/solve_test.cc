@@ -375,6 +375,69 @@ TEST(Solve, TurnTo45DegStaysInsideTheAeroDatabaseAtEveryDensePoint) {
   EXPECT_LE(ranges[1]["max"].get<double>(), 10.0);
 }
 
+// Refinement from the problem file's mesh section, with a budget of two passes that a
+// tolerance of 1e-3 cannot be met in from 2/8: the file records both passes, says the
+// mesh did not converge, the exit is 3, and verify holds the file to its tolerance. The
+// refined file warm-starts a fixed-mesh solve on its own unequal segments.
+TEST(Solve, MeshRefinementRecordsItsPassesAndSaysWhenItStoppedShort) {
+  const std::string dir = FreshDir("refine_2_8");
+  nlohmann::json j = ReadJson(DefaultProblem());
+  j["mesh"] = {{"tolerance", 1e-3}, {"max_passes", 2}, {"max_segments", 1000}};
+  const std::string problem = dir + "/refine.json";
+  std::ofstream(problem) << j.dump(1);
+  EXPECT_EQ(RunTtc("solve " + problem + " --segments 2 --ratio 4 --quiet --out " + dir +
+                   "/out"),
+            3);
+  const nlohmann::json file = ReadJson(dir + "/out/solution.json");
+  ASSERT_TRUE(file.contains("mesh")) << file.dump(1).substr(0, 500);
+  EXPECT_EQ(file["mesh"]["tolerance"].get<double>(), 1e-3);
+  EXPECT_FALSE(file["mesh"]["converged"].get<bool>());
+  ASSERT_EQ(file["mesh"]["passes"].size(), 2u);
+  EXPECT_EQ(file["mesh"]["passes"][0]["segments"], nlohmann::json({2, 8}));
+  EXPECT_GT(file["mesh"]["max_local_error"].get<double>(), 1e-3);
+  EXPECT_NE(file["status"]["message"].get<std::string>().find("budget of 2 passes"),
+            std::string::npos);
+  ASSERT_TRUE(file.contains("accuracy"));
+  EXPECT_EQ(file["accuracy"]["max_scaled"], file["mesh"]["max_local_error"]);
+  // verify: the local error is judged against the file's 1e-3 ...
+  EXPECT_EQ(RunTtc("verify " + dir + "/out/solution.json --problem " + problem +
+                   " --json > " + dir + "/verify.json"),
+            3);
+  const nlohmann::json report = ReadJson(dir + "/verify.json");
+  EXPECT_EQ(report["tolerances"]["max_scaled_local_error"].get<double>(), 1e-3);
+  // ... and the command line's tolerance wins over it.
+  EXPECT_EQ(RunTtc("verify " + dir + "/out/solution.json --problem " + problem +
+                   " --local-error-tolerance 100 --json > " + dir + "/verify100.json"),
+            3);
+  EXPECT_EQ(ReadJson(dir + "/verify100.json")["tolerances"]["max_scaled_local_error"]
+                .get<double>(),
+            100.0);
+  // The refined mesh warm-starts a fixed-mesh solve of the same segments.
+  EXPECT_EQ(
+      RunTtc("solve " + problem + " --fixed-mesh --max-steps 1 --quiet --warm-start " +
+             dir + "/out/solution.json --out " + dir + "/again"),
+      3);  // one step: not bracketed
+  const nlohmann::json again = ReadJson(dir + "/again/solution.json");
+  EXPECT_FALSE(again.contains("mesh"));
+  EXPECT_EQ(again["scheme"]["groups"][1]["segments"],
+            file["scheme"]["groups"][1]["segments"]);
+  EXPECT_EQ(again["nodes"]["rotational"]["t"].size(),
+            file["nodes"]["rotational"]["t"].size());
+}
+
+TEST(Solve, ContradictoryMeshOptionsExitWithTwo) {
+  const std::string dir = FreshDir("mesh_options");
+  EXPECT_EQ(RunTtc("solve " + DefaultProblem() + " --fixed-mesh --mesh-tolerance 1e-4 " +
+                   "--quiet --out " + dir + "/out 2> " + dir + "/err"),
+            2);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
+  EXPECT_EQ(
+      RunTtc("solve " + DefaultProblem() + " --solver ipopt --mesh-tolerance 1e-4 " +
+             "--quiet --out " + dir + "/out 2> " + dir + "/err"),
+      2);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
+}
+
 TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
   const std::string dir = std::string(TTC_TEST_OUTPUT_DIR) + "/bad_problem";
   std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());
