@@ -137,11 +137,13 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
     if (seed.result.feasible) {
       ResampleLayout(p.problem, *seed.layout, *seed.map, solution.layout.get());
       ApplyBoundaryConditions(spec, solution.layout.get());
-      char buffer[200];
-      std::snprintf(
-          buffer, sizeof buffer,
-          "mesh continuation from the %s solution (V(tf) %.4f, %d iterations); ",
-          name.c_str(), seed.result.objective, seed_iterations);
+      // Named by the problem's objective state (for the HL-20, V).
+      const std::string objective = spec.state(spec.objective_state).name + "(T)";
+      char buffer[240];
+      std::snprintf(buffer, sizeof buffer,
+                    "mesh continuation from the %s solution (%s %.4f, %d iterations); ",
+                    name.c_str(), objective.c_str(), seed.result.objective,
+                    seed_iterations);
       seeded_from = buffer;
     } else {
       seeded_from = "mesh continuation: the " + name +
