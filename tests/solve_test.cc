@@ -311,6 +311,29 @@ std::vector<double> BetaAtPathPointsDeg(const hl20::Hl20Problem& problem,
   return beta;
 }
 
+// `ttc verify` of DIR/out/solution.json: its model range check passes, every quantity
+// (alpha, beta) inside TM-4302's data range at every one of its dense points.
+void ExpectInsideTheAeroDatabase(const std::string& dir, const std::string& problem_file,
+                                 int fine_segments) {
+  const std::string report = dir + "/verify.json";
+  const int code = RunTtc("verify " + dir + "/out/solution.json --problem " +
+                          problem_file + " --json > " + report);
+  ASSERT_TRUE(code == 0 || code == 3) << code;
+  const nlohmann::json r = ReadJson(report);
+  for (const auto& f : r["failed"]) EXPECT_NE(f, "model validity range") << r.dump(1);
+  const nlohmann::json& ranges = r["model_range"]["per_quantity"];
+  ASSERT_EQ(ranges.size(), 2u);
+  EXPECT_EQ(ranges[1]["quantity"], "beta_deg");
+  EXPECT_EQ(r["model_range"]["points"].get<int>(), 20 * fine_segments + 1);
+  for (const auto& q : ranges) {
+    EXPECT_EQ(q["largest_excursion"].get<double>(), 0.0) << q.dump();
+    EXPECT_GE(q["min"].get<double>(), q["lower"].get<double>()) << q.dump();
+    EXPECT_LE(q["max"].get<double>(), q["upper"].get<double>()) << q.dump();
+  }
+  EXPECT_GE(ranges[1]["min"].get<double>(), -10.0);
+  EXPECT_LE(ranges[1]["max"].get<double>(), 10.0);
+}
+
 // On 6/24 the turn to 45 deg holds beta at its limit (issue 18: without the beta
 // constraint the 12/48 optimum rode to 10.01 deg, into TM-4302's clamp): at every path
 // point beta stays inside the file's [-9.9, 9.9] deg, to the solver's feasibility
@@ -332,48 +355,7 @@ TEST(Solve, TurnTo45DegHoldsBetaAtTheDatabaseEdgeAtEveryPathPoint) {
   // The constraint is pressed against (without it beta reaches 10.13 deg here,
   // docs/aero-range.md; measured with it: 9.8984): the test exercises it.
   EXPECT_GT(*std::max_element(beta.begin(), beta.end()), 9.9 - 1e-2);
-  const std::string report = dir + "/verify.json";
-  const int code = RunTtc("verify " + dir + "/out/solution.json --problem " +
-                          problem_file + " --json > " + report);
-  ASSERT_TRUE(code == 0 || code == 3) << code;
-  const nlohmann::json r = ReadJson(report);
-  for (const auto& f : r["failed"]) EXPECT_NE(f, "model validity range") << r.dump(1);
-  const nlohmann::json& ranges = r["model_range"]["per_quantity"];
-  ASSERT_EQ(ranges.size(), 2u);
-  EXPECT_EQ(ranges[1]["quantity"], "beta_deg");
-  EXPECT_EQ(ranges[1]["largest_excursion"].get<double>(), 0.0) << ranges[1].dump();
-  EXPECT_GE(ranges[1]["min"].get<double>(), -10.0);
-  EXPECT_LE(ranges[1]["max"].get<double>(), 10.0);
-}
-
-// On 3/12 the turn to 45 deg stays inside TM-4302's data range at every one of
-// `ttc verify`'s dense check points, which therefore passes its model range check.
-// (Here the optimum keeps |beta| below 9 deg; on 6/24 and 8/32, where beta's
-// constraint is active, the interpolants between path points go 0.05 and 0.02 deg past
-// 10 deg, and verify says so: docs/aero-range.md.)
-TEST(Solve, TurnTo45DegStaysInsideTheAeroDatabaseAtEveryDensePoint) {
-  const std::string dir = FreshDir("heading_45_3_12");
-  const std::string problem_file = Heading45Problem(dir);
-  ASSERT_EQ(RunTtc("solve " + problem_file + " --segments 3 --ratio 4 --quiet --out " +
-                   dir + "/out"),
-            0);
-  const std::string report = dir + "/verify.json";
-  const int code = RunTtc("verify " + dir + "/out/solution.json --problem " +
-                          problem_file + " --json > " + report);
-  ASSERT_TRUE(code == 0 || code == 3) << code;
-  const nlohmann::json r = ReadJson(report);
-  for (const auto& f : r["failed"]) EXPECT_NE(f, "model validity range") << r.dump(1);
-  const nlohmann::json& ranges = r["model_range"]["per_quantity"];
-  ASSERT_EQ(ranges.size(), 2u);
-  EXPECT_EQ(ranges[1]["quantity"], "beta_deg");
-  EXPECT_EQ(r["model_range"]["points"].get<int>(), 20 * 12 + 1);
-  for (const auto& q : ranges) {
-    EXPECT_EQ(q["largest_excursion"].get<double>(), 0.0) << q.dump();
-    EXPECT_GE(q["min"].get<double>(), q["lower"].get<double>()) << q.dump();
-    EXPECT_LE(q["max"].get<double>(), q["upper"].get<double>()) << q.dump();
-  }
-  EXPECT_GE(ranges[1]["min"].get<double>(), -10.0);
-  EXPECT_LE(ranges[1]["max"].get<double>(), 10.0);
+  ExpectInsideTheAeroDatabase(dir, problem_file, 24);
 }
 
 // Refinement from the problem file's mesh section, with a budget of two passes that a
