@@ -57,6 +57,7 @@ add_library(ttc_core STATIC
   src/transcription/mesh_bisection.cc
   src/check/jacobian_structure.cc
   src/check/normal_equations.cc
+  src/check/smoothness.cc
   src/check/verify.cc
   src/io/atomic_file.cc
   src/io/solution_file.cc

@@ -15,6 +15,7 @@
 
 #include <ceres/ceres.h>
 
+#include <utility>
 #include <vector>
 
 #include "residuals/block_table.h"
@@ -255,6 +256,54 @@ class ObjectiveBoundCost : public ceres::CostFunction {
   int block_size_, component_;
   const double* target_;
   double scale_;
+};
+
+// Smoothness of one quantity sequence (a group's states over its nodes, or the controls
+// over their control points) at three consecutive points a, b, c:
+//   r_k = w * (c_a x_a[k] + c_b x_b[k] + c_c x_c[k]) / scale_k,
+//   c_a = 2 h_bc / (h_ab + h_bc), c_b = -2, c_c = 2 h_ab / (h_ab + h_bc),
+// the second divided difference times h_ab h_bc (x_a - 2 x_b + x_c on equal spacing),
+// so r is dimensionless and independent of T. The weight w is read through a pointer:
+// it can be changed between solves (0 switches the block off) without rebuilding.
+struct SecondDifferenceCost {
+  struct Component {
+    int index;     // in the parameter block
+    double scale;  // characteristic size of the quantity
+  };
+  SecondDifferenceCost(std::vector<Component> components, double h_ab, double h_bc,
+                       const double* weight)
+      : components_(std::move(components)),
+        c_a_(2 * h_bc / (h_ab + h_bc)),
+        c_c_(2 * h_ab / (h_ab + h_bc)),
+        weight_(weight) {}
+
+  template <typename T>
+  bool operator()(T const* const* x, T* residuals) const {
+    for (size_t k = 0; k < components_.size(); ++k) {
+      const int i = components_[k].index;
+      residuals[k] = (*weight_) * (c_a_ * x[0][i] - 2.0 * x[1][i] + c_c_ * x[2][i]) /
+                     components_[k].scale;
+    }
+    return true;
+  }
+
+  // `tau_a`, `tau_b`, `tau_c`: the three points' normalized times (increasing).
+  static ceres::CostFunction* Create(int block_size, std::vector<Component> components,
+                                     double tau_a, double tau_b, double tau_c,
+                                     const double* weight) {
+    const int num_residuals = static_cast<int>(components.size());
+    auto* cost = new ceres::DynamicAutoDiffCostFunction<SecondDifferenceCost, 16>(
+        new SecondDifferenceCost(std::move(components), tau_b - tau_a, tau_c - tau_b,
+                                 weight));
+    for (int b = 0; b < 3; ++b) cost->AddParameterBlock(block_size);
+    cost->SetNumResiduals(num_residuals);
+    return cost;
+  }
+
+ private:
+  std::vector<Component> components_;
+  double c_a_, c_c_;
+  const double* weight_;
 };
 
 }  // namespace ttc

@@ -1,5 +1,6 @@
 // Every residual type's autodiff Jacobian against numeric differentiation
-// (ceres::GradientChecker), for the HL-20 problem in both schemes, at random points.
+// (ceres::GradientChecker), for the HL-20 problem in both schemes, at random points; and
+// the smoothing blocks' second-difference coefficients on unequal spacing.
 #include "residuals/collocation_residuals.h"
 
 #include <gtest/gtest.h>
@@ -29,7 +30,12 @@ std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed) {
   hl20::FillGuess(hl20::Hl20Guess{}, s->layout.get());
   ApplyBoundaryConditions(s->problem.spec(), s->layout.get());
   PerturbByScales(s->problem.spec(), seed, s->layout.get());
-  s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), {});
+  // The smoothing blocks too, at a weight of order one so that their entries are not
+  // lost against the others'.
+  static const double kSmoothingWeight = 0.7;
+  TranscriptionOptions options;
+  options.smoothing_weight = &kSmoothingWeight;
+  s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), options);
   return s;
 }
 
@@ -76,7 +82,7 @@ void CheckAllKinds(const Scheme& scheme) {
                              << results.error_log;
       ++checked[label.kind];
     }
-    for (const char* kind : {"defect", "path", "terminal", "bound"}) {
+    for (const char* kind : {"defect", "path", "terminal", "bound", "smoothing"}) {
       EXPECT_GT(checked[kind], 0) << kind;
     }
   }
@@ -92,6 +98,28 @@ TEST(CollocationResiduals, GradientsUnequalSegments) {
                        {3, 8},
                        {SegmentEdges{32, {0, 8, 16, 32}},
                         SegmentEdges{32, {0, 2, 4, 8, 12, 16, 20, 24, 32}}}});
+}
+
+// r = w (c_a x_a - 2 x_b + c_c x_c) / scale: zero on any straight line (whatever the
+// spacing), w (x_a - 2 x_b + x_c) / scale on equal spacing.
+TEST(CollocationResiduals, SecondDifferenceVanishesOnLinesAndScales) {
+  const double weight = 0.5;
+  std::unique_ptr<ceres::CostFunction> cost(SecondDifferenceCost::Create(
+      2, {{0, 2.0}, {1, 1.0}}, 0.1, 0.3, 0.8, &weight));
+  // Component 0 linear in tau (slope 3), component 1 a parabola tau^2.
+  double a[] = {0.3, 0.01}, b[] = {0.9, 0.09}, c[] = {2.4, 0.64};
+  const double* blocks[] = {a, b, c};
+  double r[2];
+  ASSERT_TRUE(cost->Evaluate(blocks, r, nullptr));
+  EXPECT_NEAR(r[0], 0.0, 1e-15);
+  // h_ab h_bc x'' = 0.2 x 0.5 x 2 for x = tau^2.
+  EXPECT_NEAR(r[1], weight * 0.2 * 0.5 * 2.0, 1e-14);
+  std::unique_ptr<ceres::CostFunction> equal(
+      SecondDifferenceCost::Create(1, {{0, 4.0}}, 0.0, 0.5, 1.0, &weight));
+  double x0[] = {1.0}, x1[] = {-1.0}, x2[] = {1.0};
+  const double* alternating[] = {x0, x1, x2};
+  ASSERT_TRUE(equal->Evaluate(alternating, r, nullptr));
+  EXPECT_DOUBLE_EQ(r[0], weight * 4.0 / 4.0);
 }
 
 TEST(CollocationResiduals, HingeIsZeroInsideAndSignedOutside) {

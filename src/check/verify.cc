@@ -230,6 +230,7 @@ nlohmann::json ToJson(const VerifyReport& report) {
             {"worst", violation(report.dense_path.worst)},
             {"per_constraint", per_constraint}}},
           {"local_error", ToJson(report.local_error)},
+          {"total_variation", ToJson(report.variation)},
           {"model_range",
            {{"what",
              "quantities the problem's model is valid for only inside a range, at the "
@@ -276,6 +277,7 @@ std::string Describe(const VerifyReport& report) {
          " s, finest segment " + std::to_string(v.segment) + "\n";
   }
   s += Describe(report.local_error);
+  s += Describe(report.variation);
   const ModelRangeReport& m = report.model_range;
   if (!m.per_quantity.empty()) {
     s += "model validity range (at the " + std::to_string(m.points) +

@@ -12,7 +12,9 @@
 //  - a local error estimate per segment of every group (EstimateLocalError).
 //  - on the same dense grid, the quantities the problem declares its model valid for
 //    (ProblemSpec::model_validity, e.g. an aerodynamic database's alpha and beta
-//    range): the largest excursion outside each range.
+//    range): the largest excursion outside each range;
+//  - the total variation of every state over its nodes and every control over its
+//    control points (src/check/smoothness.h), a measure of chatter.
 #ifndef TTC_SRC_CHECK_VERIFY_H_
 #define TTC_SRC_CHECK_VERIFY_H_
 
@@ -25,6 +27,7 @@
 #include <utility>
 #include <vector>
 
+#include "src/check/smoothness.h"
 #include "src/solve/feasibility.h"
 #include "src/transcription/collocation_weights.h"
 #include "src/transcription/cross_grid_map.h"
@@ -195,6 +198,9 @@ struct VerifyReport {
   DensePathReport dense_path;
   LocalErrorReport local_error;
   ModelRangeReport model_range;
+  // How much each state and control chatters (src/check/smoothness.h); reported, not a
+  // check with a tolerance.
+  std::vector<QuantityVariation> variation;
   // Names of the checks that are not within their tolerance.
   std::vector<std::string> Failures() const;
   bool ok() const { return Failures().empty(); }

@@ -486,6 +486,7 @@ VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
   report.dense_path = CheckDensePath(problem, map, *layout, options.points_per_segment);
   report.local_error = EstimateLocalError(problem, map, *layout, options);
   report.model_range = CheckModelRange(problem, map, *layout, options.points_per_segment);
+  report.variation = TotalVariations(problem.spec(), *layout);
   return report;
 }
 

@@ -42,7 +42,11 @@ struct SolveOptions {
   double time_limit = 0;                         // s, 0: none
   double mesh_tolerance = 0;                     // > 0: refine to it (overrides the file)
   bool fixed_mesh = false;                       // solve exactly the mesh given
+  double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
 };
+
+// The smoothing stage's weight when --smooth is not given (docs/smoothing.md).
+constexpr double kDefaultSmoothingWeight = 0;
 
 // The scheme to solve: the problem file's (or the warm start's), with the command
 // line's overrides.
@@ -101,6 +105,8 @@ int Run(const SolveOptions& o) {
     setup.refine_mesh = true;
     setup.mesh.tolerance = o.mesh_tolerance;
   }
+  if (o.smooth > 0 && o.solver == "ipopt")
+    throw std::invalid_argument("--smooth is a stage of the ceres homotopy, not of ipopt");
   if (setup.refine_mesh && o.solver == "ipopt")
     throw std::invalid_argument("--solver ipopt solves one mesh: add --fixed-mesh");
   if (from.warm_start != nullptr) {
@@ -118,6 +124,9 @@ int Run(const SolveOptions& o) {
   HomotopySettings settings;
   settings.ceres_reports = o.ceres_reports;
   if (o.max_steps > 0) settings.max_steps = o.max_steps;
+  const double smoothing_weight =
+      o.solver == "ipopt" ? 0 : (o.smooth >= 0 ? o.smooth : kDefaultSmoothingWeight);
+  settings.smoothing_weight = smoothing_weight;
   // A time limit ends the solve like a signal does, the point reached saved, but exits 3.
   bool timed_out = false;
   settings.stop_requested = [&timed_out, &o, start] {
@@ -139,10 +148,12 @@ int Run(const SolveOptions& o) {
   }
   auto progress = [&](const HomotopyStep& s) {
     if (o.quiet) return;
-    std::fprintf(stderr, "%4d %-11s %10.4f %10.3e %11.3e %11.3e %6d %8.2f %.4f %s\n",
+    std::fprintf(stderr, "%4d %-11s %10.4f %10.3e %11.3e %11.3e %6d %8.2f %.4f %s",
                  s.step, s.stage.c_str(), s.target, s.cost, s.max_scaled_defect,
                  s.max_path_violation, s.iterations, s.seconds, s.objective,
                  s.feasible ? "feasible" : "not feasible");
+    if (s.smoothing_cost > 0) std::fprintf(stderr, " (smoothing cost %.3e)", s.smoothing_cost);
+    std::fprintf(stderr, "\n");
   };
   hl20::Hl20Solution solved;
   MeshOutcome mesh;
@@ -218,6 +229,16 @@ int Run(const SolveOptions& o) {
       SolutionJson(spec, solved_scheme, *layout, setup.problem.vehicle().rate_damping,
                    "touchdown_velocity", status, size);
   solution["model"]["aero"] = setup.problem.vehicle().AeroModelName();
+  if (smoothing_weight > 0) {
+    solution["smoothing"] = {
+        {"what",
+         "after the bracket, with the objective bound held: constraint residuals + "
+         "weight^2 x squared scaled second differences of every state over its nodes "
+         "and every control over its control points, then polished to feasibility "
+         "(docs/smoothing.md)"},
+        {"weight", smoothing_weight},
+        {"applied", result.smoothed}};
+  }
   if (setup.refine_mesh && !mesh.history.empty()) {
     solution["mesh"] = MeshSectionJson(mesh);
     solution["accuracy"] = AccuracySectionJson(mesh.local_error, mesh.tolerance);
@@ -298,6 +319,11 @@ void RegisterSolveCommand(CLI::App& app) {
                   "error is at most this fraction of each state's scale (overrides the "
                   "problem file's mesh.tolerance)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--smooth", options->smooth,
+                  "weight of the smoothing stage after the homotopy (docs/smoothing.md): "
+                  "selects a smooth point among the feasible ones with V(tf) held; 0 "
+                  "turns it off")
+      ->check(CLI::Range(0.0, 1e3));
   cmd->add_flag("--fixed-mesh", options->fixed_mesh,
                 "solve exactly the mesh given (the scheme's, or the warm start's), "
                 "without refinement");

@@ -324,7 +324,7 @@ SolutionData ParseSolution(const json& document) {
     s.mesh_tolerance = mesh.Number("tolerance");
     if (!(s.mesh_tolerance > 0)) throw SolutionFileError("mesh.tolerance", "must be positive");
   }
-  for (const char* section : {"accuracy", "multipliers", "optimality"}) {
+  for (const char* section : {"accuracy", "multipliers", "optimality", "smoothing"}) {
     if (root.Has(section)) root.Object(section);  // an object, not read further
   }
   root.Finish();

@@ -8,6 +8,10 @@ FeasibilityReport CheckFeasibility(const Transcription& t) {
   for (const ResidualLabel& label : t.residuals) {
     std::vector<double> r(label.rows.size());
     t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
+    if (label.kind == "smoothing") {
+      for (double value : r) report.smoothing_cost += 0.5 * value * value;
+      continue;
+    }
     for (size_t k = 0; k < r.size(); ++k) {
       const double scaled = std::abs(r[k]);
       report.cost += 0.5 * r[k] * r[k];
@@ -36,6 +40,7 @@ FeasibleStopCallback::FeasibleStopCallback(const Transcription& t,
       defect_tolerance_(defect_tolerance),
       violation_tolerance_(violation_tolerance) {
   for (const ResidualLabel& label : t.residuals) {
+    if (label.kind == "smoothing") continue;  // not a constraint: no tolerance
     for (double row_scale : label.row_scales) {
       const double tolerance =
           label.kind == "defect" ? defect_tolerance : violation_tolerance / row_scale;
@@ -47,6 +52,8 @@ FeasibleStopCallback::FeasibleStopCallback(const Transcription& t,
 ceres::CallbackReturnType FeasibleStopCallback::operator()(
     const ceres::IterationSummary& summary) {
   // Checking every block costs about one residual evaluation: only near feasibility.
+  // (With smoothing blocks switched on the solver's cost includes them, and this stops
+  // only once their share is small too; a smoothing stage does not use this callback.)
   if (summary.cost > cost_threshold_) return ceres::SOLVER_CONTINUE;
   const FeasibilityReport r = CheckFeasibility(t_);
   return r.feasible_under_bound(defect_tolerance_, violation_tolerance_)

@@ -22,8 +22,9 @@ struct FeasibilityReport {
   Worst terminal;         // own units (m/s)
   Worst bound;            // own units (m, rad, m/s, ...)
   Worst objective_bound;  // homotopy target, own units
-  double max_scaled_residual = 0;
-  double cost = 0;
+  double max_scaled_residual = 0;  // constraint rows only
+  double cost = 0;                 // 0.5 sum of squares of the constraint rows
+  double smoothing_cost = 0;       // the same of the "smoothing" rows (not constraints)
   bool feasible(double defect_tolerance, double violation_tolerance) const {
     return defect.value <= defect_tolerance && path.value <= violation_tolerance &&
            terminal.value <= violation_tolerance && bound.value <= violation_tolerance;

@@ -44,6 +44,18 @@ struct HomotopySettings {
   // A step stops once feasible at this fraction of those tolerances: the margin keeps the
   // point feasible when it is restored and re-checked.
   double stop_margin = 0.1;
+  // Smoothing stage after the bracket (docs/smoothing.md): with the objective bound held
+  // at the value reached, minimize the constraint residuals plus w^2 x the squared
+  // scaled second differences of every state over its group's nodes and every control
+  // over its control points (TranscriptionOptions::smoothing_weight), for
+  // w = smoothing_weight, then times smoothing_reduction, smoothing_stages times (each
+  // to Ceres' convergence or smoothing_iterations); then without the smoothing, polish
+  // back to feasibility under the same bound. The result keeps the smoothed point only
+  // if that polish is feasible. Weight 0: no stage.
+  double smoothing_weight = 0;
+  int smoothing_stages = 3;
+  double smoothing_reduction = 0.1;
+  int smoothing_iterations = 100;
   // Polled every solver iteration; true ends the solve there (the parameters hold its
   // best iterate) and the homotopy after it, which returns the last feasible point
   // (or, in the feasibility stage, that best iterate).
@@ -52,9 +64,11 @@ struct HomotopySettings {
 
 struct HomotopyStep {
   int step = 0;
-  std::string stage;  // "feasibility", "seeded", "bound" or "polish"
+  // "feasibility", "seeded", "bound", "polish", "smooth <weight>" or "smooth-polish"
+  std::string stage;
   double target = 0;  // objective upper bound (inf in the first stage)
   double cost = 0, max_scaled_defect = 0, max_path_violation = 0;
+  double smoothing_cost = 0;  // FeasibilityReport::smoothing_cost (0 when off)
   int iterations = 0;
   double seconds = 0;
   bool feasible = false;
@@ -69,6 +83,8 @@ struct HomotopyResult {
   double objective = 0;
   double lower_bracket = -std::numeric_limits<double>::infinity();
   int solver_iterations = 0;
+  // The smoothing stage ran, and its polished point was feasible and is the result.
+  bool smoothed = false;
   std::vector<HomotopyStep> steps;
   FeasibilityReport report;
   std::string message;
@@ -141,7 +157,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   const int n = layout->num_parameters();
   std::vector<double> best(values, values + n);
 
-  auto solve = [&](const std::string& stage, int max_iterations) {
+  auto solve_on = [&](const Transcription& t, const std::string& stage,
+                      int max_iterations) {
     const auto start = std::chrono::steady_clock::now();
     const bool first_stage = stage == "feasibility" || stage == "seeded";
     SolverSettings s = first_stage ? settings.solver : settings.step_solver;
@@ -151,7 +168,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     internal::StopRule stop(t, settings.stop_margin * settings.defect_tolerance,
                             settings.stop_margin * settings.violation_tolerance, 100);
     o.callbacks.push_back(&stop_request);
-    o.callbacks.push_back(&stop);
+    // The smoothing stage starts feasible: it runs to Ceres' own convergence tests.
+    if (stage.rfind("smooth ", 0) != 0) o.callbacks.push_back(&stop);
     o.update_state_every_iteration = true;
     ceres::Solver::Summary summary;
     ceres::Solve(o, t.problem.get(), &summary);
@@ -167,6 +185,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const FeasibilityReport r = CheckFeasibility(t);
     step.cost = r.cost;
+    step.smoothing_cost = r.smoothing_cost;
     step.max_scaled_defect = r.defect.value;
     step.max_path_violation = r.path.value;
     step.feasible =
@@ -176,6 +195,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     result.steps.push_back(step);
     if (progress) progress(step);
     return step;
+  };
+  auto solve = [&](const std::string& stage, int max_iterations) {
+    return solve_on(t, stage, max_iterations);
   };
 
   HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
@@ -231,6 +253,37 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   }
   std::copy(best.begin(), best.end(), values);
   target = hi + settings.violation_tolerance;  // the bound the returned point satisfies
+  std::string smoothing_note;
+  if (settings.smoothing_weight > 0 && settings.smoothing_stages > 0 &&
+      !result.interrupted) {
+    // Its own transcription: the homotopy's problem (and so its path) is the same with
+    // or without the stage. The same layout, the same bound `target`.
+    double weight = settings.smoothing_weight;
+    TranscriptionOptions smoothing_options = options;
+    smoothing_options.smoothing_weight = &weight;
+    const Transcription smoothing =
+        BuildTranscription(problem, map, layout, smoothing_options);
+    for (int k = 0; k < settings.smoothing_stages && !result.interrupted; ++k) {
+      char stage[40];
+      std::snprintf(stage, sizeof stage, "smooth %g", weight);
+      solve_on(smoothing, stage, settings.smoothing_iterations);
+      weight *= settings.smoothing_reduction;
+    }
+    if (!result.interrupted) {
+      const HomotopyStep polished = solve("smooth-polish", settings.step_iterations);
+      if (polished.feasible && !result.interrupted) {
+        result.smoothed = true;
+        best.assign(values, values + n);
+        hi = std::min(hi, polished.objective);
+      } else if (!result.interrupted) {
+        smoothing_note =
+            "; smoothed point not feasible after its polish, unsmoothed point kept";
+      }
+    }
+    if (result.interrupted) smoothing_note = "; smoothing interrupted, unsmoothed point kept";
+    std::copy(best.begin(), best.end(), values);
+    target = hi + settings.violation_tolerance;
+  }
   result.report = CheckFeasibility(t);
   result.feasible =
       result.report.feasible(settings.defect_tolerance, settings.violation_tolerance);
@@ -253,6 +306,12 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                   spec.state(spec.objective_state).name.c_str(), settings.bracket);
   }
   result.message = buffer;
+  if (result.smoothed) {
+    std::snprintf(buffer, sizeof buffer, "; smoothed (weight %g) with the bound held",
+                  settings.smoothing_weight);
+    result.message += buffer;
+  }
+  result.message += smoothing_note;
   if (!started_from.empty()) {
     result.message +=
         "; first stage stalled from the guess, restarted from " + started_from;

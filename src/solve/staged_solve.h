@@ -97,6 +97,7 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
       HomotopySettings s = settings;
       s.max_steps = 1;
       s.fallback_start = nullptr;
+      s.smoothing_weight = 0;  // a seed's first stage: nothing to smooth yet
       return s;
     }();
     settings.fallback_start = [&p, first_stage_only, segments,

@@ -33,11 +33,16 @@ struct TranscriptionOptions {
   // scale for the problem's objective state k (ProblemSpec::objective_state); the target
   // can be changed between solves without rebuilding.
   const double* objective_upper_bound = nullptr;
+  // When set, adds the smoothing blocks (kind "smoothing", SecondDifferenceCost): the
+  // scaled second difference of every state of each group over its nodes and of every
+  // control over its control points, times *smoothing_weight (changeable between solves;
+  // 0 turns them off). Not constraints: CheckFeasibility leaves them out.
+  const double* smoothing_weight = nullptr;
 };
 
 // What one residual block is, for reports and Jacobian row labels.
 struct ResidualLabel {
-  std::string kind;   // defect, path, terminal, bound
+  std::string kind;   // defect, path, terminal, bound, objective_bound, smoothing
   std::string group;  // state group (defect, bound of states), "controls", "T" or ""
   int index = 0;      // segment, path point or node/control point
   std::vector<std::string> rows;   // one name per residual

@@ -2,6 +2,7 @@
 #ifndef TTC_SRC_TRANSCRIPTION_TRANSCRIPTION_IMPL_H_
 #define TTC_SRC_TRANSCRIPTION_TRANSCRIPTION_IMPL_H_
 
+#include <functional>
 #include <set>
 
 namespace ttc {
@@ -180,6 +181,39 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
                                options.objective_upper_bound, spec.objective_bound_scale),
         nullptr, layout->state(group, node));
     t.residuals.push_back(label);
+  }
+  // Smoothing: second differences over consecutive nodes of each group and consecutive
+  // control points, labelled by the middle point.
+  if (options.smoothing_weight != nullptr) {
+    auto add_smoothing = [&](const std::string& group, const std::vector<double>& tau,
+                             const std::vector<NamedQuantity>& quantities,
+                             const std::function<double*(int)>& block) {
+      std::vector<SecondDifferenceCost::Component> components;
+      std::vector<std::string> names;
+      std::vector<double> scales;
+      for (int k = 0; k < static_cast<int>(quantities.size()); ++k) {
+        components.push_back({k, quantities[k].scale});
+        names.push_back(quantities[k].name + "''");
+        scales.push_back(quantities[k].scale);
+      }
+      const int block_size = static_cast<int>(quantities.size());
+      for (int n = 1; n + 1 < static_cast<int>(tau.size()); ++n) {
+        ResidualLabel label{"smoothing", group, n, names, scales, nullptr};
+        label.id = p.AddResidualBlock(
+            SecondDifferenceCost::Create(block_size, components, tau[n - 1], tau[n],
+                                         tau[n + 1], options.smoothing_weight),
+            nullptr, block(n - 1), block(n), block(n + 1));
+        t.residuals.push_back(label);
+      }
+    };
+    for (int g = 0; g < layout->num_groups(); ++g) {
+      add_smoothing(spec.groups[g].name, layout->grid(g).node_tau, spec.groups[g].states,
+                    [layout, g](int n) { return layout->state(g, n); });
+    }
+    if (layout->num_controls() > 0) {
+      add_smoothing("controls", layout->control_grid().control_tau, spec.controls,
+                    [layout](int n) { return layout->control(n); });
+    }
   }
   return t;
 }

@@ -1,0 +1,135 @@
+// The homotopy's smoothing stage (HomotopySettings::smoothing_weight) on a problem with
+// a whole family of feasible optima: it picks the smooth member, still feasible, with
+// the objective bound held.
+#include "src/solve/homotopy.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <iostream>
+
+#include "src/check/smoothness.h"
+#include "src/transcription/scheme.h"
+
+namespace ttc {
+namespace {
+
+// Double integrator x'' = u on [0, 1], x(0) = v(0) = 0, v(1) = 0, x(1) >= 1, minimize
+// x(1): every u with integral 0 and first moment -1 is optimal (x(1) = 1). Among them
+// the one with the smallest second differences of u is the linear u = 6 - 12 t
+// (x = 3t^2 - 2t^3), the one the smoothing stage should approach.
+class DoubleIntegrator {
+ public:
+  DoubleIntegrator() {
+    spec_.name = "double integrator";
+    spec_.groups = {{"motion", {{"x", {-10, 10}, 1.0}, {"v", {-10, 10}, 1.0}}}};
+    spec_.controls = {{"u", {-20, 20}, 1.0}};
+    spec_.terminal_constraints = {{"x_end", {1.0, kUnbounded}, 1.0}};
+    spec_.initial_conditions = {{0, 0.0}, {1, 0.0}};
+    spec_.final_conditions = {{1, 0.0}};
+    spec_.final_time = {"T", {1.0, 1.0}, 1.0};
+    spec_.objective_state = 0;
+  }
+  const ProblemSpec& spec() const { return spec_; }
+  template <typename T>
+  void Rates(const T* x, const T* u, const T&, T* xdot) const {
+    xdot[0] = x[1];
+    xdot[1] = u[0];
+  }
+  template <typename T>
+  void PathConstraints(const T*, const T*, const T&, T*) const {}
+  template <typename T>
+  void TerminalConstraints(const T* x, T* g) const {
+    g[0] = x[0];
+  }
+
+ private:
+  ProblemSpec spec_;
+};
+
+double SmoothControl(double t) { return 6 - 12 * t; }
+
+// The smooth optimum's states, and its control with a chatter of `amplitude` that
+// alternates at the control points: far from feasible, and a feasible point near it
+// chatters too.
+void FillChatteringGuess(double amplitude, VariableLayout* layout) {
+  *layout->final_time() = 1.0;
+  for (int n = 0; n < layout->grid(0).num_nodes(); ++n) {
+    const double t = layout->grid(0).node_tau[n];
+    layout->state(0, n)[0] = 3 * t * t - 2 * t * t * t;
+    layout->state(0, n)[1] = 6 * t - 6 * t * t;
+  }
+  for (int p = 0; p < layout->num_control_points(); ++p) {
+    const double t = layout->control_grid().control_tau[p];
+    layout->control(p)[0] = SmoothControl(t) + (p % 2 == 0 ? amplitude : -amplitude);
+  }
+}
+
+struct Run {
+  HomotopyResult result;
+  double control_variation = 0;
+  double worst_from_linear = 0;  // max |u - (6 - 12 t)| over the control points
+};
+
+Run Solve(double smoothing_weight) {
+  const DoubleIntegrator problem;
+  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  FillChatteringGuess(3.0, layout.get());
+  ApplyBoundaryConditions(problem.spec(), layout.get());
+  HomotopySettings settings;
+  settings.smoothing_weight = smoothing_weight;
+  Run run;
+  run.result = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  for (const QuantityVariation& v : TotalVariations(problem.spec(), *layout)) {
+    if (v.name == "u") run.control_variation = v.total;
+  }
+  for (int p = 0; p < layout->num_control_points(); ++p) {
+    const double t = layout->control_grid().control_tau[p];
+    run.worst_from_linear =
+        std::max(run.worst_from_linear, std::abs(layout->control(p)[0] - SmoothControl(t)));
+  }
+  // Feasible by a transcription built afresh, not only by the homotopy's own report.
+  double bound = run.result.objective + settings.violation_tolerance;
+  TranscriptionOptions options;
+  options.objective_upper_bound = &bound;
+  const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
+  EXPECT_TRUE(CheckFeasibility(t).feasible_under_bound(settings.defect_tolerance,
+                                                       settings.violation_tolerance));
+  std::cout << "weight " << smoothing_weight << ": " << run.result.message
+            << "\n  x(1) " << run.result.objective << ", total variation of u "
+            << run.control_variation << ", largest |u - (6 - 12 t)| "
+            << run.worst_from_linear << "\n";
+  return run;
+}
+
+TEST(Homotopy, SmoothingPicksTheSmoothOptimumAndStaysFeasible) {
+  const Run plain = Solve(0.0);
+  const Run smooth = Solve(1e-2);
+  ASSERT_TRUE(plain.result.feasible) << plain.result.message;
+  ASSERT_TRUE(smooth.result.feasible) << smooth.result.message;
+  EXPECT_FALSE(plain.result.smoothed);
+  EXPECT_TRUE(smooth.result.smoothed) << smooth.result.message;
+  EXPECT_NE(smooth.result.message.find("smoothed (weight 0.01)"), std::string::npos);
+  // Both at the optimum x(1) = 1; the smoothing stage held the bound it started from.
+  EXPECT_NEAR(plain.result.objective, 1.0, 0.1);
+  EXPECT_LE(smooth.result.objective, plain.result.objective + 1e-6);
+  // Without the stage the feasible point keeps the guess's chatter; with it the control
+  // is the linear one: total variation 12 (6 down to -6), not more.
+  EXPECT_GT(plain.control_variation, 30.0);
+  EXPECT_GT(plain.worst_from_linear, 1.0);
+  EXPECT_LT(smooth.control_variation, 12.5);
+  EXPECT_LT(smooth.worst_from_linear, 0.2);
+  // The smoothing steps (weights 0.01, 0.001, 1e-4) and the polish are recorded after
+  // the homotopy's.
+  const std::vector<HomotopyStep>& steps = smooth.result.steps;
+  ASSERT_GE(steps.size(), 5u);
+  EXPECT_EQ(steps[steps.size() - 4].stage, "smooth 0.01");
+  EXPECT_EQ(steps[steps.size() - 2].stage, "smooth 0.0001");
+  EXPECT_GT(steps[steps.size() - 4].smoothing_cost, 0.0);
+  EXPECT_EQ(steps.back().stage, "smooth-polish");
+  EXPECT_EQ(steps.back().smoothing_cost, 0.0);
+}
+
+}  // namespace
+}  // namespace ttc
