@@ -65,13 +65,13 @@ void FillChatteringGuess(double amplitude, VariableLayout* layout) {
   }
 }
 
-struct Run {
+struct SmoothingRun {
   HomotopyResult result;
   double control_variation = 0;
   double worst_from_linear = 0;  // max |u - (6 - 12 t)| over the control points
 };
 
-Run Solve(double smoothing_weight) {
+SmoothingRun Solve(double smoothing_weight) {
   const DoubleIntegrator problem;
   auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
   auto map = MakeCrossGridMap(*layout);
@@ -79,7 +79,7 @@ Run Solve(double smoothing_weight) {
   ApplyBoundaryConditions(problem.spec(), layout.get());
   HomotopySettings settings;
   settings.smoothing_weight = smoothing_weight;
-  Run run;
+  SmoothingRun run;
   run.result = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
   for (const QuantityVariation& v : TotalVariations(problem.spec(), *layout)) {
     if (v.name == "u") run.control_variation = v.total;
@@ -104,8 +104,8 @@ Run Solve(double smoothing_weight) {
 }
 
 TEST(Homotopy, SmoothingPicksTheSmoothOptimumAndStaysFeasible) {
-  const Run plain = Solve(0.0);
-  const Run smooth = Solve(1e-2);
+  const SmoothingRun plain = Solve(0.0);
+  const SmoothingRun smooth = Solve(1e-2);
   ASSERT_TRUE(plain.result.feasible) << plain.result.message;
   ASSERT_TRUE(smooth.result.feasible) << smooth.result.message;
   EXPECT_FALSE(plain.result.smoothed);

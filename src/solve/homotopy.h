@@ -48,14 +48,15 @@ struct HomotopySettings {
   // at the value reached, minimize the constraint residuals plus w^2 x the squared
   // scaled second differences of every state over its group's nodes and every control
   // over its control points (TranscriptionOptions::smoothing_weight), for
-  // w = smoothing_weight, then times smoothing_reduction, smoothing_stages times (each
-  // to Ceres' convergence or smoothing_iterations); then without the smoothing, polish
+  // w = smoothing_weight, then times smoothing_reduction down to smoothing_final_weight
+  // (each to Ceres' convergence or smoothing_iterations); then without the smoothing, polish
   // back to feasibility under the same bound. The result keeps the smoothed point only
   // if that polish is feasible. Weight 0: no stage.
   double smoothing_weight = 0;
-  int smoothing_stages = 3;
+  double smoothing_final_weight = 1e-4;  // the last stage's weight (at least one stage)
   double smoothing_reduction = 0.1;
   int smoothing_iterations = 100;
+  int smoothing_polish_iterations = 800;
   // Polled every solver iteration; true ends the solve there (the parameters hold its
   // best iterate) and the homotopy after it, which returns the last feasible point
   // (or, in the feasibility stage, that best iterate).
@@ -254,8 +255,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   std::copy(best.begin(), best.end(), values);
   target = hi + settings.violation_tolerance;  // the bound the returned point satisfies
   std::string smoothing_note;
-  if (settings.smoothing_weight > 0 && settings.smoothing_stages > 0 &&
-      !result.interrupted) {
+  if (settings.smoothing_weight > 0 && !result.interrupted) {
     // Its own transcription: the homotopy's problem (and so its path) is the same with
     // or without the stage. The same layout, the same bound `target`.
     double weight = settings.smoothing_weight;
@@ -263,21 +263,29 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     smoothing_options.smoothing_weight = &weight;
     const Transcription smoothing =
         BuildTranscription(problem, map, layout, smoothing_options);
-    for (int k = 0; k < settings.smoothing_stages && !result.interrupted; ++k) {
+    for (bool first = true; !result.interrupted; first = false) {
+      if (!first && weight < settings.smoothing_final_weight * (1 - 1e-9)) break;
       char stage[40];
       std::snprintf(stage, sizeof stage, "smooth %g", weight);
       solve_on(smoothing, stage, settings.smoothing_iterations);
       weight *= settings.smoothing_reduction;
     }
     if (!result.interrupted) {
-      const HomotopyStep polished = solve("smooth-polish", settings.step_iterations);
+      const HomotopyStep polished = solve("smooth-polish", settings.smoothing_polish_iterations);
       if (polished.feasible && !result.interrupted) {
         result.smoothed = true;
         best.assign(values, values + n);
         hi = std::min(hi, polished.objective);
       } else if (!result.interrupted) {
-        smoothing_note =
-            "; smoothed point not feasible after its polish, unsmoothed point kept";
+        const FeasibilityReport r = CheckFeasibility(t);
+        char worst[300];
+        std::snprintf(worst, sizeof worst,
+                      " (defect %.2e, path %.2e, terminal %.2e, bound %.2e at %s, "
+                      "objective bound %.2e)",
+                      r.defect.value, r.path.value, r.terminal.value, r.bound.value,
+                      r.bound.where.c_str(), r.objective_bound.value);
+        smoothing_note = "; smoothed point not feasible after its polish" +
+                         std::string(worst) + ", unsmoothed point kept";
       }
     }
     if (result.interrupted) smoothing_note = "; smoothing interrupted, unsmoothed point kept";
