@@ -104,8 +104,8 @@ TEST(CollocationResiduals, GradientsUnequalSegments) {
 // spacing), w (x_a - 2 x_b + x_c) / scale on equal spacing.
 TEST(CollocationResiduals, SecondDifferenceVanishesOnLinesAndScales) {
   const double weight = 0.5;
-  std::unique_ptr<ceres::CostFunction> cost(SecondDifferenceCost::Create(
-      2, {{0, 2.0}, {1, 1.0}}, 0.1, 0.3, 0.8, &weight));
+  std::unique_ptr<ceres::CostFunction> cost(
+      SecondDifferenceCost::Create(2, {{0, 2.0}, {1, 1.0}}, 0.1, 0.3, 0.8, &weight));
   // Component 0 linear in tau (slope 3), component 1 a parabola tau^2.
   double a[] = {0.3, 0.01}, b[] = {0.9, 0.09}, c[] = {2.4, 0.64};
   const double* blocks[] = {a, b, c};

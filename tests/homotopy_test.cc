@@ -86,8 +86,8 @@ SmoothingRun Solve(double smoothing_weight) {
   }
   for (int p = 0; p < layout->num_control_points(); ++p) {
     const double t = layout->control_grid().control_tau[p];
-    run.worst_from_linear =
-        std::max(run.worst_from_linear, std::abs(layout->control(p)[0] - SmoothControl(t)));
+    run.worst_from_linear = std::max(run.worst_from_linear,
+                                     std::abs(layout->control(p)[0] - SmoothControl(t)));
   }
   // Feasible by a transcription built afresh, not only by the homotopy's own report.
   double bound = run.result.objective + settings.violation_tolerance;
@@ -96,10 +96,9 @@ SmoothingRun Solve(double smoothing_weight) {
   const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
   EXPECT_TRUE(CheckFeasibility(t).feasible_under_bound(settings.defect_tolerance,
                                                        settings.violation_tolerance));
-  std::cout << "weight " << smoothing_weight << ": " << run.result.message
-            << "\n  x(1) " << run.result.objective << ", total variation of u "
-            << run.control_variation << ", largest |u - (6 - 12 t)| "
-            << run.worst_from_linear << "\n";
+  std::cout << "weight " << smoothing_weight << ": " << run.result.message << "\n  x(1) "
+            << run.result.objective << ", total variation of u " << run.control_variation
+            << ", largest |u - (6 - 12 t)| " << run.worst_from_linear << "\n";
   return run;
 }
 

@@ -15,12 +15,12 @@
 namespace ttc {
 
 struct QuantityVariation {
-  std::string group;   // state group name, or "controls"
-  std::string name;    // the state's or control's name
-  int points = 0;      // nodes or control points summed over
-  double total = 0;    // sum |x_{i+1} - x_i|, the quantity's own units
-  double scaled = 0;   // total / the quantity's scale
-  double net = 0;      // |x_last - x_first|: the variation of a monotone history
+  std::string group;  // state group name, or "controls"
+  std::string name;   // the state's or control's name
+  int points = 0;     // nodes or control points summed over
+  double total = 0;   // sum |x_{i+1} - x_i|, the quantity's own units
+  double scaled = 0;  // total / the quantity's scale
+  double net = 0;     // |x_last - x_first|: the variation of a monotone history
 };
 
 // Sum |x[i+1] - x[i]|.

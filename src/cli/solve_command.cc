@@ -99,14 +99,16 @@ int Run(const SolveOptions& o) {
   }
   setup.scheme = ChooseScheme(o, setup.scheme);
   if (o.fixed_mesh && o.mesh_tolerance > 0)
-    throw std::invalid_argument("--fixed-mesh and --mesh-tolerance contradict each other");
+    throw std::invalid_argument(
+        "--fixed-mesh and --mesh-tolerance contradict each other");
   if (o.fixed_mesh) setup.refine_mesh = false;
   if (o.mesh_tolerance > 0) {
     setup.refine_mesh = true;
     setup.mesh.tolerance = o.mesh_tolerance;
   }
   if (o.smooth > 0 && o.solver == "ipopt")
-    throw std::invalid_argument("--smooth is a stage of the ceres homotopy, not of ipopt");
+    throw std::invalid_argument(
+        "--smooth is a stage of the ceres homotopy, not of ipopt");
   if (setup.refine_mesh && o.solver == "ipopt")
     throw std::invalid_argument("--solver ipopt solves one mesh: add --fixed-mesh");
   if (from.warm_start != nullptr) {
@@ -152,7 +154,8 @@ int Run(const SolveOptions& o) {
                  s.step, s.stage.c_str(), s.target, s.cost, s.max_scaled_defect,
                  s.max_path_violation, s.iterations, s.seconds, s.objective,
                  s.feasible ? "feasible" : "not feasible");
-    if (s.smoothing_cost > 0) std::fprintf(stderr, " (smoothing cost %.3e)", s.smoothing_cost);
+    if (s.smoothing_cost > 0)
+      std::fprintf(stderr, " (smoothing cost %.3e)", s.smoothing_cost);
     std::fprintf(stderr, "\n");
   };
   hl20::Hl20Solution solved;

@@ -322,7 +322,8 @@ SolutionData ParseSolution(const json& document) {
   if (root.Has("mesh")) {
     ObjectReader mesh = root.Object("mesh");
     s.mesh_tolerance = mesh.Number("tolerance");
-    if (!(s.mesh_tolerance > 0)) throw SolutionFileError("mesh.tolerance", "must be positive");
+    if (!(s.mesh_tolerance > 0))
+      throw SolutionFileError("mesh.tolerance", "must be positive");
   }
   for (const char* section : {"accuracy", "multipliers", "optimality", "smoothing"}) {
     if (root.Has(section)) root.Object(section);  // an object, not read further

@@ -17,11 +17,11 @@ struct Worst {
 };
 
 struct FeasibilityReport {
-  Worst defect;           // scaled, residuals/collocation_residuals.h
-  Worst path;             // own units (rad, rad/s, 1)
-  Worst terminal;         // own units (m/s)
-  Worst bound;            // own units (m, rad, m/s, ...)
-  Worst objective_bound;  // homotopy target, own units
+  Worst defect;                    // scaled, residuals/collocation_residuals.h
+  Worst path;                      // own units (rad, rad/s, 1)
+  Worst terminal;                  // own units (m/s)
+  Worst bound;                     // own units (m, rad, m/s, ...)
+  Worst objective_bound;           // homotopy target, own units
   double max_scaled_residual = 0;  // constraint rows only
   double cost = 0;                 // 0.5 sum of squares of the constraint rows
   double smoothing_cost = 0;       // the same of the "smoothing" rows (not constraints)

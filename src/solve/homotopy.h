@@ -49,9 +49,9 @@ struct HomotopySettings {
   // scaled second differences of every state over its group's nodes and every control
   // over its control points (TranscriptionOptions::smoothing_weight), for
   // w = smoothing_weight, then times smoothing_reduction down to smoothing_final_weight
-  // (each to Ceres' convergence or smoothing_iterations); then without the smoothing, polish
-  // back to feasibility under the same bound. The result keeps the smoothed point only
-  // if that polish is feasible. Weight 0: no stage.
+  // (each to Ceres' convergence or smoothing_iterations); then without the smoothing,
+  // polish back to feasibility under the same bound. The result keeps the smoothed point
+  // only if that polish is feasible. Weight 0: no stage.
   double smoothing_weight = 0;
   double smoothing_final_weight = 1e-4;  // the last stage's weight (at least one stage)
   double smoothing_reduction = 0.1;
@@ -271,7 +271,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       weight *= settings.smoothing_reduction;
     }
     if (!result.interrupted) {
-      const HomotopyStep polished = solve("smooth-polish", settings.smoothing_polish_iterations);
+      const HomotopyStep polished =
+          solve("smooth-polish", settings.smoothing_polish_iterations);
       if (polished.feasible && !result.interrupted) {
         result.smoothed = true;
         best.assign(values, values + n);
@@ -288,7 +289,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                          std::string(worst) + ", unsmoothed point kept";
       }
     }
-    if (result.interrupted) smoothing_note = "; smoothing interrupted, unsmoothed point kept";
+    if (result.interrupted)
+      smoothing_note = "; smoothing interrupted, unsmoothed point kept";
     std::copy(best.begin(), best.end(), values);
     target = hi + settings.violation_tolerance;
   }
