@@ -17,13 +17,14 @@ struct Worst {
 };
 
 struct FeasibilityReport {
-  Worst defect;           // scaled, residuals/collocation_residuals.h
-  Worst path;             // own units (rad, rad/s, 1)
-  Worst terminal;         // own units (m/s)
-  Worst bound;            // own units (m, rad, m/s, ...)
-  Worst objective_bound;  // homotopy target, own units
-  double max_scaled_residual = 0;
-  double cost = 0;
+  Worst defect;                    // scaled, residuals/collocation_residuals.h
+  Worst path;                      // own units (rad, rad/s, 1)
+  Worst terminal;                  // own units (m/s)
+  Worst bound;                     // own units (m, rad, m/s, ...)
+  Worst objective_bound;           // homotopy target, own units
+  double max_scaled_residual = 0;  // constraint rows only
+  double cost = 0;                 // 0.5 sum of squares of the constraint rows
+  double smoothing_cost = 0;       // the same of the "smoothing" rows (not constraints)
   bool feasible(double defect_tolerance, double violation_tolerance) const {
     return defect.value <= defect_tolerance && path.value <= violation_tolerance &&
            terminal.value <= violation_tolerance && bound.value <= violation_tolerance;
