@@ -62,6 +62,8 @@ add_library(ttc_core STATIC
   src/io/solution_file.cc
   src/io/solution_reader.cc
   src/io/json_fields.cc
+  src/batch/scenario_file.cc
+  src/batch/batch_index.cc
   src/solve/interrupt.cc
   src/solve/solver_options.cc
   src/solve/feasibility.cc
@@ -98,6 +100,8 @@ add_executable(ttc
   src/cli/hl20_solution.cc
   src/cli/verify_command.cc
   src/cli/plot_command.cc
+  src/cli/batch_command.cc
+  src/cli/batch_slurm.cc
 )
 target_link_libraries(ttc PRIVATE ttc_hl20 CLI11::CLI11 nlohmann_json::nlohmann_json)
 target_compile_definitions(ttc PRIVATE

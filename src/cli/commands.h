@@ -12,6 +12,7 @@ void RegisterSizeCommand(CLI::App& app);
 void RegisterSolveCommand(CLI::App& app);
 void RegisterVerifyCommand(CLI::App& app);
 void RegisterPlotCommand(CLI::App& app);
+void RegisterBatchCommand(CLI::App& app);
 
 // Exit codes shared by all subcommands.
 constexpr int kExitOk = 0;

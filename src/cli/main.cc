@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   ttc::cli::RegisterSolveCommand(app);
   ttc::cli::RegisterVerifyCommand(app);
   ttc::cli::RegisterPlotCommand(app);
+  ttc::cli::RegisterBatchCommand(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::RuntimeError& e) {
