@@ -90,3 +90,16 @@ if(NOT TTC_SANITIZE)
                    ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(Install.ConsumerProject PROPERTIES TIMEOUT 600)
 endif()
+
+# ttc batch: the scenario file (library), and batches of small solves through the binary.
+ttc_add_test(scenario_file_test)
+ttc_binary_test_definitions(scenario_file_test)
+ttc_add_test(batch_index_test)
+target_compile_definitions(batch_index_test PRIVATE
+                           TTC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+ttc_add_test(batch_test SLOW "BatchRun*")
+ttc_binary_test_definitions(batch_test)
+# Through a real Slurm cluster (scripts/slurm-local.sh start first): label slurm, which
+# runs only where that cluster is up (ctest -L slurm).
+ttc_add_test(batch_slurm_test PROPERTIES LABELS slurm)
+ttc_binary_test_definitions(batch_slurm_test)

@@ -41,7 +41,9 @@ std::string ShellWord(const std::string& s) {
   return quoted + "'";
 }
 
-pid_t Start(const std::vector<std::string>& args, const std::string& stdout_file) {
+// Starts a command, its stdout to a file; its stderr too if `quiet`, else inherited.
+pid_t Start(const std::vector<std::string>& args, const std::string& stdout_file,
+            bool quiet = false) {
   std::fflush(nullptr);
   const pid_t pid = fork();
   if (pid < 0) throw std::runtime_error("cannot start " + args[0] + " (fork failed)");
@@ -49,6 +51,7 @@ pid_t Start(const std::vector<std::string>& args, const std::string& stdout_file
     const int fd = open(stdout_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     if (fd >= 0) {
       dup2(fd, STDOUT_FILENO);
+      if (quiet) dup2(fd, STDERR_FILENO);
       close(fd);
     }
     std::vector<char*> argv;
@@ -71,7 +74,7 @@ std::string ReadAll(const std::string& path) {
 // Runs a command to its end; its exit code (127 if it could not run) and its stdout.
 std::pair<int, std::string> Capture(const std::vector<std::string>& args,
                                     const std::string& scratch) {
-  const pid_t pid = Start(args, scratch);
+  const pid_t pid = Start(args, scratch, /*quiet=*/true);
   int status = 0;
   while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
@@ -86,6 +89,7 @@ std::string SlurmFate(const std::string& job, int task, const std::string& slurm
       Capture({"sacct", "-n", "-P", "-X", "-j", job + "_" + std::to_string(task), "-o",
                "State,ExitCode"},
               slurm_dir + "/sacct.out");
+  // Without accounting, sacct exits 1 ("accounting storage is disabled").
   std::string state = text.substr(0, text.find('\n'));
   if (code == 0 && !state.empty()) return "slurm: " + state;
   const std::string output =
