@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <climits>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -171,6 +172,9 @@ int RunSlurm(const BatchOptions& o, const ScenarioSet& set) {
   std::string job;
   bool cancelled = false;
   int status = 0;
+  std::vector<bool> reported(tasks.size(), false);
+  int done = 0;
+  double solve_seconds = 0;
   while (true) {
     if (job.empty()) {
       const std::string text = ReadAll(sbatch_out);
@@ -183,6 +187,32 @@ int RunSlurm(const BatchOptions& o, const ScenarioSet& set) {
       // scancel sends SIGTERM to the tasks: each saves its point and writes its row.
       Capture({"scancel", job}, slurm_dir + "/scancel.out");
       cancelled = true;
+    }
+    // A progress line per task that has written its row, as the local backend's.
+    for (size_t i = 0; i < tasks.size(); ++i) {
+      if (reported[i]) continue;
+      const std::string id = set.scenarios[tasks[i]].id;
+      std::ifstream in(ScenarioFolder(out, id) + "/row.json");
+      if (!in) continue;
+      try {
+        const json r = json::parse(in);
+        reported[i] = true;
+        ++done;
+        solve_seconds += r.at("wall_time_s").get<double>();
+        const int left = static_cast<int>(tasks.size()) - done;
+        char v[48] = "", eta[64] = "";
+        if (!r.at("v_tf").is_null())
+          std::snprintf(v, sizeof v, ", V(tf) %.4f m/s", r.at("v_tf").get<double>());
+        if (left > 0) {
+          std::snprintf(eta, sizeof eta, "; about %.0f s of solving left",
+                        solve_seconds / done * std::ceil(double(left) / concurrency));
+        }
+        std::fprintf(stderr, "ttc batch: [%d/%zu] %s %s%s, %.1f s%s\n", done,
+                     tasks.size(), id.c_str(), r.at("status").get<std::string>().c_str(),
+                     v, r.at("wall_time_s").get<double>(), eta);
+      } catch (const json::exception&) {
+        // being written by another process (a rename makes that rare): next round
+      }
     }
     if (waitpid(pid, &status, WNOHANG) == pid) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(200));
