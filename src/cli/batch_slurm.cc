@@ -116,6 +116,13 @@ int RunSlurm(const BatchOptions& o, const ScenarioSet& set) {
                                 " holds a batch already (index.json): add --resume to "
                                 "finish it, or choose another folder");
   }
+  // No cluster to submit to: say so before anything is written.
+  if (Capture({"sinfo", "-h"}, "/dev/null").first != 0) {
+    throw std::runtime_error(
+        "no Slurm cluster answers (sinfo failed; scripts/slurm-local.sh start for a "
+        "local "
+        "one, or set SLURM_CONF)");
+  }
   if (mkdir(o.out.c_str(), 0755) != 0 && errno != EEXIST)
     throw std::runtime_error("cannot create " + o.out);
   const std::string out = Absolute(o.out);
