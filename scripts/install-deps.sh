@@ -14,6 +14,7 @@ packages=(
   python3 python3-scipy  # independent Matrix Market reader in the tests
   coinor-libipopt-dev  # `ttc solve --solver ipopt` (IPOPT 3.11 with MUMPS)
   clang libclang-rt-14-dev  # libFuzzer and the sanitizer runtimes (a Recommends of clang)
+  slurm-wlm munge  # `ttc batch --backend slurm` and its tests (scripts/slurm-local.sh)
 )
 
 SUDO=""

@@ -105,3 +105,9 @@ ttc_binary_test_definitions(batch_test)
 # runs only where that cluster is up (ctest -L slurm).
 ttc_add_test(batch_slurm_test PROPERTIES LABELS slurm)
 ttc_binary_test_definitions(batch_slurm_test)
+
+# A refined HL-20 solution (57/245 unequal segments, local error <= 1e-4 everywhere,
+# docs/mesh-refinement.md): `ttc verify` passes every check it gates on.
+add_test(NAME Verify.RefinedHl20SolutionPassesEveryCheck
+         COMMAND $<TARGET_FILE:ttc> verify ${CMAKE_CURRENT_SOURCE_DIR}/data/hl20_refined/solution.json
+                 --problem ${PROJECT_SOURCE_DIR}/problems/hl20/hl20.json)

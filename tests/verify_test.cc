@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include "problems/two_rate_oscillator/two_rate_oscillator.h"
 #include "src/transcription/scheme.h"
 #include "tests/polynomial_problem.h"
@@ -170,6 +172,24 @@ TEST(Verify, ControlHistoryDrivesThePropagation) {
   for (const StateError& e : p.states) {
     if (e.max_scaled > 1e-8) EXPECT_GT(e.t_of_max, t3) << e.name;
   }
+}
+
+// The whole-horizon propagation gates only when asked: the same departure is reported
+// either way, and is a failure with gate_propagation.
+TEST(Verify, WholeHorizonPropagationGatesOnlyWhenAsked) {
+  auto o = Make(8, 4);
+  SetExact(o.get());
+  o->layout->control(4 * 3 + 2)[0] += 0.5;
+  VerifyTolerances tolerances;
+  const VerifyReport reported = Verify(o->problem, *o->map, o->layout.get(), tolerances);
+  EXPECT_GT(reported.propagation.max_scaled, tolerances.propagation);
+  const std::vector<std::string> f = reported.Failures();
+  EXPECT_EQ(std::find(f.begin(), f.end(), "propagation"), f.end());
+  tolerances.gate_propagation = true;
+  const VerifyReport gated = Verify(o->problem, *o->map, o->layout.get(), tolerances);
+  EXPECT_EQ(gated.propagation.max_scaled, reported.propagation.max_scaled);
+  const std::vector<std::string> g = gated.Failures();
+  EXPECT_NE(std::find(g.begin(), g.end(), "propagation"), g.end());
 }
 
 TEST(Verify, DensePathCheckFindsAViolationInsideItsSegment) {

@@ -86,7 +86,8 @@ std::vector<std::string> VerifyReport::Failures() const {
   if (feasibility.terminal.value > tol.violation)
     failures.push_back("terminal constraints");
   if (feasibility.bound.value > tol.violation) failures.push_back("bounds");
-  if (propagation.max_scaled > tol.propagation) failures.push_back("propagation");
+  if (tol.gate_propagation && !(propagation.max_scaled <= tol.propagation))
+    failures.push_back("propagation");
   if (dense_path.worst.scaled > tol.dense_path)
     failures.push_back("dense path constraints");
   if (!(local_error.max_scaled <= tol.local_error)) failures.push_back("local error");
@@ -196,6 +197,7 @@ nlohmann::json ToJson(const VerifyReport& report) {
             {"max_violation_at_points", tol.violation},
             {"max_scaled_dense_path_violation", tol.dense_path},
             {"max_scaled_propagation_error", tol.propagation},
+            {"propagation_gates", tol.gate_propagation},
             {"max_scaled_local_error", tol.local_error},
             {"max_model_range_excursion", tol.model_range}}},
           {"residuals",
@@ -298,7 +300,8 @@ std::string Describe(const VerifyReport& report) {
        ", violations at the points " + Format("%.0e", tol.violation) +
        " (own units), dense path " + Format("%.0e", tol.dense_path) +
        " (scaled), propagation " + Format("%.0e", tol.propagation) +
-       " (scaled), local error " + Format("%.0e", tol.local_error) +
+       (tol.gate_propagation ? " (scaled)" : " (scaled, reported, not a check)") +
+       ", local error " + Format("%.0e", tol.local_error) +
        " (scaled), model range excursion " + Format("%g", tol.model_range) +
        " (own units)\n";
   const std::vector<std::string> failures = report.Failures();

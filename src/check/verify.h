@@ -184,6 +184,12 @@ struct VerifyTolerances {
   double violation = 1e-6;    // path, terminal, bound violations at the points, own units
   double dense_path = 1e-2;   // dense path violation / the constraint's scale
   double propagation = 1e-2;  // |propagated - collocated| / the state's scale
+  // The whole-horizon propagation is reported, and gates only when asked: an open-loop
+  // unstable vehicle amplifies any local error over the horizon. Measured on the HL-20
+  // (docs/local-error.md): a 57/245 refined solution with every segment's local error
+  // below 1e-4 is within 1e-2 only up to t = 13.8 s of 113 s, and 27 scales off at the
+  // end, so the gate cannot be met by accuracy alone.
+  bool gate_propagation = false;
   double local_error = 1e-4;  // local error estimate / the state's scale
   // Excursion outside a model validity range, in the quantity's own units. Zero: any
   // point outside fails, however small (a solution there uses the model's extrapolation).

@@ -85,7 +85,13 @@ void RegisterVerifyCommand(CLI::App& app) {
                   "integrator absolute tolerance (default 1e-10)")
       ->check(CLI::Range(1e-14, 1e-10));
   cmd->add_option("--propagation-tol", o->tolerances.propagation,
-                  "largest |propagated - collocated| / state scale (default 1e-2)");
+                  "largest |propagated - collocated| / state scale over the whole "
+                  "horizon (default 1e-2; reported, a check only with "
+                  "--gate-propagation)");
+  cmd->add_flag("--gate-propagation", o->tolerances.gate_propagation,
+                "fail when the whole-horizon propagation departs by more than "
+                "--propagation-tol (off: an open-loop unstable vehicle amplifies any "
+                "local error, docs/local-error.md)");
   cmd->add_option("--dense-path-tol", o->tolerances.dense_path,
                   "largest dense path violation / constraint scale (default 1e-2)");
   cmd->add_option("--local-error-tolerance", o->local_error_tolerance,
