@@ -23,12 +23,13 @@ SegmentEdges SegmentEdges::Scaled(int64_t factor) const {
 }
 
 bool SegmentEdges::operator==(const SegmentEdges& o) const {
-  // The same positions, whatever the units: compare on the common multiple.
+  // The same positions, whatever the units: e / u == e' / u' as e u' == e' u, in 128
+  // bits so that no product can overflow.
   if (segments() != o.segments()) return false;
-  const int64_t common = std::lcm(units, o.units);
-  const int64_t a = common / units, b = common / o.units;
   for (size_t k = 0; k < edges.size(); ++k) {
-    if (edges[k] * a != o.edges[k] * b) return false;
+    if (static_cast<__int128>(edges[k]) * o.units !=
+        static_cast<__int128>(o.edges[k]) * units)
+      return false;
   }
   return true;
 }
