@@ -12,6 +12,8 @@
 #include <sstream>
 #include <thread>
 
+#include "tests/child_process.h"
+
 namespace {
 
 using nlohmann::json;
@@ -32,25 +34,8 @@ std::string Folder(const std::string& name) {
   return dir;
 }
 
-pid_t StartTtc(const std::vector<std::string>& args, const std::string& log) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    freopen(log.c_str(), "w", stdout);
-    dup2(fileno(stdout), STDERR_FILENO);
-    std::vector<char*> argv = {const_cast<char*>(TTC_BINARY)};
-    for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    execv(TTC_BINARY, argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
-int Wait(pid_t pid) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
+using ttc::testing_process::StartTtc;
+using ttc::testing_process::Wait;
 
 json Row(const json& index, const std::string& id) {
   for (const json& r : index["rows"])

@@ -73,6 +73,17 @@ void WriteIndex(const std::string& dir, const std::string& scenario_file, int to
   file.Commit();
 }
 
+void ReadRowResult(const json& r, IndexRow* row) {
+  row->status = r.at("status").get<std::string>();
+  row->exit_code = r.at("exit_code").get<int>();
+  if (!r.at("v_tf").is_null()) row->v_tf = r.at("v_tf").get<double>();
+  row->feasible = r.at("feasible").get<bool>();
+  row->wall_time_s = r.at("wall_time_s").get<double>();
+  row->iterations = r.at("iterations").get<int>();
+  row->warm_started_from = r.at("warm_started_from").get<std::string>();
+  row->message = r.at("message").get<std::string>();
+}
+
 std::vector<IndexRow> ReadIndex(const std::string& dir) {
   const std::string path = dir + "/index.json";
   std::ifstream in(path);
@@ -83,14 +94,7 @@ std::vector<IndexRow> ReadIndex(const std::string& dir) {
     for (const json& r : j.at("rows")) {
       IndexRow row;
       row.id = r.at("id").get<std::string>();
-      row.status = r.at("status").get<std::string>();
-      row.exit_code = r.at("exit_code").get<int>();
-      if (!r.at("v_tf").is_null()) row.v_tf = r.at("v_tf").get<double>();
-      row.feasible = r.at("feasible").get<bool>();
-      row.wall_time_s = r.at("wall_time_s").get<double>();
-      row.iterations = r.at("iterations").get<int>();
-      row.warm_started_from = r.at("warm_started_from").get<std::string>();
-      row.message = r.at("message").get<std::string>();
+      ReadRowResult(r, &row);
       for (const auto& item : r.at("set").items()) row.set[item.key()] = item.value();
       rows.push_back(std::move(row));
     }

@@ -38,6 +38,12 @@ void WriteIndex(const std::string& dir, const std::string& scenario_file, int to
                 const std::vector<std::string>& fields,
                 const std::vector<IndexRow>& rows);
 
+// The result fields of one row (status, exit code, V(tf), feasible, wall time,
+// iterations, warm start, message: not its id or set values) from the JSON the index
+// and a task's row.json hold; throws nlohmann::json::exception on a missing or
+// mistyped field.
+void ReadRowResult(const nlohmann::json& r, IndexRow* row);
+
 // The rows of DIR/index.json, none if it does not exist; throws std::runtime_error if
 // it exists and cannot be read as an index.
 std::vector<IndexRow> ReadIndex(const std::string& dir);

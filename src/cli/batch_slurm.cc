@@ -253,15 +253,7 @@ int RunSlurm(const BatchOptions& o, const ScenarioSet& set) {
     bool have_row = false;
     if (in) {
       try {
-        const json r = json::parse(in);
-        row.status = r.at("status").get<std::string>();
-        row.exit_code = r.at("exit_code").get<int>();
-        if (!r.at("v_tf").is_null()) row.v_tf = r.at("v_tf").get<double>();
-        row.feasible = r.at("feasible").get<bool>();
-        row.wall_time_s = r.at("wall_time_s").get<double>();
-        row.iterations = r.at("iterations").get<int>();
-        row.warm_started_from = r.at("warm_started_from").get<std::string>();
-        row.message = r.at("message").get<std::string>();
+        ReadRowResult(json::parse(in), &row);
         have_row = true;
       } catch (const json::exception&) {
       }
