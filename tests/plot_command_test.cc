@@ -44,7 +44,9 @@ TEST(PlotCommand, WritesEveryFigureAsAValidPng) {
                                             "fig21_upper_body_flaps",
                                             "fig22_lower_body_flaps",
                                             "fig23_elevons",
-                                            "fig24_rudder"};
+                                            "fig24_rudder",
+                                            "mesh",
+                                            "local_error"};
   for (const std::string& f : figures) {
     const auto [w, h] = ttc::PngSize(out + "/" + f + ".png");
     EXPECT_EQ(w, 800u) << f;

@@ -5,6 +5,7 @@
 // Exit 0 when written, 2 on bad input (nothing written), 1 when gnuplot fails.
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <functional>
@@ -319,6 +320,54 @@ std::string Format(const char* format, double v) {
   return buffer;
 }
 
+// The mesh: every group's segment edges over time, one row of marks per group (a refined
+// mesh shows where each group was split).
+Figure MeshFigure(const VariableLayout& layout) {
+  Figure f{"mesh",
+           "mesh: segment edges of each group (unequal after refinement)",
+           "time [s]",
+           "group (0 = coarsest)",
+           {}};
+  const double T = *layout.final_time();
+  for (int g = 0; g < layout.num_groups(); ++g) {
+    Series edges;
+    edges.title = layout.grid(g).name + " (" + std::to_string(layout.grid(g).segments) +
+                  " segments)";
+    edges.style = Series::kPoints;
+    edges.color = g;
+    for (size_t n = 0; n < layout.grid(g).node_tau.size(); n += 2) {
+      edges.x.push_back(layout.grid(g).node_tau[n] * T);
+      edges.y.push_back(g);
+    }
+    f.series.push_back(std::move(edges));
+  }
+  return f;
+}
+
+// The local error estimate per segment of every group, as a step at each segment, in
+// decades (log10 of the estimate divided by the state's scale).
+Figure LocalErrorFigure(const LocalErrorReport& estimate) {
+  Figure f{"local_error",
+           "local error estimate per segment (verify's)",
+           "time [s]",
+           "log10(local error / state scale)",
+           {}};
+  for (size_t g = 0; g < estimate.groups.size(); ++g) {
+    Series steps;
+    steps.title = estimate.groups[g].name;
+    steps.color = static_cast<int>(g);
+    for (const SegmentLocalError& e : estimate.groups[g].segments) {
+      const double decades = std::log10(std::max(e.max_scaled, 1e-16));
+      for (double t : {e.t_start, e.t_end}) {
+        steps.x.push_back(t);
+        steps.y.push_back(std::isfinite(decades) ? decades : 16.0);
+      }
+    }
+    f.series.push_back(std::move(steps));
+  }
+  return f;
+}
+
 PlotRequest BuildRequest(const Hl20Solution& s, const PlotOptions& o) {
   const CollocatedTrajectory<Hl20Problem> trajectory(s.problem, *s.map, *s.layout);
   const PropagationReport propagation = Propagate(s.problem, *s.map, *s.layout);
@@ -331,6 +380,9 @@ PlotRequest BuildRequest(const Hl20Solution& s, const PlotOptions& o) {
     r.figures.push_back(
         BuildFigure(spec, marked, dense, o.propagation ? &propagated : nullptr));
   }
+  r.figures.push_back(MeshFigure(*s.layout));
+  const LocalErrorReport estimate = EstimateLocalError(s.problem, *s.map, *s.layout);
+  r.figures.push_back(LocalErrorFigure(estimate));
   r.spy = {SchemeSparsity(s.problem, StandardScheme(2, 48)),
            SchemeSparsity(s.problem, TwoTimescaleScheme(2, 12, 4))};
   r.page_title = "HL-20 approach and landing, " + s.data.scheme().Describe();
@@ -347,7 +399,10 @@ PlotRequest BuildRequest(const Hl20Solution& s, const PlotOptions& o) {
           Format("%.3e", propagation.max_scaled) + " (" + propagation.worst_state +
           " at t = " + Format("%.1f", propagation.worst_t) + " s).",
       "Jacobian sparsity: the structural nonzeros at the documented initial guess, as "
-      "`ttc size`."};
+      "`ttc size`.",
+      "Mesh and local error: each group's segment edges, and verify's local error "
+      "estimate per segment, largest " +
+          Format("%.3e", estimate.max_scaled) + " of the state's scale."};
   return r;
 }
 
