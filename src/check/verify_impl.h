@@ -23,11 +23,7 @@ CollocatedTrajectory<Problem>::CollocatedTrajectory(const Problem& problem,
     : map_(map), layout_(layout) {
   const ProblemSpec& spec = problem.spec();
   num_states_ = spec.num_states();
-  auto fetch = [&layout](const BlockRef& b) -> const double* {
-    if (b.kind == BlockRef::kState) return layout.state(b.group, b.index);
-    if (b.kind == BlockRef::kControl) return layout.control(b.index);
-    return layout.final_time();
-  };
+  auto fetch = [&layout](const BlockRef& b) { return LayoutBlock(layout, b); };
   // The rates at every node are what the transcription's quintics use; the evaluator
   // computes them with the same cross-grid rules as the residual blocks.
   TrajectoryEvaluator<double, Problem> ev(problem, map, fetch);

@@ -38,16 +38,8 @@ void ResampleLayout(const Problem& problem, const VariableLayout& from,
   if (from.control_names() != to->control_names()) {
     throw std::invalid_argument("ResampleLayout: the controls differ");
   }
-  TrajectoryEvaluator<double, Problem> source(problem, from_map, [&](const BlockRef& b) {
-    switch (b.kind) {
-      case BlockRef::kState:
-        return from.state(b.group, b.index);
-      case BlockRef::kControl:
-        return from.control(b.index);
-      default:
-        return from.final_time();
-    }
-  });
+  TrajectoryEvaluator<double, Problem> source(
+      problem, from_map, [&from](const BlockRef& b) { return LayoutBlock(from, b); });
   const double T = *from.final_time();
   for (int g = 0; g < from.num_groups(); ++g) {
     const GroupGrid& grid = from.grid(g);

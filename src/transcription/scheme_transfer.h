@@ -26,16 +26,8 @@ void TransferToFinestGrid(const Problem& problem, const VariableLayout& from,
                                   " segments, those of the source's finest group");
     }
   }
-  TrajectoryEvaluator<double, Problem> source(problem, from_map, [&](const BlockRef& b) {
-    switch (b.kind) {
-      case BlockRef::kState:
-        return from.state(b.group, b.index);
-      case BlockRef::kControl:
-        return from.control(b.index);
-      default:
-        return from.final_time();
-    }
-  });
+  TrajectoryEvaluator<double, Problem> source(
+      problem, from_map, [&from](const BlockRef& b) { return LayoutBlock(from, b); });
   const int nu = static_cast<int>(problem.spec().controls.size());
   for (int m = 0; m < from_map.num_lattice_points(); ++m) {
     for (int k = 0; k < groups; ++k) {

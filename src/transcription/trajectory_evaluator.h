@@ -19,6 +19,7 @@
 
 #include "src/transcription/cross_grid_map.h"
 #include "src/transcription/local_derivative_cache.h"
+#include "src/transcription/variable_layout.h"
 
 namespace ttc {
 
@@ -148,6 +149,18 @@ struct BlockRef {
 
   int64_t key() const { return (int64_t{kind} << 48) | (int64_t(group) << 32) | index; }
 };
+
+// The values of a layout's block, for an evaluator that reads a layout as it is.
+inline const double* LayoutBlock(const VariableLayout& layout, const BlockRef& b) {
+  switch (b.kind) {
+    case BlockRef::kState:
+      return layout.state(b.group, b.index);
+    case BlockRef::kControl:
+      return layout.control(b.index);
+    default:
+      return layout.final_time();
+  }
+}
 
 template <typename T, class Problem>
 class TrajectoryEvaluator {
