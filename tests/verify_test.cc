@@ -275,6 +275,27 @@ TEST(Verify, BlownUpPropagationFailsInsteadOfPassing) {
 
 // Quintics in time with rates that depend on time alone: every group's interpolant is
 // the trajectory itself, so integrating from any segment start reproduces it.
+// x' = u + eps y1, w' = x: moving x(0) by d moves x by d and w by d t for all t, and
+// moving y1 or y2 moves the oscillator by at most d, x by eps d / omega and w by
+// 2 eps d / omega^2. So at T = 2 the growth is T (x moved, w responding), exactly.
+TEST(PerturbationGrowth, MatchesTheLinearOscillatorsClosedForm) {
+  auto o = Make(8, 4);
+  SetExact(o.get());
+  const PerturbationGrowthReport g =
+      MeasurePerturbationGrowth(o->problem, *o->map, *o->layout);
+  ASSERT_EQ(g.states.size(), 4u);
+  EXPECT_NEAR(g.max_growth, o->problem.final_time, 1e-5);
+  EXPECT_EQ(g.worst_perturbed, "x");
+  EXPECT_EQ(g.worst_responding, "w");
+  EXPECT_NEAR(g.states[0].growth_at_end, o->problem.final_time, 1e-5);
+  EXPECT_NEAR(g.states[3].max_growth, 1.0, 1e-5);  // w moved: only w, by d
+  EXPECT_LE(g.states[1].max_growth, 1.0 + 1e-5);   // y1 moved: a rotation of (y1, y2)
+  EXPECT_GE(g.states[1].max_growth, 1.0 - 1e-5);
+  // x moved: growth max(1, t) (x itself, then w), first 1.5 at t = 1.5 on the output grid.
+  EXPECT_NEAR(g.TimeToReach(1.5), 1.5, o->problem.final_time / (20 * 32));
+  EXPECT_FALSE(std::isfinite(g.TimeToReach(10.0)));
+}
+
 TEST(LocalError, VanishesWhereTheQuinticsAreExact) {
   testing_problems::PolynomialProblem problem;
   auto layout = MakeLayout(problem.spec(), TwoTimescaleScheme(2, 3, 4));

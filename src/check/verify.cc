@@ -60,6 +60,56 @@ double PropagationReport::WithinUntil(double limit) const {
   return until;
 }
 
+double PerturbationGrowthReport::TimeToReach(double factor) const {
+  for (size_t j = 0; j < t.size(); ++j) {
+    if (growth[j] >= factor) return t[j];
+  }
+  return kUnbounded;
+}
+
+namespace {
+
+using nlohmann::json;
+
+// Infinity is not JSON: a growth never reached is null.
+json TimeOrNull(double t) { return std::isfinite(t) ? json(t) : json(nullptr); }
+
+json ToJson(const PerturbationGrowthReport& g) {
+  json states = json::array();
+  for (const PerturbationGrowthReport::PerState& s : g.states) {
+    states.push_back({{"perturbed", s.perturbed},
+                      {"growth_at_end", s.growth_at_end},
+                      {"max_growth", s.max_growth},
+                      {"responding", s.responding}});
+  }
+  return {{"what",
+           "whole-horizon propagation from the initial state with one state moved by "
+           "`relative` of its scale, under the same controls; growth = largest scaled "
+           "difference from the unmoved run / relative"},
+          {"relative", g.relative},
+          {"max_growth", g.max_growth},
+          {"worst_perturbed", g.worst_perturbed},
+          {"worst_responding", g.worst_responding},
+          {"t_growth_1e2", TimeOrNull(g.TimeToReach(1e2))},
+          {"t_growth_1e4", TimeOrNull(g.TimeToReach(1e4))},
+          {"states", states}};
+}
+
+std::string Describe(const PerturbationGrowthReport& g) {
+  auto when = [&g](double factor) {
+    const double t = g.TimeToReach(factor);
+    return std::isfinite(t) ? "t = " + Format("%.2f", t) + " s" : std::string("never");
+  };
+  std::string s = "open-loop growth of a " + Format("%.0e", g.relative) +
+                  " initial perturbation under the same controls (each state in turn):\n";
+  s += "  largest " + Format("%.3g", g.max_growth) + " (" + g.worst_perturbed +
+       " moved, " + g.worst_responding + " responding); growth 1e2 reached at " +
+       when(1e2) + ", 1e4 at " + when(1e4) + "\n";
+  return s;
+}
+
+}  // namespace
+
 std::vector<std::pair<int, int>> LocalErrorReport::WorstSegments(int count) const {
   std::vector<std::pair<int, int>> all;
   for (size_t g = 0; g < groups.size(); ++g) {
@@ -232,6 +282,7 @@ nlohmann::json ToJson(const VerifyReport& report) {
             {"worst", violation(report.dense_path.worst)},
             {"per_constraint", per_constraint}}},
           {"local_error", ToJson(report.local_error)},
+          {"perturbation_growth", ToJson(report.perturbation_growth)},
           {"total_variation", ToJson(report.variation)},
           {"model_range",
            {{"what",
@@ -278,6 +329,7 @@ std::string Describe(const VerifyReport& report) {
          " (scaled " + Format("%.2e", v.scaled) + ") at t = " + Format("%.3f", v.t) +
          " s, finest segment " + std::to_string(v.segment) + "\n";
   }
+  s += Describe(report.perturbation_growth);
   s += Describe(report.local_error);
   s += Describe(report.variation);
   const ModelRangeReport& m = report.model_range;

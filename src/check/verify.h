@@ -78,6 +78,8 @@ struct PropagationOptions {
   int points_per_segment = 20;  // output grid on each finest segment (even)
   // Comparison points of the local error estimate in each segment of each group.
   int local_error_points = 16;
+  // MeasurePerturbationGrowth's initial perturbation, a fraction of each state's scale.
+  double perturbation = 1e-7;
 };
 
 struct PropagationReport {
@@ -102,6 +104,30 @@ struct PropagationReport {
   // The propagated trajectory on the output grid, for plots.
   std::vector<double> t;
   std::vector<std::vector<double>> x;
+};
+
+// How the dynamics amplify a small difference over the horizon, under the solution's own
+// controls (issue 14 item 5): the whole-horizon propagation repeated from the initial
+// state with one state moved by `relative` (PropagationOptions::perturbation) of its
+// scale, for every state in turn, and compared with the unmoved propagation at every
+// output time. Growth is the largest scaled difference divided by `relative`: how far a
+// local error of e at t = 0 would be carried (e x growth), while the difference stays
+// small enough to be linear.
+struct PerturbationGrowthReport {
+  double relative = 1e-7;
+  struct PerState {
+    std::string perturbed;     // the state moved at t = 0
+    double growth_at_end = 0;  // at T, the largest over the responding states
+    double max_growth = 0;     // over the horizon
+    std::string responding;    // the state with max_growth
+  };
+  std::vector<PerState> states;  // full state order
+  // Over all perturbed states: the largest growth at each output time.
+  std::vector<double> t, growth;
+  double max_growth = 0;  // over the horizon and the perturbed states
+  std::string worst_perturbed, worst_responding;
+  // The first output time at which the growth reaches `factor` (infinity if never).
+  double TimeToReach(double factor) const;
 };
 
 // Local error estimate (issue 14): each segment of every group restarted from the
@@ -204,6 +230,8 @@ struct VerifyReport {
   DensePathReport dense_path;
   LocalErrorReport local_error;
   ModelRangeReport model_range;
+  // Reported, not a check: why the whole-horizon propagation does not gate by default.
+  PerturbationGrowthReport perturbation_growth;
   // How much each state and control chatters (src/check/smoothness.h); reported, not a
   // check with a tolerance.
   std::vector<QuantityVariation> variation;
@@ -231,6 +259,12 @@ template <class Problem>
 PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
                             const VariableLayout& layout,
                             const PropagationOptions& options = {});
+
+// Every state moved in turn at t = 0; see PerturbationGrowthReport.
+template <class Problem>
+PerturbationGrowthReport MeasurePerturbationGrowth(
+    const Problem& problem, const CrossGridMap& map, const VariableLayout& layout,
+    const PropagationOptions& options = {});
 
 // The local error estimate; the integrator's tolerances and the number of comparison
 // points come from `options`.

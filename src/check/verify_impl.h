@@ -102,6 +102,46 @@ void PropagateSegments(const Problem& problem, const CrossGridMap& map,
                        const CollocatedTrajectory<Problem>& trajectory,
                        const PropagationOptions& options, PropagationReport* report);
 
+namespace internal {
+
+inline double ScaledError(double propagated, double collocated, double scale) {
+  const double error = propagated - collocated;
+  return std::isfinite(error) ? std::abs(error) / scale : kUnbounded;
+}
+
+// The whole-horizon propagation's output times: points_per_segment intervals on each
+// finest segment, ending exactly at T.
+inline std::vector<double> PropagationTimes(const CrossGridMap& map, double T,
+                                            const PropagationOptions& options) {
+  const GroupGrid& fine = map.grid(map.num_groups() - 1);
+  const int intervals = options.points_per_segment * fine.segments;
+  std::vector<double> t;
+  for (int j = 0; j <= intervals; ++j) {
+    t.push_back(
+        fine.uniform
+            ? T * j / intervals
+            : SegmentTime(
+                  fine, T, std::min(j / options.points_per_segment, fine.segments - 1),
+                  double(j % options.points_per_segment) / options.points_per_segment +
+                      (j == intervals ? 1.0 : 0.0)));
+  }
+  t.back() = T;
+  return t;
+}
+
+// The full state at t = 0 from each group's first node.
+inline std::vector<double> InitialState(const ProblemSpec& spec,
+                                        const VariableLayout& layout) {
+  std::vector<double> x0(spec.num_states());
+  for (int g = 0; g < layout.num_groups(); ++g) {
+    std::copy(layout.state(g, 0), layout.state(g, 0) + layout.num_states(g),
+              x0.begin() + spec.first_state_of_group(g));
+  }
+  return x0;
+}
+
+}  // namespace internal
+
 template <class Problem>
 PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
                             const VariableLayout& layout,
@@ -112,26 +152,10 @@ PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
   const ProblemSpec& spec = problem.spec();
   const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
   const double T = trajectory.final_time();
-  const GroupGrid& fine = map.grid(map.num_groups() - 1);
-  const int intervals = options.points_per_segment * fine.segments;
   PropagationReport report;
   report.options = options;
-  for (int j = 0; j <= intervals; ++j) {
-    report.t.push_back(
-        fine.uniform
-            ? T * j / intervals
-            : internal::SegmentTime(
-                  fine, T, std::min(j / options.points_per_segment, fine.segments - 1),
-                  double(j % options.points_per_segment) / options.points_per_segment +
-                      (j == intervals ? 1.0 : 0.0)));
-  }
-  report.t.back() = T;
-
-  std::vector<double> x0(spec.num_states());
-  for (int g = 0; g < layout.num_groups(); ++g) {
-    std::copy(layout.state(g, 0), layout.state(g, 0) + layout.num_states(g),
-              x0.begin() + spec.first_state_of_group(g));
-  }
+  report.t = internal::PropagationTimes(map, T, options);
+  const std::vector<double> x0 = internal::InitialState(spec, layout);
   auto rates = [&problem](const double* x, const double* u, double t, double* f) {
     problem.Rates(x, u, t, f);
   };
@@ -181,6 +205,64 @@ PropagationReport Propagate(const Problem& problem, const CrossGridMap& map,
 }
 
 template <class Problem>
+PerturbationGrowthReport MeasurePerturbationGrowth(const Problem& problem,
+                                                   const CrossGridMap& map,
+                                                   const VariableLayout& layout,
+                                                   const PropagationOptions& options) {
+  const double relative = options.perturbation;
+  if (!(relative > 0)) throw std::invalid_argument("perturbation must be positive");
+  const ProblemSpec& spec = problem.spec();
+  const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
+  PerturbationGrowthReport report;
+  report.relative = relative;
+  report.t = internal::PropagationTimes(map, trajectory.final_time(), options);
+  report.growth.assign(report.t.size(), 0.0);
+  const std::vector<double> x0 = internal::InitialState(spec, layout);
+  auto rates = [&problem](const double* x, const double* u, double t, double* f) {
+    problem.Rates(x, u, t, f);
+  };
+  auto control = [&trajectory](double t) { return trajectory.Control(t); };
+  std::vector<std::vector<double>> nominal, moved;
+  PropagateOn(rates, control, x0, report.t, options, &nominal);
+  const int n = spec.num_states();
+  for (int k = 0; k < n; ++k) {
+    std::vector<double> start = x0;
+    start[k] += relative * spec.state(k).scale;
+    PropagateOn(rates, control, start, report.t, options, &moved);
+    PerturbationGrowthReport::PerState s;
+    s.perturbed = spec.state(k).name;
+    for (size_t j = 0; j < report.t.size(); ++j) {
+      double largest = 0;
+      int responding = 0;
+      for (int i = 0; i < n; ++i) {
+        const double d =
+            j < moved.size() && j < nominal.size()
+                ? internal::ScaledError(moved[j][i], nominal[j][i], spec.state(i).scale) /
+                      relative
+                : kUnbounded;
+        if (d > largest) {  // a blown-up run is kUnbounded: the largest
+          largest = d;
+          responding = i;
+        }
+      }
+      if (j + 1 == report.t.size()) s.growth_at_end = largest;
+      if (largest > s.max_growth || s.responding.empty()) {
+        s.max_growth = std::max(s.max_growth, largest);
+        s.responding = spec.state(responding).name;
+      }
+      report.growth[j] = std::max(report.growth[j], largest);
+    }
+    if (s.max_growth > report.max_growth || report.worst_perturbed.empty()) {
+      report.max_growth = std::max(report.max_growth, s.max_growth);
+      report.worst_perturbed = s.perturbed;
+      report.worst_responding = s.responding;
+    }
+    report.states.push_back(s);
+  }
+  return report;
+}
+
+template <class Problem>
 void PropagateSegments(const Problem& problem, const CrossGridMap& map,
                        const CollocatedTrajectory<Problem>& trajectory,
                        const PropagationOptions& options, PropagationReport* report) {
@@ -217,11 +299,6 @@ void PropagateSegments(const Problem& problem, const CrossGridMap& map,
 
 // Scaled |propagated - collocated|; a propagation that blew up (NaN, Inf) is the worst
 // error, not a pass.
-inline double ScaledError(double propagated, double collocated, double scale) {
-  const double error = propagated - collocated;
-  return std::isfinite(error) ? std::abs(error) / scale : kUnbounded;
-}
-
 // Where the local error estimate compares one segment [t0, t1]: `points` equal steps,
 // its end included, and every segment boundary of any grid strictly inside it, where an
 // interpolant's higher derivatives jump, so the integrator steps onto it. (Nested grids
@@ -259,7 +336,8 @@ void CompareGroup(const ProblemSpec& spec,
     const std::vector<double> collocated = trajectory.State(times[m]);
     for (int i = 0; i < size; ++i) {
       const NamedQuantity& q = spec.state(first + i);
-      const double scaled = ScaledError(x[m][offset + i], collocated[first + i], q.scale);
+      const double scaled =
+          internal::ScaledError(x[m][offset + i], collocated[first + i], q.scale);
       if (scaled > *max_scaled || worst_state->empty()) {
         *max_scaled = std::max(*max_scaled, scaled);
         *worst_state = q.name;
@@ -483,6 +561,7 @@ VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
   report.local_error = EstimateLocalError(problem, map, *layout, options);
   report.model_range = CheckModelRange(problem, map, *layout, options.points_per_segment);
   report.variation = TotalVariations(problem.spec(), *layout);
+  report.perturbation_growth = MeasurePerturbationGrowth(problem, map, *layout, options);
   return report;
 }
 

@@ -102,6 +102,10 @@ void RegisterVerifyCommand(CLI::App& app) {
                   "comparison points per segment of the local error estimate "
                   "(default 16)")
       ->check(CLI::Range(1, 1000));
+  cmd->add_option("--perturbation", o->propagation.perturbation,
+                  "initial perturbation of the open-loop growth report, a fraction of "
+                  "each state's scale (default 1e-7)")
+      ->check(CLI::Range(1e-15, 1e-1));
   cmd->add_option("--model-range-tol", o->tolerances.model_range,
                   "largest excursion outside the model's validity range, in the "
                   "quantity's units (default 0: any excursion fails)")
