@@ -52,8 +52,10 @@ StagedProblem<Chirp> Staged(const Chirp& chirp, const Scheme& scheme) {
   return {chirp,
           [&chirp](VariableLayout* layout) {
             *layout->final_time() = chirp.final_time;
-            for (int p = 0; p < layout->num_control_points(); ++p) layout->control(p)[0] = 1;
-            for (int n = 0; n < layout->grid(1).num_nodes(); ++n) layout->state(1, n)[0] = 1;
+            for (int p = 0; p < layout->num_control_points(); ++p)
+              layout->control(p)[0] = 1;
+            for (int n = 0; n < layout->grid(1).num_nodes(); ++n)
+              layout->state(1, n)[0] = 1;
           },
           scheme};
 }
@@ -81,8 +83,8 @@ TEST(MeshRefinement, ReachesTheToleranceWithFewerSegmentsThanEqualOnes) {
   MeshRefinementSettings mesh;
   mesh.tolerance = 1e-6;
   mesh.max_passes = 12;
-  const RefinedSolution refined = SolveRefined(
-      Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr, FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution refined = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
+                                               nullptr, FeasibilityOnly(), nullptr, mesh);
   ASSERT_TRUE(refined.mesh_converged) << refined.message;
   EXPECT_LE(refined.local_error.max_scaled, mesh.tolerance);
   const int refined_fast = refined.solution.layout->grid(1).segments;
@@ -99,8 +101,8 @@ TEST(MeshRefinement, ReachesTheToleranceWithFewerSegmentsThanEqualOnes) {
                                          nullptr, FeasibilityOnly(), nullptr);
     const LocalErrorReport e = EstimateLocalError(chirp, *s.map, *s.layout);
     std::cout << "  equal " << slow << "/" << 4 * slow << ": largest estimate "
-              << e.max_scaled << ", closed-form error " << ExactFastError(chirp, *s.layout)
-              << "\n";
+              << e.max_scaled << ", closed-form error "
+              << ExactFastError(chirp, *s.layout) << "\n";
     if (e.max_scaled <= mesh.tolerance) uniform_fast = 4 * slow;
   }
   ASSERT_GT(uniform_fast, 0);
@@ -124,17 +126,37 @@ TEST(MeshRefinement, StopsAtItsBudgetAndSaysSo) {
   MeshRefinementSettings mesh;
   mesh.tolerance = 1e-9;
   mesh.max_passes = 2;
-  const RefinedSolution r = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr,
-                                         FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution r = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
+                                         nullptr, FeasibilityOnly(), nullptr, mesh);
   EXPECT_FALSE(r.mesh_converged);
   EXPECT_EQ(r.history.size(), 2u);
   EXPECT_NE(r.message.find("NOT within the tolerance"), std::string::npos) << r.message;
   mesh.max_passes = 10;
   mesh.max_segments = 20;
-  const RefinedSolution s = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr,
-                                         FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution s = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
+                                         nullptr, FeasibilityOnly(), nullptr, mesh);
   EXPECT_FALSE(s.mesh_converged);
   EXPECT_NE(s.message.find("over the budget of 20"), std::string::npos) << s.message;
+}
+
+// The standard scheme has one grid: refining it keeps every group on the same edges,
+// whichever group's error asked for a split.
+TEST(MeshRefinement, StandardSchemeRefinesItsSingleGrid) {
+  const Chirp chirp;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-5;
+  mesh.max_passes = 12;
+  const RefinedSolution r = SolveRefined(Staged(chirp, StandardScheme(2, 4)), nullptr,
+                                         FeasibilityOnly(), nullptr, mesh);
+  ASSERT_TRUE(r.mesh_converged) << r.message;
+  ASSERT_GE(r.history.size(), 2u);
+  for (const MeshPass& pass : r.history) {
+    EXPECT_EQ(pass.scheme.segments[0], pass.scheme.segments[1]) << r.message;
+  }
+  const VariableLayout& layout = *r.solution.layout;
+  EXPECT_TRUE(layout.grid(0).edges == layout.grid(1).edges);
+  // Only the fast states need the splits; the standard scheme pays for them in both.
+  EXPECT_GT(layout.grid(0).segments, 4);
 }
 
 }  // namespace

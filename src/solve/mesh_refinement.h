@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -23,9 +24,10 @@
 namespace ttc {
 
 struct MeshRefinementSettings {
-  double tolerance = 1e-4;  // local error / the state's scale, every segment of every group
-  int max_passes = 8;       // solves, the first included
-  int max_segments = 4000;  // finest group's segments after a bisection
+  double tolerance =
+      1e-4;            // local error / the state's scale, every segment of every group
+  int max_passes = 8;  // solves, the first included
+  int max_segments = 4000;      // finest group's segments after a bisection
   PropagationOptions estimate;  // integrator tolerances and comparison points
 };
 
@@ -46,7 +48,7 @@ struct MeshOutcome {
   std::vector<MeshPass> history;  // every pass, in order
   bool mesh_converged = false;    // largest estimate within the tolerance
   double tolerance = 0;
-  std::string message;            // how the refinement ended
+  std::string message;  // how the refinement ended
 };
 
 struct RefinedSolution : MeshOutcome {
@@ -59,7 +61,8 @@ inline MeshPass DescribePass(const Scheme& scheme, const LocalErrorReport& estim
                              const HomotopyResult& result, double seconds) {
   MeshPass pass;
   pass.scheme = scheme;
-  for (const GroupLocalError& g : estimate.groups) pass.group_max_error.push_back(g.max_scaled);
+  for (const GroupLocalError& g : estimate.groups)
+    pass.group_max_error.push_back(g.max_scaled);
   pass.max_error = estimate.max_scaled;
   pass.objective = result.objective;
   pass.feasible = result.feasible;
@@ -80,7 +83,8 @@ inline std::string SegmentsText(const Scheme& scheme) {
 // Solves p.scheme from `start` (nullptr: the guess, with SolveStaged's strategies), then
 // refines. The result's solution.result is the last pass's homotopy, its iterations the
 // sum over the passes; `message` says how the refinement ended, and the homotopy's own
-// message follows it in solution.result.message. `pass_done` (optional) hears of each pass.
+// message follows it in solution.result.message. `pass_done` (optional) hears of each
+// pass.
 template <typename Problem>
 RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
                              std::unique_ptr<VariableLayout> start,
@@ -97,17 +101,18 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     const auto began = Clock::now();
     out.solution = SolveStaged(current, std::move(start), settings, progress);
     iterations += out.solution.result.solver_iterations;
-    out.local_error =
-        EstimateLocalError(p.problem, *out.solution.map, *out.solution.layout, mesh.estimate);
+    out.local_error = EstimateLocalError(p.problem, *out.solution.map,
+                                         *out.solution.layout, mesh.estimate);
     const double seconds = std::chrono::duration<double>(Clock::now() - began).count();
-    out.history.push_back(internal::DescribePass(
-        SchemeOfLayout(p.scheme.name, *out.solution.layout), out.local_error,
-        out.solution.result, seconds));
+    out.history.push_back(
+        internal::DescribePass(SchemeOfLayout(p.scheme.name, *out.solution.layout),
+                               out.local_error, out.solution.result, seconds));
     if (pass_done) pass_done(out.history.back());
 
     char head[160];
-    std::snprintf(head, sizeof head, "mesh: %d pass%s, largest local error %.3g (tolerance %.3g)",
-                  pass + 1, pass == 0 ? "" : "es", out.local_error.max_scaled, mesh.tolerance);
+    std::snprintf(head, sizeof head,
+                  "mesh: %d pass%s, largest local error %.3g (tolerance %.3g)", pass + 1,
+                  pass == 0 ? "" : "es", out.local_error.max_scaled, mesh.tolerance);
     out.message = head;
     if (out.solution.result.interrupted) {
       out.message += ", stopped: interrupted";
@@ -135,6 +140,17 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       split.emplace_back();
       for (const SegmentLocalError& s : out.local_error.groups[g].segments)
         split.back().push_back(!(s.max_scaled <= mesh.tolerance));
+    }
+    // The standard scheme has one grid for every group: a segment splits when any
+    // group's error there is above the tolerance, and every group gets the same edges.
+    if (p.scheme.name == "standard") {
+      for (size_t g = 1; g < split.size(); ++g) {
+        if (!(edges[g] == edges[0]) || split[g].size() != split[0].size())
+          throw std::logic_error("SolveRefined: a standard scheme's groups differ");
+        for (size_t i = 0; i < split[0].size(); ++i)
+          split[0][i] = split[0][i] || split[g][i];
+      }
+      for (size_t g = 1; g < split.size(); ++g) split[g] = split[0];
     }
     const std::vector<SegmentEdges> refined = BisectSegments(edges, split);
     if (refined.back().segments() > mesh.max_segments) {
