@@ -70,6 +70,7 @@ add_library(ttc_core STATIC
   src/solve/feasibility.cc
   src/solve/ipopt_solver.cc
   src/plot/plot.cc
+  src/plot/batch_plot.cc
 )
 target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)

@@ -1,6 +1,7 @@
 // `ttc plot` on the 6/24 solution the solve test writes (ctest fixture): every figure of
 // the paper's Figs. 6-24, the spy plots and the summary as valid PNGs; bad input writes
-// nothing.
+// nothing. `ttc plot` on a batch folder: its pictures in DIR/plots, the failed
+// scenarios counted.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
@@ -8,6 +9,7 @@
 #include <fstream>
 #include <string>
 
+#include "src/batch/batch_index.h"
 #include "src/plot/plot.h"
 
 namespace {
@@ -78,6 +80,48 @@ TEST(PlotCommand, BadInputExitsTwoAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir + "/out"));
   EXPECT_EQ(RunTtc("plot /nonexistent.json --out " + dir + "/out 2>/dev/null"), 2);
   EXPECT_FALSE(fs::exists(dir + "/out"));
+}
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path);
+  return std::string((std::istreambuf_iterator<char>(in)), {});
+}
+
+TEST(PlotCommand, BatchFolderGetsHistogramAndFieldPicturesInPlots) {
+  const std::string dir = std::string(TTC_TEST_OUTPUT_DIR) + "/plot_batch";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  std::vector<ttc::IndexRow> rows(3);
+  const double masses[] = {8600.0, 8700.0, 8800.0};
+  for (int k = 0; k < 3; ++k) {
+    rows[k].id = "d0" + std::to_string(k + 1);
+    rows[k].status = k == 1 ? "infeasible" : "ok";
+    rows[k].feasible = k != 1;
+    rows[k].v_tf = 98.0 + k;
+    rows[k].set["vehicle.mass_kg"] = masses[k];
+  }
+  ttc::WriteIndex(dir, "s.json", 3, {"vehicle.mass_kg"}, rows);
+  ASSERT_EQ(RunTtc("plot " + dir + " > " + dir + "/out.txt"), 0);
+  EXPECT_NE(ReadText(dir + "/out.txt").find("3 scenarios, 1 failed"), std::string::npos)
+      << ReadText(dir + "/out.txt");
+  for (const std::string stem : {"v_tf_histogram", "v_tf_vs_vehicle.mass_kg"}) {
+    const auto [w, h] = ttc::PngSize(dir + "/plots/" + stem + ".png");
+    EXPECT_EQ(w, 800u) << stem;
+    EXPECT_EQ(h, 560u) << stem;
+  }
+  const std::string csv = ReadText(dir + "/plots/batch_points.csv");
+  EXPECT_NE(csv.find("d02,infeasible,false,true,99.0,8700.0\n"), std::string::npos)
+      << csv;
+  EXPECT_NE(csv.find("d03,ok,true,false,100.0,8800.0\n"), std::string::npos) << csv;
+}
+
+TEST(PlotCommand, FolderWithoutIndexOrSolutionWithoutOutExitsTwo) {
+  const std::string dir = std::string(TTC_TEST_OUTPUT_DIR) + "/plot_not_batch";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  EXPECT_EQ(RunTtc("plot " + dir + " 2>/dev/null"), 2);
+  EXPECT_TRUE(fs::is_empty(dir));
+  EXPECT_EQ(RunTtc("plot " + kSolution + " 2>/dev/null"), 2);  // no --out
 }
 
 }  // namespace

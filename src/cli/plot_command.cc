@@ -19,6 +19,7 @@
 #include "src/check/verify.h"
 #include "src/cli/commands.h"
 #include "src/cli/hl20_solution.h"
+#include "src/plot/batch_plot.h"
 #include "src/plot/plot.h"
 #include "src/transcription/scheme.h"
 
@@ -406,7 +407,55 @@ PlotRequest BuildRequest(const Hl20Solution& s, const PlotOptions& o) {
   return r;
 }
 
+// Creates `dir` if needed; false (with a message) when it cannot be a folder.
+bool MakeOutputFolder(const std::string& dir) {
+  std::error_code error;
+  std::filesystem::create_directories(dir, error);
+  if (error || !std::filesystem::is_directory(dir)) {
+    std::cerr << "ttc plot: cannot create " << dir << "\n";
+    return false;
+  }
+  return true;
+}
+
+int RunBatch(const PlotOptions& o) {
+  BatchPlot plot;
+  try {
+    plot = BuildBatchPlot(o.solution_file);
+  } catch (const PlotError& e) {  // nothing to draw
+    std::cerr << "ttc plot: " << e.what() << "\n";
+    return 1;
+  } catch (const std::exception& e) {
+    std::cerr << "ttc plot: " << e.what() << "\n";
+    return kExitBadInput;
+  }
+  const std::string out = o.out_dir.empty() ? o.solution_file + "/plots" : o.out_dir;
+  namespace fs = std::filesystem;
+  const bool created = !fs::exists(out);
+  if (!MakeOutputFolder(out)) return kExitBadInput;
+  try {
+    const std::vector<std::string> written = RenderBatchPlots(plot, out);
+    int failed = 0;
+    for (const BatchPoint& p : plot.points) failed += p.failed() || !p.v_tf;
+    std::cout << "wrote " << written.size() << " files to " << out << " ("
+              << plot.points.size() << " scenarios, " << failed << " failed; open " << out
+              << "/index.html)\n";
+  } catch (const std::exception& e) {
+    std::error_code error;
+    if (created) fs::remove(out, error);  // only if still empty
+    std::cerr << "ttc plot: " << e.what() << "\n";
+    return 1;
+  }
+  return kExitOk;
+}
+
 int Run(const PlotOptions& o) {
+  if (IsBatchFolder(o.solution_file)) return RunBatch(o);
+  if (o.out_dir.empty()) {
+    std::cerr << "ttc plot: --out is required for a solution file (it is optional only "
+                 "for a batch folder)\n";
+    return kExitBadInput;
+  }
   Hl20Solution s;
   try {
     s = LoadHl20Solution(o.solution_file, o.problem_file);
@@ -417,12 +466,8 @@ int Run(const PlotOptions& o) {
   const PlotRequest request = BuildRequest(s, o);
   namespace fs = std::filesystem;
   const bool created = !fs::exists(o.out_dir);
+  if (!MakeOutputFolder(o.out_dir)) return kExitBadInput;
   std::error_code error;
-  fs::create_directories(o.out_dir, error);
-  if (error || !fs::is_directory(o.out_dir)) {
-    std::cerr << "ttc plot: cannot create " << o.out_dir << "\n";
-    return kExitBadInput;
-  }
   try {
     const std::vector<std::string> written = RenderPlots(request, o.out_dir);
     std::cout << "wrote " << written.size() << " files to " << o.out_dir << " (open "
@@ -442,10 +487,14 @@ void RegisterPlotCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "plot",
       "PNG pictures of a solution (the paper's Figs. 6-24), Jacobian spy plots of the "
-      "standard and two-timescale schemes, a summary page DIR/index.html (gnuplot)");
-  cmd->add_option("solution", o->solution_file, "solution file (solution.json)")
+      "standard and two-timescale schemes, a summary page DIR/index.html (gnuplot); "
+      "of a `ttc batch` folder, V(tf) histogram and V(tf) against each dispersed field");
+  cmd->add_option("solution", o->solution_file,
+                  "solution file (solution.json), or a batch folder (holding index.json)")
       ->required();
-  cmd->add_option("--out", o->out_dir, "output folder")->required();
+  cmd->add_option("--out", o->out_dir,
+                  "output folder (required for a solution; for a batch folder DIR, "
+                  "default DIR/plots)");
   cmd->add_option("--problem", o->problem_file,
                   "problem file the solution was solved with (default: "
                   "problems/hl20/hl20.json)");

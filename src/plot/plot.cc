@@ -91,6 +91,8 @@ std::string SeriesStyle(const Series& s) {
   switch (s.style) {
     case Series::kPoints:
       return "with points pt 7 ps 0.55 " + colour;
+    case Series::kCrosses:
+      return "with points pt 2 ps 1.6 lw 1.5 " + colour;
     case Series::kDashed:
       return "with lines lw 1.6 dt (6,4) " + colour;
     case Series::kLine:

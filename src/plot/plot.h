@@ -18,7 +18,8 @@ class PlotError : public std::runtime_error {
 };
 
 struct Series {
-  enum Style { kLine, kPoints, kDashed };
+  // kCrosses: large crosses, for points that stand apart (a batch's failed scenarios).
+  enum Style { kLine, kPoints, kDashed, kCrosses };
   std::string title;  // legend entry ("" for none)
   Style style = kLine;
   int color = 0;  // index into a fixed palette, so a component keeps its colour
