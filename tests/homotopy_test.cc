@@ -130,5 +130,111 @@ TEST(Homotopy, SmoothingPicksTheSmoothOptimumAndStaysFeasible) {
   EXPECT_EQ(steps.back().smoothing_cost, 0.0);
 }
 
+// Minimum energy, E' = u^2, of x'' = u on [0, 1] from rest to x(1) = 1 (a terminal
+// equality) at rest, with the path constraint v <= 1.4: the unconstrained optimum
+// u = 6 - 12 t (E(1) = 12) has v = 6 t (1 - t) up to 1.5, so the constraint is active
+// in the middle and the optimum lies above 12. A convex problem: the bound bisection
+// converges to it when given a tight bracket and the iterations.
+class MinimumEnergy {
+ public:
+  MinimumEnergy() {
+    spec_.name = "minimum energy";
+    spec_.groups = {
+        {"motion",
+         {{"x", {-10, 10}, 1.0}, {"v", {-10, 10}, 1.0}, {"E", {0, 100}, 10.0}}}};
+    spec_.controls = {{"u", {-20, 20}, 1.0}};
+    spec_.path_constraints = {{"v_max", {-kUnbounded, 1.4}, 1.0}};
+    spec_.terminal_constraints = {{"x_end", {1.0, 1.0}, 1.0}};
+    spec_.initial_conditions = {{0, 0.0}, {1, 0.0}, {2, 0.0}};
+    spec_.final_conditions = {{1, 0.0}};
+    spec_.final_time = {"T", {1.0, 1.0}, 1.0};
+    spec_.objective_state = 2;
+  }
+  const ProblemSpec& spec() const { return spec_; }
+  template <typename T>
+  void Rates(const T* x, const T* u, const T&, T* xdot) const {
+    xdot[0] = x[1];
+    xdot[1] = u[0];
+    xdot[2] = u[0] * u[0];
+  }
+  template <typename T>
+  void PathConstraints(const T* x, const T*, const T&, T* g) const {
+    g[0] = x[1];
+  }
+  template <typename T>
+  void TerminalConstraints(const T* x, T* g) const {
+    g[0] = x[0];
+  }
+
+ private:
+  ProblemSpec spec_;
+};
+
+struct EnergyRun {
+  HomotopyResult result;
+  bool feasible_afresh = false;
+};
+
+EnergyRun SolveEnergy(const HomotopySettings& settings) {
+  const MinimumEnergy problem;
+  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  // The unconstrained optimum, which violates the path constraint; E from a cruder u.
+  *layout->final_time() = 1.0;
+  for (int n = 0; n < layout->grid(0).num_nodes(); ++n) {
+    const double t = layout->grid(0).node_tau[n];
+    layout->state(0, n)[0] = 3 * t * t - 2 * t * t * t;
+    layout->state(0, n)[1] = 6 * t - 6 * t * t;
+    layout->state(0, n)[2] = 20 * t;
+  }
+  for (int p = 0; p < layout->num_control_points(); ++p) {
+    layout->control(p)[0] = 6 - 12 * layout->control_grid().control_tau[p];
+  }
+  ApplyBoundaryConditions(problem.spec(), layout.get());
+  EnergyRun run;
+  run.result = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  double bound = run.result.objective + settings.violation_tolerance;
+  TranscriptionOptions options;
+  options.objective_upper_bound = &bound;
+  const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
+  run.feasible_afresh = CheckFeasibility(t).feasible_under_bound(
+      settings.defect_tolerance, settings.violation_tolerance);
+  std::cout << run.result.message << "\n  E(1) " << run.result.objective << " in "
+            << run.result.solver_iterations << " iterations\n";
+  return run;
+}
+
+TEST(Homotopy, AugmentedLagrangianReachesTheOptimumTheBisectionStopsShortOf) {
+  HomotopySettings reference_settings;  // the bisection, run to a tight bracket
+  reference_settings.bracket = 1e-5;
+  reference_settings.max_steps = 100;
+  reference_settings.step_iterations = 2000;
+  const EnergyRun reference = SolveEnergy(reference_settings);
+  const EnergyRun bisection = SolveEnergy(HomotopySettings{});  // bracket 0.1
+  HomotopySettings al_settings;
+  al_settings.objective_step = ObjectiveStepKind::kAugmentedLagrangian;
+  const EnergyRun al = SolveEnergy(al_settings);
+  for (const HomotopyStep& s : al.result.steps)
+    std::cout << s.stage << " it " << s.iterations << " E " << s.objective << " defect "
+              << s.max_scaled_defect << " path " << s.max_path_violation << " feasible "
+              << s.feasible << "\n";
+  ASSERT_TRUE(reference.feasible_afresh) << reference.result.message;
+  ASSERT_TRUE(reference.result.converged) << reference.result.message;
+  // Above the unconstrained optimum: the path constraint is active.
+  EXPECT_GT(reference.result.objective, 12.05);
+
+  ASSERT_TRUE(bisection.feasible_afresh) << bisection.result.message;
+  ASSERT_TRUE(al.feasible_afresh) << al.result.message;
+  EXPECT_TRUE(al.result.converged) << al.result.message;
+  EXPECT_NE(al.result.message.find("stationary under the augmented Lagrangian"),
+            std::string::npos);
+  const double optimum = reference.result.objective;
+  // The default bisection stops within its bracket, short of the optimum; the
+  // augmented Lagrangian reaches it to 1e-4 (relative), in fewer iterations.
+  EXPECT_GT(bisection.result.objective, optimum + 1e-3);
+  EXPECT_NEAR(al.result.objective, optimum, 1e-4 * optimum);
+  EXPECT_LT(al.result.solver_iterations, bisection.result.solver_iterations);
+}
+
 }  // namespace
 }  // namespace ttc

@@ -14,10 +14,17 @@
 #include <vector>
 
 #include "src/solve/feasibility.h"
+#include "src/solve/objective_step.h"
 #include "src/solve/solver_options.h"
 #include "src/transcription/transcription.h"
 
 namespace ttc {
+
+// How the homotopy moves V(T) down from the first feasible point.
+enum class ObjectiveStepKind {
+  kBoundBisection,       // lower and bisect an upper bound on V(T) (model.md section 5)
+  kAugmentedLagrangian,  // src/solve/objective_step.h, then a polish under the bound
+};
 
 struct HomotopySettings {
   SolverSettings solver;             // first stage
@@ -28,6 +35,8 @@ struct HomotopySettings {
   double first_step = 0.1;   // decrease of the bound below the last feasible value
   double step_growth = 1.5;  // factor on that decrease after each success
   int max_steps = 40;
+  ObjectiveStepKind objective_step = ObjectiveStepKind::kBoundBisection;
+  ObjectiveStepSettings augmented_lagrangian;  // for kAugmentedLagrangian
   bool ceres_reports = false;  // print Ceres' FullReport of every step to stderr
   // When the first stage does not reach feasibility from the guess: tries another start,
   // says what it was and whether it refilled the layout; if so, the first stage runs
@@ -65,7 +74,8 @@ struct HomotopySettings {
 
 struct HomotopyStep {
   int step = 0;
-  // "feasibility", "seeded", "bound", "polish", "smooth <weight>" or "smooth-polish"
+  // "feasibility", "seeded", "bound", "polish", "al <weight>" (an augmented-Lagrangian
+  // subproblem), "smooth <weight>" or "smooth-polish"
   std::string stage;
   double target = 0;  // objective upper bound (inf in the first stage)
   double cost = 0, max_scaled_defect = 0, max_path_violation = 0;
@@ -158,6 +168,28 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   const int n = layout->num_parameters();
   std::vector<double> best(values, values + n);
 
+  // Checks the current point on `t` and records it as one step.
+  auto record = [&](const Transcription& t, const std::string& stage, int iterations,
+                    double seconds) {
+    HomotopyStep step;
+    step.step = static_cast<int>(result.steps.size());
+    step.stage = stage;
+    step.target = target;
+    step.iterations = iterations;
+    step.seconds = seconds;
+    const FeasibilityReport r = CheckFeasibility(t);
+    step.cost = r.cost;
+    step.smoothing_cost = r.smoothing_cost;
+    step.max_scaled_defect = r.defect.value;
+    step.max_path_violation = r.path.value;
+    step.feasible =
+        r.feasible_under_bound(settings.defect_tolerance, settings.violation_tolerance);
+    step.objective = objective();
+    result.solver_iterations += step.iterations;
+    result.steps.push_back(step);
+    if (progress) progress(step);
+    return step;
+  };
   auto solve_on = [&](const Transcription& t, const std::string& stage,
                       int max_iterations) {
     const auto start = std::chrono::steady_clock::now();
@@ -177,25 +209,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (settings.ceres_reports)
       std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
     if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
-    HomotopyStep step;
-    step.step = static_cast<int>(result.steps.size());
-    step.stage = stage;
-    step.target = target;
-    step.iterations = static_cast<int>(summary.iterations.size()) - 1;
-    step.seconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    const FeasibilityReport r = CheckFeasibility(t);
-    step.cost = r.cost;
-    step.smoothing_cost = r.smoothing_cost;
-    step.max_scaled_defect = r.defect.value;
-    step.max_path_violation = r.path.value;
-    step.feasible =
-        r.feasible_under_bound(settings.defect_tolerance, settings.violation_tolerance);
-    step.objective = objective();
-    result.solver_iterations += step.iterations;
-    result.steps.push_back(step);
-    if (progress) progress(step);
-    return step;
+    return record(
+        t, stage, static_cast<int>(summary.iterations.size()) - 1,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   };
   auto solve = [&](const std::string& stage, int max_iterations) {
     return solve_on(t, stage, max_iterations);
@@ -230,7 +246,37 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   best.assign(values, values + n);
   double hi = first.objective, lo = -std::numeric_limits<double>::infinity();
   double step = settings.first_step;
-  while (!result.interrupted &&
+  const bool augmented_lagrangian =
+      settings.objective_step == ObjectiveStepKind::kAugmentedLagrangian;
+  ObjectiveStepOutcome al;
+  bool al_polished = false;  // its point, polished under the bound it reached, is kept
+  if (augmented_lagrangian && !result.interrupted) {
+    internal::StopRequest stop_request(settings.stop_requested);
+    auto al_record = [&](const std::string& stage, int iterations, double seconds) {
+      const HomotopyStep s = record(t, stage, iterations, seconds);
+      internal::ObjectiveStepRecord r;
+      r.feasible = s.feasible;
+      r.objective = s.objective;
+      r.infeasibility = CheckFeasibility(t).max_scaled_residual;
+      return r;
+    };
+    al = RunObjectiveStep(problem, map, layout, settings.augmented_lagrangian,
+                          settings.step_solver, {&stop_request}, settings.stop_requested,
+                          al_record);
+    if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
+    if (!result.interrupted) {
+      // Back to feasibility with V(T) held at what the subproblems reached.
+      target = objective() + settings.violation_tolerance;
+      const HomotopyStep s = solve("polish", settings.step_iterations);
+      if (s.feasible && !result.interrupted && s.objective < hi) {
+        hi = std::min(s.objective, target);
+        best.assign(values, values + n);
+        al_polished = true;
+      }
+    }
+    std::copy(best.begin(), best.end(), values);
+  }
+  while (!augmented_lagrangian && !result.interrupted &&
          static_cast<int>(result.steps.size()) < settings.max_steps) {
     if (std::isfinite(lo) && hi - lo <= settings.bracket) break;
     target = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - step;
@@ -299,10 +345,27 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       result.report.feasible(settings.defect_tolerance, settings.violation_tolerance);
   result.objective = objective();
   result.lower_bracket = lo;
-  result.converged = result.feasible && !result.interrupted && std::isfinite(lo) &&
-                     hi - lo <= settings.bracket;
-  char buffer[200];
-  if (result.converged) {
+  const bool bracketed = std::isfinite(lo) && hi - lo <= settings.bracket;
+  result.converged = result.feasible && !result.interrupted &&
+                     (augmented_lagrangian ? al.converged && al_polished : bracketed);
+  char buffer[300];
+  if (augmented_lagrangian) {
+    const char* name = spec.state(spec.objective_state).name.c_str();
+    if (result.converged) {
+      std::snprintf(buffer, sizeof buffer,
+                    "%s(T) stationary under the augmented Lagrangian (%d outer "
+                    "iterations): feasible at %.4f after the polish",
+                    name, al.outer_iterations, result.objective);
+    } else {
+      std::snprintf(buffer, sizeof buffer,
+                    "augmented Lagrangian %s after %d outer iterations%s; %s(T) %.4f",
+                    al.converged ? "converged" : "did not converge", al.outer_iterations,
+                    al_polished ? ""
+                                : ", its point not feasible after the polish (kept "
+                                  "the first feasible point)",
+                    name, result.objective);
+    }
+  } else if (result.converged) {
     // "not reached": a step that did not converge within its iterations counts as
     // infeasible, so this brackets what the homotopy reached, not a certified optimum.
     std::snprintf(buffer, sizeof buffer,
