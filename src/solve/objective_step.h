@@ -38,7 +38,8 @@ struct ObjectiveStepSettings {
   // Converged: feasible and |V(T) change| over one outer iteration below this, in units
   // of the objective state's scale.
   double objective_tolerance = 1e-5;
-  double reference_offset = 1.0;  // V_ref = V(start) - this x the state's scale
+  // V_ref = V - this x the state's scale, V at the start of each subproblem.
+  double reference_offset = 1.0;
 };
 
 struct ObjectiveStepOutcome {
@@ -65,12 +66,13 @@ struct ObjectiveStepRecord {
 template <class Problem>
 ObjectiveStepOutcome RunObjectiveStep(
     const Problem& problem, const CrossGridMap& map, VariableLayout* layout,
-    const ObjectiveStepSettings& settings, SolverSettings solver,
+    const ObjectiveStepSettings& given, SolverSettings solver,
     const std::vector<ceres::IterationCallback*>& callbacks,
     const std::function<bool()>& stop_requested,
     const std::function<internal::ObjectiveStepRecord(const std::string&, int, double)>&
         record) {
   const ProblemSpec& spec = problem.spec();
+  const ObjectiveStepSettings& settings = given;
   const VariableLayout::StateLocation where = layout->LocateState(spec.objective_state);
   const int last = layout->grid(where.group).num_nodes() - 1;
   const double start_value = layout->state(where.group, last)[where.component];
@@ -166,6 +168,8 @@ ObjectiveStepOutcome RunObjectiveStep(
   std::vector<double> r;
   for (int outer = 0; outer < settings.outer_iterations; ++outer) {
     if (stop_requested && stop_requested()) break;
+    reference = layout->state(where.group, last)[where.component] -
+                settings.reference_offset * objective_scale;
     const auto start = std::chrono::steady_clock::now();
     solver.max_iterations = settings.inner_iterations;
     ceres::Solver::Options o = MakeSolverOptions(solver);
