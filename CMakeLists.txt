@@ -57,6 +57,7 @@ add_library(ttc_core STATIC
   src/transcription/mesh_bisection.cc
   src/check/jacobian_structure.cc
   src/check/normal_equations.cc
+  src/check/multipliers.cc
   src/check/smoothness.cc
   src/check/verify.cc
   src/io/atomic_file.cc
@@ -75,6 +76,9 @@ target_include_directories(ttc_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>)
 target_link_libraries(ttc_core PUBLIC ttc_aero Ceres::ceres nlohmann_json::nlohmann_json
                       Boost::headers PRIVATE PkgConfig::IPOPT)
+# SuiteSparseQR for the multiplier estimates (src/check/multipliers.cc); the targets come
+# with Ceres' own find_dependency(SuiteSparse).
+target_link_libraries(ttc_core PRIVATE SuiteSparse::SPQR SuiteSparse::CHOLMOD)
 
 # problems/hl20: the HL-20 vehicle, its attitude conventions and 6DOF equations, its
 # trim, guess and problem file, on top of the library.

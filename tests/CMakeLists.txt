@@ -67,6 +67,7 @@ ttc_add_test(solve_test SLOW
 ttc_binary_test_definitions(solve_test)
 ttc_add_test(solution_reader_test)
 ttc_add_test(ipopt_solver_test)
+ttc_add_test(multipliers_test)
 ttc_add_test(mesh_resample_test)
 ttc_add_test(mesh_bisection_test)
 ttc_add_test(mesh_refinement_test)

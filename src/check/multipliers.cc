@@ -1,0 +1,373 @@
+#include "src/check/multipliers.h"
+
+#include <Eigen/SPQRSupport>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <stdexcept>
+
+#include "src/check/jacobian_structure.h"
+#include "src/transcription/collocation_weights.h"
+
+namespace ttc {
+namespace {
+
+using QrMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
+
+// Scaled bounds of one row: lower <= r <= upper.
+struct RowBounds {
+  double lower, upper;
+};
+
+bool IsConstraint(const std::string& kind) {
+  return kind == "defect" || kind == "path" || kind == "terminal" || kind == "bound";
+}
+
+// The scaled bounds of every row of every constraint block, in block order.
+std::vector<std::vector<RowBounds>> RowBoundsOf(const Transcription& t,
+                                                const ProblemSpec& spec,
+                                                const VariableLayout& layout) {
+  // Bound blocks come in AllBlocks order, one per block that is not wholly constant,
+  // with a row per free component (transcription_impl.h).
+  std::vector<std::vector<RowBounds>> bound_rows;
+  for (const BlockRef& b : internal::AllBlocks(layout)) {
+    const std::vector<int> constant = internal::ConstantComponents(spec, layout, b);
+    const auto [bounds, scales, names] = internal::BlockBounds(spec, layout, b);
+    if (constant.size() == bounds.size()) continue;
+    std::vector<RowBounds> rows;
+    for (int k = 0; k < static_cast<int>(bounds.size()); ++k) {
+      if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
+      // BoundViolationCost(function_itself): r = (x - reference) / scale.
+      const double reference = bounds[k].lower > -kUnbounded ? bounds[k].lower : 0.0;
+      rows.push_back({(bounds[k].lower - reference) / scales[k],
+                      (bounds[k].upper - reference) / scales[k]});
+    }
+    bound_rows.push_back(rows);
+  }
+  std::vector<std::vector<RowBounds>> out;
+  size_t next_bound = 0;
+  for (const ResidualLabel& label : t.residuals) {
+    if (!IsConstraint(label.kind)) continue;
+    std::vector<RowBounds> rows;
+    if (label.kind == "defect") {
+      rows.assign(label.rows.size(), {0.0, 0.0});
+    } else if (label.kind == "bound") {
+      if (next_bound >= bound_rows.size() ||
+          bound_rows[next_bound].size() != label.rows.size())
+        throw std::invalid_argument("bound blocks do not match the layout");
+      rows = bound_rows[next_bound++];
+    } else {
+      const std::vector<NamedQuantity>& q =
+          label.kind == "path" ? spec.path_constraints : spec.terminal_constraints;
+      if (q.size() != label.rows.size())
+        throw std::invalid_argument(label.Name() + " does not match the problem");
+      for (const NamedQuantity& c : q)
+        rows.push_back({c.bounds.lower / c.scale, c.bounds.upper / c.scale});
+    }
+    out.push_back(rows);
+  }
+  return out;
+}
+
+}  // namespace
+
+MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec& spec,
+                                       const VariableLayout& layout,
+                                       const MultiplierOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (spec.objective_state < 0)
+    throw std::invalid_argument("multipliers: the problem has no objective");
+  const std::vector<double*> variable_blocks = VariableBlocks(t);
+  for (double* b : variable_blocks) {
+    for (int k = 0; k < t.problem->ParameterBlockSize(b); ++k) {
+      // Ceres reports an unset bound as -+DBL_MAX.
+      constexpr double kNone = std::numeric_limits<double>::max();
+      if (t.problem->GetParameterLowerBound(b, k) > -kNone ||
+          t.problem->GetParameterUpperBound(b, k) < kNone)
+        throw std::invalid_argument(
+            "multipliers: the transcription has Ceres bounds; build it with "
+            "kHingeResiduals so that bounds are rows");
+    }
+  }
+
+  // Columns: free components of the variable blocks, in order; their scales.
+  const double* base = layout.state(0, 0);
+  const std::vector<double> parameter_scales = ParameterScales(spec, layout);
+  std::vector<double> column_scale;
+  int objective_column = -1;
+  const auto [objective_group, objective_component] =
+      layout.LocateState(spec.objective_state);
+  const double* objective_block =
+      layout.state(objective_group, layout.grid(objective_group).num_nodes() - 1);
+  for (size_t b = 0; b < t.parameter_blocks.size(); ++b) {
+    double* block = t.parameter_blocks[b];
+    if (t.problem->IsParameterBlockConstant(block)) continue;
+    const std::vector<int>& constant = t.constant_components[b];
+    const int size = t.problem->ParameterBlockSize(block);
+    for (int k = 0; k < size; ++k) {
+      if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
+      if (block == objective_block && k == objective_component)
+        objective_column = static_cast<int>(column_scale.size());
+      column_scale.push_back(parameter_scales[(block - base) + k]);
+    }
+  }
+  const int num_columns = static_cast<int>(column_scale.size());
+  const double objective_scale = spec.state(spec.objective_state).scale;
+  // grad_y f: d(x_obj / s_obj) / d(x / s_x) = s_x / s_obj at the objective's column.
+  Eigen::VectorXd gradient = Eigen::VectorXd::Zero(num_columns);
+  if (objective_column >= 0)
+    gradient[objective_column] = column_scale[objective_column] / objective_scale;
+
+  // Rows and the Jacobian at the point.
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = variable_blocks;
+  MultiplierEstimate m;
+  for (const ResidualLabel& l : t.residuals) {
+    if (!IsConstraint(l.kind)) continue;
+    evaluate.residual_blocks.push_back(l.id);
+    BlockMultipliers b;
+    b.kind = l.kind;
+    b.group = l.group;
+    b.index = l.index;
+    b.rows = l.rows;
+    b.lambda.assign(l.rows.size(), 0.0);
+    b.active.assign(l.rows.size(), 0);
+    m.blocks.push_back(std::move(b));
+  }
+  std::vector<double> residuals;
+  ceres::CRSMatrix jacobian;
+  if (!t.problem->Evaluate(evaluate, nullptr, &residuals, nullptr, &jacobian))
+    throw std::runtime_error("multipliers: the Jacobian could not be evaluated");
+  if (jacobian.num_cols != num_columns)
+    throw std::invalid_argument("multipliers: Jacobian columns do not match the layout");
+  m.rows = jacobian.num_rows;
+  m.columns = num_columns;
+  const std::vector<std::vector<RowBounds>> bounds = RowBoundsOf(t, spec, layout);
+
+  // Active set, flat over rows: +-1 inequality at upper/lower, 2 equality, 0 inactive.
+  std::vector<int> active(m.rows, 0);
+  std::vector<double> slack(m.rows, 0.0);  // distance to the bound of `active`
+  {
+    int row = 0;
+    for (const std::vector<RowBounds>& block : bounds) {
+      for (const RowBounds& b : block) {
+        const double r = residuals[row];
+        if (b.lower == b.upper) {
+          active[row] = 2;
+        } else {
+          const double to_lower = r - b.lower, to_upper = b.upper - r;
+          if (to_upper <= options.active_tolerance && to_upper <= to_lower) {
+            active[row] = 1;
+            slack[row] = to_upper;
+          } else if (to_lower <= options.active_tolerance) {
+            active[row] = -1;
+            slack[row] = to_lower;
+          }
+        }
+        ++row;
+      }
+    }
+  }
+
+  // Scaled Jacobian rows: J_y = J_x diag(s_x).
+  std::vector<double> lambda(m.rows, 0.0);
+  for (m.passes = 0; m.passes < options.max_passes;) {
+    std::vector<int> rows;  // the active rows, in order
+    for (int r = 0; r < m.rows; ++r)
+      if (active[r] != 0) rows.push_back(r);
+    std::vector<Eigen::Triplet<double, SuiteSparse_long>> entries;
+    for (int a = 0; a < static_cast<int>(rows.size()); ++a) {
+      const int r = rows[a];
+      for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k) {
+        const double v = jacobian.values[k] * column_scale[jacobian.cols[k]];
+        if (v != 0.0) entries.emplace_back(jacobian.cols[k], a, v);
+      }
+    }
+    std::fill(lambda.begin(), lambda.end(), 0.0);
+    ++m.passes;
+    m.active_rows = static_cast<int>(rows.size());
+    if (rows.empty()) break;
+    QrMatrix a(num_columns, static_cast<SuiteSparse_long>(rows.size()));
+    a.setFromTriplets(entries.begin(), entries.end());
+    a.makeCompressed();
+    Eigen::SPQR<QrMatrix> qr;
+    qr.compute(a);
+    if (qr.info() != Eigen::Success)
+      throw std::runtime_error("multipliers: SuiteSparseQR failed");
+    m.rank = static_cast<int>(qr.rank());
+    const Eigen::VectorXd solution = qr.solve(Eigen::VectorXd(-gradient));
+    int dropped = 0;
+    for (int a = 0; a < static_cast<int>(rows.size()); ++a) {
+      const int r = rows[a];
+      double l = solution[a];
+      if ((active[r] == 1 && l < 0) || (active[r] == -1 && l > 0)) {
+        if (std::abs(l) > options.sign_tolerance) {
+          active[r] = 0;
+          ++dropped;
+        }
+        l = 0.0;
+      }
+      lambda[r] = l;
+    }
+    m.dropped_wrong_sign += dropped;
+    if (dropped == 0) break;
+  }
+
+  // Stationarity over every column, complementarity over every inequality row.
+  Eigen::VectorXd stationarity = gradient;
+  for (int r = 0; r < m.rows; ++r) {
+    if (lambda[r] == 0.0) continue;
+    for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k)
+      stationarity[jacobian.cols[k]] +=
+          lambda[r] * jacobian.values[k] * column_scale[jacobian.cols[k]];
+  }
+  m.objective_gradient_norm = gradient.lpNorm<Eigen::Infinity>();
+  const double denominator = std::max(1.0, m.objective_gradient_norm);
+  double unscaled = 0, unscaled_gradient = 0;
+  for (int c = 0; c < num_columns; ++c) {
+    const double v = std::abs(stationarity[c]) / denominator;
+    if (v > m.stationarity || m.stationarity_where.empty()) {
+      m.stationarity = std::max(m.stationarity, v);
+      if (v >= m.stationarity && c < static_cast<int>(t.parameter_names.size()))
+        m.stationarity_where = t.parameter_names[c];
+    }
+    // In Ceres' units: d/dx = (d/dy) / s_x, objective times s_obj.
+    unscaled =
+        std::max(unscaled, std::abs(stationarity[c]) * objective_scale / column_scale[c]);
+    unscaled_gradient = std::max(
+        unscaled_gradient, std::abs(gradient[c]) * objective_scale / column_scale[c]);
+  }
+  m.stationarity_unscaled = unscaled / std::max(1.0, unscaled_gradient);
+  int row = 0;
+  for (BlockMultipliers& b : m.blocks) {
+    for (size_t k = 0; k < b.rows.size(); ++k, ++row) {
+      b.lambda[k] = lambda[row];
+      b.active[k] = active[row];
+      if (active[row] == 1 || active[row] == -1) {
+        ++m.active_inequalities;
+        m.complementarity =
+            std::max(m.complementarity, std::abs(lambda[row] * slack[row]));
+      }
+    }
+  }
+  m.method =
+      "least squares min ||grad f + J_A^T lambda||_2 by SuiteSparseQR on the scaled NLP "
+      "(variables / ParameterScales, objective / its state's scale); active: equalities "
+      "and inequalities within the active tolerance of a bound; wrong-signed active "
+      "inequalities dropped and the least squares solved again";
+  m.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return m;
+}
+
+std::vector<GroupCostates> CostatesFromMultipliers(const MultiplierEstimate& m,
+                                                   const ProblemSpec& spec,
+                                                   const VariableLayout& layout) {
+  const double T = *layout.final_time();
+  const double T_ref = spec.final_time.scale;
+  const double objective_scale =
+      spec.objective_state >= 0 ? spec.state(spec.objective_state).scale : 1.0;
+  std::vector<GroupCostates> out;
+  for (int g = 0; g < layout.num_groups(); ++g) {
+    GroupCostates c;
+    c.group = spec.groups[g].name;
+    for (const NamedQuantity& q : spec.groups[g].states) c.states.push_back(q.name);
+    const int n = static_cast<int>(c.states.size());
+    const std::vector<double>& tau = layout.grid(g).node_tau;
+    for (int i = 0; i < layout.grid(g).segments; ++i) {
+      const BlockMultipliers* block = nullptr;
+      for (const BlockMultipliers& b : m.blocks) {
+        if (b.kind == "defect" && b.group == c.group && b.index == i) block = &b;
+      }
+      if (block == nullptr || static_cast<int>(block->lambda.size()) != 2 * n)
+        throw std::invalid_argument("costates: no defect multipliers of " + c.group +
+                                    " segment " + std::to_string(i));
+      const double t0 = tau[2 * i] * T, h = (tau[2 * i + 2] - tau[2 * i]) * T;
+      // Rows a and b one by one are not costates (measured: they straddle it by O(h),
+      // with opposite signs); their sum is the segment's Gauss-Lobatto quadrature of
+      // f - xdot, whose multiplier is the segment's mean costate (multipliers.h).
+      c.t.push_back(t0 + 0.5 * h);
+      std::vector<double> p(n);
+      for (int s = 0; s < n; ++s) {
+        const double row_scale = spec.groups[g].states[s].scale / T_ref;
+        p[s] = objective_scale * 0.5 * (block->lambda[s] + block->lambda[n + s]) /
+               (row_scale * h);
+      }
+      c.p.push_back(p);
+    }
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+nlohmann::json MultipliersSectionJson(const MultiplierEstimate& m,
+                                      const std::vector<GroupCostates>& costates) {
+  nlohmann::json j;
+  j["convention"] =
+      "L = x_obj(T) / scale_obj + sum lambda_i r_i over the scaled constraint rows r_i "
+      "(residual labels); lambda >= 0 at an upper bound, <= 0 at a lower bound, 0 off "
+      "its bounds; active: 2 equality, 1 upper, -1 lower, 0 inactive";
+  nlohmann::json defects = nlohmann::json::object();
+  nlohmann::json others = nlohmann::json::array();
+  for (const BlockMultipliers& b : m.blocks) {
+    if (b.kind == "defect") {
+      defects[b.group].push_back(b.lambda);
+    } else {
+      others.push_back({{"kind", b.kind},
+                        {"group", b.group},
+                        {"index", b.index},
+                        {"rows", b.rows},
+                        {"lambda", b.lambda},
+                        {"active", b.active}});
+    }
+  }
+  j["defects"] = defects;  // per group, per segment: rows in label order (x@a..., x@b...)
+  j["constraints"] = others;
+  nlohmann::json c = nlohmann::json::object();
+  for (const GroupCostates& g : costates) {
+    c[g.group] = {{"states", g.states}, {"t", g.t}, {"p", g.p}};
+  }
+  j["costates"] = c;
+  j["costate_convention"] =
+      "p_k(t_c) = scale_obj lambda / (row_scale h) at the collocation points (H = p . f, "
+      "p(T) = d x_obj(T) / d x(T)); src/check/multipliers.h";
+  return j;
+}
+
+nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
+                                     const MultiplierOptions& options) {
+  return {{"stationarity", m.stationarity},
+          {"stationarity_where", m.stationarity_where},
+          {"stationarity_unscaled", m.stationarity_unscaled},
+          {"complementarity", m.complementarity},
+          {"scaling",
+           "variables / ParameterScales, objective / its state's scale; stationarity = "
+           "||grad f + J^T lambda||_inf / max(1, ||grad f||_inf)"},
+          {"active_rows", m.active_rows},
+          {"active_inequalities", m.active_inequalities},
+          {"dropped_wrong_sign", m.dropped_wrong_sign},
+          {"active_tolerance", options.active_tolerance},
+          {"rank", m.rank},
+          {"rows", m.rows},
+          {"columns", m.columns},
+          {"passes", m.passes},
+          {"seconds", m.seconds},
+          {"method", m.method}};
+}
+
+std::string DescribeOptimality(const MultiplierEstimate& m) {
+  char buffer[400];
+  std::snprintf(buffer, sizeof buffer,
+                "first order: stationarity %.3e (scaled; %.3e unscaled) at %s, "
+                "complementarity %.3e; %d active rows (%d inequalities, %d dropped for "
+                "their sign), rank %d, %d passes",
+                m.stationarity, m.stationarity_unscaled, m.stationarity_where.c_str(),
+                m.complementarity, m.active_rows, m.active_inequalities,
+                m.dropped_wrong_sign, m.rank, m.passes);
+  return buffer;
+}
+
+}  // namespace ttc

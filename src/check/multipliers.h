@@ -1,0 +1,130 @@
+// Lagrange multiplier estimates at a returned point, and the first-order measures
+// (stationarity of the Lagrangian, complementarity) they give.
+//
+// The NLP (the same one IPOPT solves, src/solve/ipopt_solver.h), in the problem's
+// scaling: variables y = x / s_x (ParameterScales), objective f = x_obj(T) / s_obj,
+//   min f(y)  s.t.  defect rows = 0,  lower / scale <= path, terminal rows <= upper /
+//   scale,  bounds of the variables,
+// with every row the scaled constraint function of a probe transcription
+// (TranscriptionOptions::constraint_functions, kHingeResiduals, so bounds are rows too).
+// Lagrangian L = f + sum_i lambda_i c_i(y); at a KKT point lambda_i >= 0 on a row at
+// its upper bound, <= 0 at its lower bound, 0 off its bounds, free on equalities.
+//
+// Estimate: the active set A (equalities, and inequalities within `active_tolerance` of
+// a bound, scaled units) and the linear least squares
+//   min_lambda || grad_y f + J_A(y)^T lambda ||_2
+// solved by SuiteSparseQR (rank-revealing sparse QR of the tall matrix J_A^T; the
+// normal equations J J^T would square its condition number). Signs: every active
+// inequality whose multiplier came out with the wrong sign is dropped from A and the
+// least squares solved again, until none is wrong-signed (A only shrinks, so this ends).
+//
+// Figures (dimensionless, in the scaling above):
+//   stationarity    = || grad_y f + J^T lambda ||_inf / max(1, || grad_y f ||_inf)
+//   complementarity = max over inequality rows of |lambda_i| x |distance to the bound
+//                     its sign refers to| (scaled units; 0 when every multiplier of a
+//                     row off its bound is 0, which the active set guarantees unless the
+//                     tolerance admits rows slightly off or past their bound).
+// `stationarity_unscaled` is the same residual with the Ceres parameters in their own
+// units (metres, radians, seconds) and the objective in its own, for comparison.
+//
+// Costates: a defect row of state k on segment i is r = (C / h) / (s_k / T_ref)
+// (residuals/collocation_residuals.h) and, for f = xdot, C / h approaches
+// sum_j w_j (f - xdot)(t_j) with weights summing to 1/2 over the segment, concentrated
+// at the row's collocation point. Matching lambda_r r, for both rows of the segment, to
+// the continuous Lagrangian's (1 / s_obj) int p_k (f_k - xdot_k) dt over the segment
+// (h / 2 for each collocation point) gives the costate estimate
+//   p_k(t_c) = s_obj lambda_r / (row_scale_r h),  row_scale_r = s_k / T_ref,
+// in the Pontryagin convention H = p . f, pdot = -dH/dx, p(T) = d x_obj(T) / dx(T).
+#ifndef TTC_SRC_CHECK_MULTIPLIERS_H_
+#define TTC_SRC_CHECK_MULTIPLIERS_H_
+
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "src/transcription/problem_spec.h"
+#include "src/transcription/transcription.h"
+#include "src/transcription/variable_layout.h"
+
+namespace ttc {
+
+struct MultiplierOptions {
+  // An inequality row within this of a bound (scaled units; negative slack, i.e. a
+  // violation, included) is active: the homotopy accepts 1e-6 violations in own units.
+  double active_tolerance = 1e-6;
+  // A multiplier of the wrong sign smaller than this (in |lambda|) is set to 0 rather
+  // than dropped with its row.
+  double sign_tolerance = 1e-12;
+  int max_passes = 100;
+};
+
+// The multipliers of one residual block's rows.
+struct BlockMultipliers {
+  std::string kind;  // defect, path, terminal, bound
+  std::string group;
+  int index = 0;
+  std::vector<std::string> rows;
+  std::vector<double> lambda;  // one per row, of the scaled row, objective / s_obj
+  std::vector<int> active;  // per row: 0 inactive, -1 at lower, +1 at upper, 2 equality
+};
+
+struct MultiplierEstimate {
+  std::vector<BlockMultipliers>
+      blocks;                      // constraint blocks, in the transcription's order
+  double stationarity = 0;         // scaled, see above
+  std::string stationarity_where;  // the column of the largest entry
+  double stationarity_unscaled = 0;
+  double complementarity = 0;
+  double objective_gradient_norm = 0;  // || grad_y f ||_inf
+  int rows = 0, columns = 0;
+  int active_rows = 0;          // in the final least squares
+  int active_inequalities = 0;  // of those, inequalities
+  int dropped_wrong_sign = 0;   // active inequalities dropped for their sign
+  int passes = 0;               // least-squares solves
+  int rank = 0;                 // SuiteSparseQR's numerical rank of J_A^T
+  double seconds = 0;
+  std::string method;
+};
+
+// `probe` must come from BuildTranscription(problem, map, layout, {kHingeResiduals,
+// constraint_functions = true}) on `layout`, which holds the point. Throws
+// std::invalid_argument on a transcription of another kind or a problem without an
+// objective.
+MultiplierEstimate EstimateMultipliers(const Transcription& probe,
+                                       const ProblemSpec& spec,
+                                       const VariableLayout& layout,
+                                       const MultiplierOptions& options = {});
+
+// Builds the probe and estimates (the layout is read, not changed).
+template <class Problem>
+MultiplierEstimate EstimateMultipliersAt(const Problem& problem, const CrossGridMap& map,
+                                         VariableLayout* layout,
+                                         const MultiplierOptions& options = {}) {
+  TranscriptionOptions probe_options;
+  probe_options.constraint_functions = true;
+  Transcription probe = BuildTranscription(problem, map, layout, probe_options);
+  return EstimateMultipliers(probe, problem.spec(), *layout, options);
+}
+
+// Costate estimates of one state group at its collocation points (two per segment).
+struct GroupCostates {
+  std::string group;
+  std::vector<std::string> states;
+  std::vector<double> t;               // collocation times, increasing
+  std::vector<std::vector<double>> p;  // p[point][state], own units (objective / state)
+};
+std::vector<GroupCostates> CostatesFromMultipliers(const MultiplierEstimate& m,
+                                                   const ProblemSpec& spec,
+                                                   const VariableLayout& layout);
+
+// The solution file's optional sections (shared/docs/solution-format.md).
+nlohmann::json MultipliersSectionJson(const MultiplierEstimate& m,
+                                      const std::vector<GroupCostates>& costates);
+nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
+                                     const MultiplierOptions& options);
+// One line for people.
+std::string DescribeOptimality(const MultiplierEstimate& m);
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_CHECK_MULTIPLIERS_H_

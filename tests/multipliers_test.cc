@@ -1,0 +1,200 @@
+// Multiplier estimates against a problem with closed-form costates, on two rates:
+//   slow group: y' = (x^2 + u^2) / 2,  y(0) = 0      (objective: min y(T))
+//   fast group: x' = u,                x(0) = 1,  x(T) free,  T = 1 fixed.
+// Pontryagin (H = p_y (x^2 + u^2) / 2 + p_x u): p_y' = 0 and p_y(T) = 1, so p_y = 1;
+// dH/du = 0 gives u = -p_x; p_x' = -x, x' = -p_x, so x'' = x with x(0) = 1 and
+// p_x(T) = 0 (x(T) free):
+//   x(t) = cosh(1 - t) / cosh(1),  p_x(t) = sinh(1 - t) / cosh(1),  u = -p_x.
+#include "src/check/multipliers.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "src/solve/feasibility.h"
+#include "src/solve/ipopt_solver.h"
+#include "src/transcription/scheme.h"
+#include "src/transcription/transcription.h"
+
+namespace ttc {
+namespace {
+
+struct QuadraticCost {
+  ProblemSpec spec_;
+  explicit QuadraticCost(double u_lower = -10.0) {
+    spec_.name = "quadratic-cost";
+    spec_.groups = {{"slow", {{"y", {}, 1.0}}}, {"fast", {{"x", {}, 1.0}}}};
+    spec_.controls = {{"u", {u_lower, 10.0}, 1.0}};
+    spec_.initial_conditions = {{0, 0.0}, {1, 1.0}};
+    spec_.final_time = {"T", {1.0, 1.0}, 1.0};
+    spec_.objective_state = 0;
+  }
+  const ProblemSpec& spec() const { return spec_; }
+  template <typename T>
+  void Rates(const T* x, const T* u, const T& /*t*/, T* xdot) const {
+    xdot[0] = 0.5 * (x[1] * x[1] + u[0] * u[0]);
+    xdot[1] = u[0];
+  }
+  template <typename T>
+  void PathConstraints(const T* /*x*/, const T* /*u*/, const T& /*t*/, T* /*g*/) const {}
+  template <typename T>
+  void TerminalConstraints(const T* /*x*/, T* /*g*/) const {}
+  static double X(double t) { return std::cosh(1 - t) / std::cosh(1.0); }
+  static double Px(double t) { return std::sinh(1 - t) / std::cosh(1.0); }
+};
+
+struct Solved {
+  QuadraticCost problem;
+  std::unique_ptr<VariableLayout> layout;
+  std::unique_ptr<CrossGridMap> map;
+  IpoptOutcome outcome;
+  Solved(int segments, double u_lower, bool two_rate) : problem(u_lower) {
+    layout = MakeLayout(problem.spec(), two_rate ? TwoTimescaleScheme(2, segments, 2)
+                                                 : StandardScheme(2, segments));
+    map = MakeCrossGridMap(*layout);
+    std::fill(layout->state(0, 0), layout->state(0, 0) + layout->num_parameters(), 0.0);
+    *layout->final_time() = 1.0;
+    ApplyBoundaryConditions(problem.spec(), layout.get());
+    TranscriptionOptions options;
+    options.bounds = BoundsMode::kCeresBounds;
+    options.constraint_functions = true;
+    const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
+    IpoptSettings settings;
+    settings.tolerance = 1e-12;
+    settings.constraint_tolerance = 1e-12;
+    outcome = SolveWithIpopt(t, problem.spec(), layout.get(), settings);
+  }
+  MultiplierEstimate Estimate() {
+    return EstimateMultipliersAt(problem, *map, layout.get());
+  }
+};
+
+// Largest |p_x - closed form| over the fast group's segment centres, and over each
+// pair of consecutive segments (the slow segment of the 2:1 two-rate scheme) of the mean
+// of the two estimates against the exact mean of p_x over that pair; |p_y - 1|.
+struct CostateErrors {
+  double x = 0, x_pairs = 0, y = 0;
+};
+CostateErrors Errors(const std::vector<GroupCostates>& c) {
+  CostateErrors e;
+  for (size_t k = 0; k < c[0].t.size(); ++k)
+    e.y = std::max(e.y, std::abs(c[0].p[k][0] - 1));
+  const std::vector<double>& t = c[1].t;
+  for (size_t k = 0; k < t.size(); ++k)
+    e.x = std::max(e.x, std::abs(c[1].p[k][0] - QuadraticCost::Px(t[k])));
+  const double h = 1.0 / t.size();  // equal segments, T = 1
+  for (size_t k = 0; k + 1 < t.size(); k += 2) {
+    const double t0 = t[k] - h / 2, width = 2 * h;
+    const double mean =
+        (std::cosh(1 - t0) - std::cosh(1 - t0 - width)) / (width * std::cosh(1.0));
+    e.x_pairs =
+        std::max(e.x_pairs, std::abs(0.5 * (c[1].p[k][0] + c[1].p[k + 1][0]) - mean));
+  }
+  return e;
+}
+
+std::vector<CostateErrors> Refine(bool two_rate) {
+  std::vector<CostateErrors> errors;
+  for (int segments : {2, 4, 8, 16}) {
+    Solved s(segments, -10.0, two_rate);
+    EXPECT_TRUE(s.outcome.succeeded) << s.outcome.status;
+    const MultiplierEstimate m = s.Estimate();
+    std::printf("%2d segments: %s\n", segments, DescribeOptimality(m).c_str());
+    EXPECT_LT(m.stationarity, 1e-8) << segments;  // measured <= 2e-11
+    EXPECT_EQ(m.active_inequalities, 0);          // |u| < 1 << 10
+    const std::vector<GroupCostates> c =
+        CostatesFromMultipliers(m, s.problem.spec(), *s.layout);
+    EXPECT_EQ(c.size(), 2u);
+    EXPECT_EQ(c[1].t.size(), static_cast<size_t>(two_rate ? 2 * segments : segments));
+    errors.push_back(Errors(c));
+    std::printf("  costate errors: p_x %.3e (pairs %.3e), p_y %.3e\n", errors.back().x,
+                errors.back().x_pairs, errors.back().y);
+    EXPECT_LT(errors.back().y, 1e-9);
+  }
+  return errors;
+}
+
+double Order(const std::vector<CostateErrors>& e, size_t k, double CostateErrors::*m) {
+  return std::log2(e[k - 1].*m / e[k].*m);
+}
+
+TEST(EstimateMultipliers, StationaryAtTheOptimumCostatesConvergeAtSecondOrder) {
+  // One rate: the segment-centre estimate against p_x at the centre, measured orders
+  // 1.73, 1.88, 1.94 (errors 7.2e-3 at 2 segments to 1.5e-4 at 16).
+  const std::vector<CostateErrors> e = Refine(false);
+  for (size_t k = 1; k < e.size(); ++k) {
+    std::printf("order of p_x: %.2f\n", Order(e, k, &CostateErrors::x));
+    EXPECT_GT(Order(e, k, &CostateErrors::x), 1.6) << k;
+  }
+  EXPECT_GT(Order(e, e.size() - 1, &CostateErrors::x), 1.85);
+}
+
+TEST(EstimateMultipliers, TwoRatesFastCostatesConvergeOnTheSlowSegments) {
+  // Two rates (fast = 2 x slow segments): the slow group's y enters the fast x's
+  // costate equation through the slow quadrature, which weighs the fast nodes of a
+  // slow segment unequally; the fast estimates alternate about p_x by O(h) (measured
+  // orders 0.97, 0.98, 0.99) while their mean over each slow segment converges at
+  // second order (measured 1.74, 1.88, 1.94).
+  const std::vector<CostateErrors> e = Refine(true);
+  for (size_t k = 1; k < e.size(); ++k) {
+    std::printf("order of p_x: %.2f pointwise, %.2f over slow segments\n",
+                Order(e, k, &CostateErrors::x), Order(e, k, &CostateErrors::x_pairs));
+    EXPECT_GT(Order(e, k, &CostateErrors::x), 0.9) << k;
+    EXPECT_GT(Order(e, k, &CostateErrors::x_pairs), 1.6) << k;
+  }
+  EXPECT_GT(Order(e, e.size() - 1, &CostateErrors::x_pairs), 1.85);
+}
+
+TEST(EstimateMultipliers, NotStationaryAtAPerturbedFeasiblePoint) {
+  Solved s(8, -10.0, true);
+  ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
+  // Controls moved by 0.2 and held; the states solved back to feasibility.
+  for (int p = 0; p < s.layout->num_control_points(); ++p) s.layout->control(p)[0] += 0.2;
+  Transcription t = BuildTranscription(s.problem, *s.map, s.layout.get(), {});
+  for (int p = 0; p < s.layout->num_control_points(); ++p)
+    t.problem->SetParameterBlockConstant(s.layout->control(p));
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.function_tolerance = options.gradient_tolerance = 0;
+  options.parameter_tolerance = 1e-14;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, t.problem.get(), &summary);
+  ASSERT_TRUE(CheckFeasibility(t).feasible(1e-10, 1e-10)) << summary.BriefReport();
+  const MultiplierEstimate m = s.Estimate();
+  std::printf("perturbed: %s\n", DescribeOptimality(m).c_str());
+  // Measured 8.7e-3, against <= 2e-11 at the optimum: a control point's column carries
+  // about h of the objective's sensitivity, so this figure scales like h |du|.
+  EXPECT_GT(m.stationarity, 1e-3);
+}
+
+TEST(EstimateMultipliers, ActiveBoundsGetMultipliersOfTheirSign) {
+  // u >= -0.5 cuts off the start of the free optimum's u = -p_x (u(0) = -0.76).
+  Solved s(8, -0.5, true);
+  ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
+  const MultiplierEstimate m = s.Estimate();
+  std::printf("u >= -0.5: %s\n", DescribeOptimality(m).c_str());
+  EXPECT_GT(m.active_inequalities, 0);
+  EXPECT_LT(m.stationarity, 1e-6);
+  EXPECT_LT(m.complementarity, 1e-6);
+  int at_lower = 0;
+  for (const BlockMultipliers& b : m.blocks) {
+    for (size_t k = 0; k < b.rows.size(); ++k) {
+      if (b.active[k] == -1) {
+        ++at_lower;
+        EXPECT_LE(b.lambda[k], 0.0) << b.kind << " " << b.index << " " << b.rows[k];
+      }
+      if (b.active[k] == 0) EXPECT_EQ(b.lambda[k], 0.0);
+    }
+  }
+  EXPECT_GT(at_lower, 0);
+  // Without the bound rows' multipliers the point is not stationary: they matter.
+  double largest = 0;
+  for (const BlockMultipliers& b : m.blocks)
+    if (b.kind == "bound")
+      for (double l : b.lambda) largest = std::max(largest, std::abs(l));
+  EXPECT_GT(largest, 1e-3);
+}
+
+}  // namespace
+}  // namespace ttc
