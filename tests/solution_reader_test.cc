@@ -11,6 +11,7 @@
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
+#include "src/check/multipliers.h"
 #include "src/io/solution_file.h"
 #include "src/transcription/transcription.h"
 
@@ -67,6 +68,51 @@ TEST_F(SolutionReaderTest, ReadsBackEveryValueExactly) {
 
 // A refined mesh's file: the segments come back from the node times alone, every value
 // bit for bit, and a layout of other segments is refused.
+TEST_F(SolutionReaderTest, MultiplierAndOptimalitySectionsRoundTrip) {
+  const auto map = MakeCrossGridMap(*layout_);
+  const MultiplierOptions options;
+  const MultiplierEstimate m =
+      EstimateMultipliersAt(problem_, *map, layout_.get(), options);
+  json j = document_;
+  j["multipliers"] =
+      MultipliersSectionJson(m, CostatesFromMultipliers(m, problem_.spec(), *layout_));
+  j["optimality"] = OptimalitySectionJson(m, options);
+  const SolutionData data = ParseSolution(json::parse(j.dump()));
+  ASSERT_TRUE(data.has_optimality);
+  EXPECT_EQ(data.stationarity, m.stationarity);
+  EXPECT_EQ(data.complementarity, m.complementarity);
+  int defect_blocks = 0;
+  for (const BlockMultipliers& b : m.blocks) {
+    if (b.kind != "defect") continue;
+    ++defect_blocks;
+    const json& read = data.multipliers["defects"][b.group][b.index];
+    ASSERT_EQ(read.size(), b.lambda.size());
+    for (size_t k = 0; k < b.lambda.size(); ++k)
+      EXPECT_EQ(read[k].get<double>(), b.lambda[k]);
+  }
+  EXPECT_EQ(defect_blocks, 2 + 6);
+  // Damage names the field.
+  auto error = [&j](const std::function<void(json&)>& mutate) {
+    json damaged = j;
+    mutate(damaged);
+    try {
+      ParseSolution(damaged);
+    } catch (const SolutionFileError& e) {
+      return e.path();
+    }
+    return std::string();
+  };
+  EXPECT_EQ(error([](json& d) { d["optimality"].erase("stationarity"); }),
+            "optimality.stationarity");
+  EXPECT_EQ(error([](json& d) { d["optimality"]["complementarity"] = -1; }),
+            "optimality.complementarity");
+  EXPECT_EQ(error([](json& d) { d["multipliers"]["defects"]["rotational"].erase(0); }),
+            "multipliers.defects.rotational");
+  EXPECT_EQ(
+      error([](json& d) { d["multipliers"]["defects"]["translational"][1][2] = "x"; }),
+      "multipliers.defects.translational[1][2]");
+}
+
 TEST(SolutionReader, UnequalSegmentsRoundTrip) {
   const hl20::Hl20Problem problem;
   const Scheme unequal{"two-timescale",

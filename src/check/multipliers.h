@@ -28,13 +28,22 @@
 // units (metres, radians, seconds) and the objective in its own, for comparison.
 //
 // Costates: a defect row of state k on segment i is r = (C / h) / (s_k / T_ref)
-// (residuals/collocation_residuals.h) and, for f = xdot, C / h approaches
-// sum_j w_j (f - xdot)(t_j) with weights summing to 1/2 over the segment, concentrated
-// at the row's collocation point. Matching lambda_r r, for both rows of the segment, to
-// the continuous Lagrangian's (1 / s_obj) int p_k (f_k - xdot_k) dt over the segment
-// (h / 2 for each collocation point) gives the costate estimate
-//   p_k(t_c) = s_obj lambda_r / (row_scale_r h),  row_scale_r = s_k / T_ref,
-// in the Pontryagin convention H = p . f, pdot = -dH/dx, p(T) = d x_obj(T) / dx(T).
+// (residuals/collocation_residuals.h). For a trajectory with f != xdot, C / h is a
+// weighted sum of (f - xdot) over the segment, weights summing to 1/2; the sum of the
+// two rows a + b has the five-point Gauss-Lobatto weights (1, 49/9, 64/9, 49/9, 1) / 20
+// summing to 1, i.e. the segment mean of f - xdot. Writing lambda_a r_a + lambda_b r_b
+// = (lambda_a + lambda_b) / 2 (r_a + r_b) + (lambda_a - lambda_b) / 2 (r_a - r_b) and
+// matching the first term to the continuous Lagrangian's (1 / s_obj) int p_k (f_k -
+// xdot_k) dt over the segment gives the segment's mean costate
+//   p_k(segment i) = s_obj (lambda_a + lambda_b) / (2 row_scale h),  row_scale = s_k /
+//   T_ref,
+// placed at the segment centre, in the Pontryagin convention H = p . f,
+// pdot = -dH/dx, p(T) = d x_obj(T) / dx(T). Rows a and b one by one are not costates:
+// measured, they straddle it by O(h) with opposite signs. Measured orders
+// (tests/multipliers_test.cc, a linear-quadratic problem with closed-form costates):
+// 2 on one rate; on two rates the fast group's estimates alternate about the costate
+// by O(h) (order 1) through the slow group's quadrature, and their mean over each slow
+// segment converges at order 2.
 #ifndef TTC_SRC_CHECK_MULTIPLIERS_H_
 #define TTC_SRC_CHECK_MULTIPLIERS_H_
 

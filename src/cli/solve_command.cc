@@ -14,6 +14,7 @@
 #include "problems/hl20/hl20_problem_file.h"
 #include "problems/hl20/hl20_solve.h"
 #include "src/check/jacobian_structure.h"
+#include "src/check/multipliers.h"
 #include "src/cli/commands.h"
 #include "src/io/solution_file.h"
 #include "src/io/solution_reader.h"
@@ -246,6 +247,20 @@ int Run(const SolveOptions& o) {
     solution["mesh"] = MeshSectionJson(mesh);
     solution["accuracy"] = AccuracySectionJson(mesh.local_error, mesh.tolerance);
   }
+  // First-order measures at the returned point (src/check/multipliers.h): reported,
+  // whatever the status; nothing here claims optimality.
+  std::string optimality_line;
+  try {
+    const MultiplierOptions multiplier_options;
+    const MultiplierEstimate m =
+        EstimateMultipliersAt(setup.problem, *map, layout, multiplier_options);
+    solution["multipliers"] =
+        MultipliersSectionJson(m, CostatesFromMultipliers(m, spec, *layout));
+    solution["optimality"] = OptimalitySectionJson(m, multiplier_options);
+    optimality_line = DescribeOptimality(m);
+  } catch (const std::exception& e) {
+    optimality_line = std::string("no multiplier estimates: ") + e.what();
+  }
   WriteSolution(solution, spec, *layout, o.out_dir, "solution");
   if (!o.quiet) {
     std::fprintf(stderr,
@@ -254,6 +269,7 @@ int Run(const SolveOptions& o) {
                  result.report.defect.where.c_str(), result.report.path.value,
                  result.report.path.where.c_str(), result.report.bound.value,
                  result.report.bound.where.c_str());
+    std::fprintf(stderr, "%s\n", optimality_line.c_str());
   }
   std::printf(
       "%s: touchdown velocity %.4f m/s, final time %.3f s, %s, %s%s; wrote "

@@ -4,10 +4,12 @@
 // beta range) between the collocation points, and estimates the local error of every
 // segment of every group. Exit 0 when every check is within
 // its tolerance, 3 when one is not, 2 on bad input (nothing is written then).
+#include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "problems/hl20/hl20_problem_file.h"
+#include "src/check/multipliers.h"
 #include "src/check/verify.h"
 #include "src/cli/commands.h"
 #include "src/cli/hl20_solution.h"
@@ -46,8 +48,30 @@ int Run(const VerifyOptions& o) {
   }
   const VerifyReport report =
       Verify(s.problem, *s.map, s.layout.get(), tolerances, o.propagation);
+  // First-order measures (information: a solution file makes no claim of optimality,
+  // so they do not decide the exit code).
+  nlohmann::json optimality;
+  std::string optimality_line;
+  try {
+    const MultiplierOptions multiplier_options;
+    const MultiplierEstimate m =
+        EstimateMultipliersAt(s.problem, *s.map, s.layout.get(), multiplier_options);
+    optimality = OptimalitySectionJson(m, multiplier_options);
+    optimality_line = DescribeOptimality(m);
+    if (s.data.has_optimality) {
+      char b[160];
+      std::snprintf(b, sizeof b,
+                    " (the file says stationarity %.3e, complementarity %.3e)",
+                    s.data.stationarity, s.data.complementarity);
+      optimality_line += b;
+    }
+  } catch (const std::exception& e) {
+    optimality_line = std::string("no multiplier estimates: ") + e.what();
+    optimality = {{"error", e.what()}};
+  }
   if (o.json) {
     nlohmann::json j = ToJson(report);
+    j["optimality"] = optimality;
     j["solution"] = o.solution_file;
     j["problem"] = s.problem_source;
     j["scheme"] = s.data.scheme().Describe();
@@ -56,7 +80,7 @@ int Run(const VerifyOptions& o) {
   } else {
     std::cout << o.solution_file << ": " << s.data.scheme().Describe() << ", final time "
               << s.data.final_time << " s, checked against " << s.problem_source << "\n"
-              << Describe(report);
+              << Describe(report) << optimality_line << "\n";
   }
   return report.ok() ? kExitOk : kExitNotConverged;
 }

@@ -325,7 +325,40 @@ SolutionData ParseSolution(const json& document) {
     if (!(s.mesh_tolerance > 0))
       throw SolutionFileError("mesh.tolerance", "must be positive");
   }
-  for (const char* section : {"accuracy", "multipliers", "optimality", "smoothing"}) {
+  if (root.Has("optimality")) {
+    ObjectReader optimality = root.Object("optimality");
+    s.has_optimality = true;
+    s.stationarity = optimality.Number("stationarity");
+    s.complementarity = optimality.Number("complementarity");
+    if (s.stationarity < 0)
+      throw SolutionFileError("optimality.stationarity", "must not be negative");
+    if (s.complementarity < 0)
+      throw SolutionFileError("optimality.complementarity", "must not be negative");
+  }
+  if (root.Has("multipliers")) {
+    ObjectReader multipliers = root.Object("multipliers");
+    const json& defects = multipliers.Get("defects");
+    if (!defects.is_object())
+      throw SolutionFileError("multipliers.defects", "must be an object");
+    for (const SolutionGroup& g : s.groups) {
+      const std::string path = "multipliers.defects." + g.name;
+      if (!defects.contains(g.name)) throw SolutionFileError(path, "missing");
+      const json& segments = defects.at(g.name);
+      if (!segments.is_array() || static_cast<int>(segments.size()) != g.segments)
+        throw SolutionFileError(
+            path, "must hold one array per segment (" + std::to_string(g.segments) + ")");
+      for (size_t i = 0; i < segments.size(); ++i) {
+        const std::string at = path + "[" + std::to_string(i) + "]";
+        if (!segments[i].is_array() || segments[i].size() != 2 * g.states.size())
+          throw SolutionFileError(
+              at, "must hold 2 x " + std::to_string(g.states.size()) + " numbers");
+        for (size_t k = 0; k < segments[i].size(); ++k)
+          ObjectReader::FiniteNumber(segments[i][k], at + "[" + std::to_string(k) + "]");
+      }
+    }
+    s.multipliers = root.Get("multipliers");
+  }
+  for (const char* section : {"accuracy", "smoothing"}) {
     if (root.Has(section)) root.Object(section);  // an object, not read further
   }
   root.Finish();

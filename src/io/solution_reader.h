@@ -56,6 +56,12 @@ struct SolutionData {
   // The `mesh` section's tolerance: the local error the file was solved for; 0 when the
   // file has no `mesh` section (a fixed mesh).
   double mesh_tolerance = 0;
+  // The `optimality` section's figures (src/check/multipliers.h), when present.
+  bool has_optimality = false;
+  double stationarity = 0, complementarity = 0;
+  // The `multipliers` section as written (null when absent): the defects' multipliers
+  // per group and segment, and the other constraint blocks', for a primal-dual start.
+  nlohmann::json multipliers;
 
   Scheme scheme() const;
 };
