@@ -46,7 +46,9 @@ TEST(PlotCommand, WritesEveryFigureAsAValidPng) {
                                             "fig23_elevons",
                                             "fig24_rudder",
                                             "mesh",
-                                            "local_error"};
+                                            "local_error",
+                                            "costates_translational",
+                                            "costates_rotational"};
   for (const std::string& f : figures) {
     const auto [w, h] = ttc::PngSize(out + "/" + f + ".png");
     EXPECT_EQ(w, 800u) << f;

@@ -16,6 +16,7 @@
 #include "problems/hl20/dynamics.h"
 #include "problems/hl20/hl20_guess.h"
 #include "src/check/jacobian_structure.h"
+#include "src/check/multipliers.h"
 #include "src/check/verify.h"
 #include "src/cli/commands.h"
 #include "src/cli/hl20_solution.h"
@@ -368,6 +369,46 @@ Figure LocalErrorFigure(const LocalErrorReport& estimate) {
   return f;
 }
 
+// The costate estimates of every group (src/check/multipliers.h), one figure per group,
+// each state's costate times its scale over the objective's: the change of V(tf) / scale
+// per scaled change of the state, so that the states share one axis.
+std::vector<Figure> CostateFigures(const Hl20Solution& s, std::string* note) {
+  std::vector<Figure> figures;
+  const ProblemSpec& spec = s.problem.spec();
+  try {
+    const MultiplierEstimate m = EstimateMultipliersAt(s.problem, *s.map, s.layout.get());
+    const double objective_scale = spec.state(spec.objective_state).scale;
+    for (const GroupCostates& g : CostatesFromMultipliers(m, spec, *s.layout)) {
+      Figure f{"costates_" + g.group,
+               "costate estimates, " + g.group + " (from the defects' multipliers)",
+               "time [s]",
+               "p scale(x) / scale(V)",
+               {}};
+      const int group = static_cast<int>(figures.size());
+      for (size_t k = 0; k < g.states.size(); ++k) {
+        Series line;
+        line.title = g.states[k];
+        line.style = Series::kLine;
+        line.color = static_cast<int>(k);
+        const double scale = spec.groups[group].states[k].scale / objective_scale;
+        for (size_t i = 0; i < g.t.size(); ++i) {
+          line.x.push_back(g.t[i]);
+          line.y.push_back(g.p[i][k] * scale);
+        }
+        f.series.push_back(std::move(line));
+      }
+      figures.push_back(std::move(f));
+    }
+    *note =
+        "Costates: segment means from the defects' multipliers at the segment "
+        "centres (src/check/multipliers.h); " +
+        DescribeOptimality(m) + ".";
+  } catch (const std::exception& e) {
+    *note = std::string("Costates: no multiplier estimates (") + e.what() + ").";
+  }
+  return figures;
+}
+
 PlotRequest BuildRequest(const Hl20Solution& s, const PlotOptions& o) {
   const CollocatedTrajectory<Hl20Problem> trajectory(s.problem, *s.map, *s.layout);
   const PropagationReport propagation = Propagate(s.problem, *s.map, *s.layout);
@@ -383,6 +424,8 @@ PlotRequest BuildRequest(const Hl20Solution& s, const PlotOptions& o) {
   r.figures.push_back(MeshFigure(*s.layout));
   const LocalErrorReport estimate = EstimateLocalError(s.problem, *s.map, *s.layout);
   r.figures.push_back(LocalErrorFigure(estimate));
+  std::string costate_note;
+  for (Figure& f : CostateFigures(s, &costate_note)) r.figures.push_back(std::move(f));
   r.spy = {SchemeSparsity(s.problem, StandardScheme(2, 48)),
            SchemeSparsity(s.problem, TwoTimescaleScheme(2, 12, 4))};
   r.page_title = "HL-20 approach and landing, " + s.data.scheme().Describe();
@@ -402,7 +445,8 @@ PlotRequest BuildRequest(const Hl20Solution& s, const PlotOptions& o) {
       "`ttc size`.",
       "Mesh and local error: each group's segment edges, and verify's local error "
       "estimate per segment, largest " +
-          Format("%.3e", estimate.max_scaled) + " of the state's scale."};
+          Format("%.3e", estimate.max_scaled) + " of the state's scale.",
+      costate_note};
   return r;
 }
 
