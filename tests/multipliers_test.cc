@@ -22,12 +22,14 @@ namespace {
 
 struct QuadraticCost {
   ProblemSpec spec_;
-  explicit QuadraticCost(double u_lower = -10.0) {
+  // `scale`: the characteristic sizes of y, x, u and T are 5, 2, 0.5, 3 times it.
+  explicit QuadraticCost(double u_lower = -10.0, double scale = 0.0) {
+    const auto size = [scale](double k) { return scale > 0 ? k * scale : 1.0; };
     spec_.name = "quadratic-cost";
-    spec_.groups = {{"slow", {{"y", {}, 1.0}}}, {"fast", {{"x", {}, 1.0}}}};
-    spec_.controls = {{"u", {u_lower, 10.0}, 1.0}};
+    spec_.groups = {{"slow", {{"y", {}, size(5)}}}, {"fast", {{"x", {}, size(2)}}}};
+    spec_.controls = {{"u", {u_lower, 10.0}, size(0.5)}};
     spec_.initial_conditions = {{0, 0.0}, {1, 1.0}};
-    spec_.final_time = {"T", {1.0, 1.0}, 1.0};
+    spec_.final_time = {"T", {1.0, 1.0}, size(3)};
     spec_.objective_state = 0;
   }
   const ProblemSpec& spec() const { return spec_; }
@@ -49,7 +51,8 @@ struct Solved {
   std::unique_ptr<VariableLayout> layout;
   std::unique_ptr<CrossGridMap> map;
   IpoptOutcome outcome;
-  Solved(int segments, double u_lower, bool two_rate) : problem(u_lower) {
+  Solved(int segments, double u_lower, bool two_rate, double scale = 0.0)
+      : problem(u_lower, scale) {
     layout = MakeLayout(problem.spec(), two_rate ? TwoTimescaleScheme(2, segments, 2)
                                                  : StandardScheme(2, segments));
     map = MakeCrossGridMap(*layout);
@@ -144,6 +147,22 @@ TEST(EstimateMultipliers, TwoRatesFastCostatesConvergeOnTheSlowSegments) {
     EXPECT_GT(Order(e, k, &CostateErrors::x_pairs), 1.6) << k;
   }
   EXPECT_GT(Order(e, e.size() - 1, &CostateErrors::x_pairs), 1.85);
+}
+
+TEST(EstimateMultipliers, CostatesDoNotDependOnTheScales) {
+  // The problem's characteristic sizes change the scaled rows and the multipliers, not
+  // the costates in their own units.
+  Solved plain(8, -10.0, true), scaled(8, -10.0, true, 1.7);
+  ASSERT_TRUE(plain.outcome.succeeded && scaled.outcome.succeeded);
+  const MultiplierEstimate a = plain.Estimate(), b = scaled.Estimate();
+  EXPECT_LT(b.stationarity, 1e-8);
+  const auto ca = CostatesFromMultipliers(a, plain.problem.spec(), *plain.layout);
+  const auto cb = CostatesFromMultipliers(b, scaled.problem.spec(), *scaled.layout);
+  for (int g = 0; g < 2; ++g) {
+    ASSERT_EQ(ca[g].t.size(), cb[g].t.size());
+    for (size_t k = 0; k < ca[g].t.size(); ++k)
+      EXPECT_NEAR(ca[g].p[k][0], cb[g].p[k][0], 1e-7) << g << " " << k;
+  }
 }
 
 TEST(EstimateMultipliers, NotStationaryAtAPerturbedFeasiblePoint) {
