@@ -215,5 +215,46 @@ TEST(EstimateMultipliers, ActiveBoundsGetMultipliersOfTheirSign) {
   EXPECT_GT(largest, 1e-3);
 }
 
+TEST(IpoptDualStart, IpoptConvergesFromTheEstimatedDualsAndTheirSignsAreIpopts) {
+  // The bound-constrained problem (u >= -0.5 active at the start), solved cold; then
+  // IPOPT started at that point with the estimated multipliers, with them negated, and
+  // without them. Measured: 9 iterations with them, 20 negated, 7 primal only (cold
+  // 29): on this problem the duals do not beat IPOPT's own primal warm start.
+  Solved s(8, -0.5, true);
+  ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
+  const double optimum = s.outcome.objective;
+  const MultiplierEstimate m = s.Estimate();
+  const IpoptDuals duals = IpoptDualStart(m, s.problem.spec(), *s.layout);
+  const std::vector<double> saved(s.layout->state(0, 0),
+                                  s.layout->state(0, 0) + s.layout->num_parameters());
+  auto run = [&](bool with_duals, double sign = 1.0) {
+    std::copy(saved.begin(), saved.end(), s.layout->state(0, 0));
+    TranscriptionOptions options;
+    options.bounds = BoundsMode::kCeresBounds;
+    options.constraint_functions = true;
+    const Transcription t =
+        BuildTranscription(s.problem, *s.map, s.layout.get(), options);
+    IpoptSettings settings;
+    settings.warm = true;
+    settings.tolerance = 1e-10;
+    if (with_duals) {
+      settings.start_lambda = duals.lambda;
+      for (double& l : settings.start_lambda) l *= sign;
+      settings.start_z_lower = sign > 0 ? duals.z_lower : duals.z_upper;
+      settings.start_z_upper = sign > 0 ? duals.z_upper : duals.z_lower;
+    }
+    return SolveWithIpopt(t, s.problem.spec(), s.layout.get(), settings);
+  };
+  const IpoptOutcome primal = run(false), dual = run(true), negated = run(true, -1.0);
+  std::printf(
+      "warm start: primal only %d iterations (%s), with duals %d (%s), negated duals %d "
+      "(%s); cold %d\n",
+      primal.iterations, primal.status.c_str(), dual.iterations, dual.status.c_str(),
+      negated.iterations, negated.status.c_str(), s.outcome.iterations);
+  ASSERT_TRUE(dual.succeeded) << dual.status;
+  EXPECT_NEAR(dual.objective, optimum, 1e-8);
+  EXPECT_LT(dual.iterations, negated.iterations);
+}
+
 }  // namespace
 }  // namespace ttc

@@ -358,6 +358,34 @@ nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
           {"method", m.method}};
 }
 
+IpoptDuals IpoptDualStart(const MultiplierEstimate& m, const ProblemSpec& spec,
+                          const VariableLayout& layout) {
+  std::vector<double> scales;  // free columns, layout order
+  const std::vector<double> all = ParameterScales(spec, layout);
+  int flat = 0;
+  for (const BlockRef& b : internal::AllBlocks(layout)) {
+    const std::vector<int> constant = internal::ConstantComponents(spec, layout, b);
+    const int size = internal::BlockSize(layout, b);
+    for (int k = 0; k < size; ++k, ++flat) {
+      if (std::find(constant.begin(), constant.end(), k) == constant.end())
+        scales.push_back(all[flat]);
+    }
+  }
+  IpoptDuals d;
+  std::vector<double> bound_lambda;
+  for (const BlockMultipliers& b : m.blocks) {
+    std::vector<double>& into = b.kind == "bound" ? bound_lambda : d.lambda;
+    into.insert(into.end(), b.lambda.begin(), b.lambda.end());
+  }
+  if (bound_lambda.size() != scales.size())
+    throw std::invalid_argument("IpoptDualStart: bound rows do not match the columns");
+  for (size_t c = 0; c < scales.size(); ++c) {
+    d.z_lower.push_back(bound_lambda[c] < 0 ? -bound_lambda[c] / scales[c] : 0.0);
+    d.z_upper.push_back(bound_lambda[c] > 0 ? bound_lambda[c] / scales[c] : 0.0);
+  }
+  return d;
+}
+
 std::string DescribeOptimality(const MultiplierEstimate& m) {
   char buffer[400];
   std::snprintf(buffer, sizeof buffer,

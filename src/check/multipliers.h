@@ -131,6 +131,16 @@ nlohmann::json MultipliersSectionJson(const MultiplierEstimate& m,
                                       const std::vector<GroupCostates>& costates);
 nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
                                      const MultiplierOptions& options);
+// A primal-dual start for IPOPT (IpoptSettings::start_*): the rows' multipliers of the
+// defect, path and terminal blocks in order, and the bound rows' as bound multipliers
+// in IPOPT's variables (z_U = lambda / s_x for lambda > 0, z_L = -lambda / s_x for
+// lambda < 0, one per free column).
+struct IpoptDuals {
+  std::vector<double> lambda, z_lower, z_upper;
+};
+IpoptDuals IpoptDualStart(const MultiplierEstimate& m, const ProblemSpec& spec,
+                          const VariableLayout& layout);
+
 // One line for people.
 std::string DescribeOptimality(const MultiplierEstimate& m);
 

@@ -152,10 +152,20 @@ class TranscriptionNlp : public Ipopt::TNLP {
   }
 
   bool get_starting_point(Ipopt::Index n, bool init_x, Ipopt::Number* x, bool init_z,
-                          Ipopt::Number*, Ipopt::Number*, Ipopt::Index, bool init_lambda,
-                          Ipopt::Number*) override {
-    if (init_z || init_lambda) return false;  // no multipliers to offer
+                          Ipopt::Number* z_L, Ipopt::Number* z_U, Ipopt::Index m,
+                          bool init_lambda, Ipopt::Number* lambda) override {
+    const bool have_duals =
+        static_cast<Ipopt::Index>(settings_.start_lambda.size()) == m &&
+        static_cast<Ipopt::Index>(settings_.start_z_lower.size()) == n &&
+        static_cast<Ipopt::Index>(settings_.start_z_upper.size()) == n;
+    if ((init_z || init_lambda) && !have_duals) return false;  // no multipliers to offer
     for (Ipopt::Index i = 0; i < n; ++i) x[i] = *values_[i];
+    if (init_z) {
+      std::copy(settings_.start_z_lower.begin(), settings_.start_z_lower.end(), z_L);
+      std::copy(settings_.start_z_upper.begin(), settings_.start_z_upper.end(), z_U);
+    }
+    if (init_lambda)
+      std::copy(settings_.start_lambda.begin(), settings_.start_lambda.end(), lambda);
     return true;
   }
 
@@ -460,6 +470,15 @@ IpoptOutcome SolveWithIpopt(const Transcription& t, const ProblemSpec& spec,
     o.SetStringValue("derivative_test", settings.hessian == IpoptHessian::kExact
                                             ? "second-order"
                                             : "first-order");
+  }
+  if (!settings.start_lambda.empty()) {
+    o.SetStringValue("warm_start_init_point", "yes");  // IPOPT takes the duals given
+    // Its warm-start pushes (default 1e-3) would move the point off its active bounds
+    // and the multipliers off zero, undoing the start.
+    for (const char* push :
+         {"warm_start_bound_push", "warm_start_bound_frac", "warm_start_slack_bound_push",
+          "warm_start_slack_bound_frac", "warm_start_mult_bound_push"})
+      o.SetNumericValue(push, 1e-8);
   }
   o.SetNumericValue("tol", settings.tolerance);
   o.SetNumericValue("constr_viol_tol", settings.constraint_tolerance);

@@ -14,6 +14,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "src/transcription/problem_spec.h"
 #include "src/transcription/transcription.h"
@@ -45,6 +46,12 @@ struct IpoptSettings {
   // IPOPT's derivative checker at the start point (derivative_test): first-order with
   // the limited-memory Hessian, second-order with kExact; its verdict is in the log.
   bool derivative_test = false;
+  // A primal-dual start (warm_start_init_point yes) when not empty: the constraint
+  // rows' multipliers (IPOPT's row order: the transcription's defect, path, terminal
+  // rows) and the variables' lower and upper bound multipliers (>= 0, one per free
+  // column), in IPOPT's convention grad f + J^T lambda - z_L + z_U = 0 with f the
+  // scaled objective; IpoptDualStart (src/check/multipliers.h) makes them.
+  std::vector<double> start_lambda, start_z_lower, start_z_upper;
   // Polled every iteration (signals, and the command line's time limit).
   std::function<bool()> stop_requested;
 };
