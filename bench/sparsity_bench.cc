@@ -1,5 +1,6 @@
 // Where the two-timescale scheme's saving shows: per scheme and mesh, the time to
-// evaluate the residuals, the Jacobian (autodiff), and to factor the Levenberg-Marquardt
+// evaluate the residuals, the Jacobian (taped reverse mode; the autodiff reference; the
+// floor of its local derivatives), and to factor the Levenberg-Marquardt
 // normal matrix J^T J + D once with each sparse back end of this libceres (CHOLMOD,
 // Eigen's simplicial LDL^T, CXSparse), with the structural nonzeros and fill-in as
 // counters. docs/sparsity.md has the table and the command that made it.
@@ -15,6 +16,7 @@
 
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
+#include <cstring>
 #include <map>
 #include <memory>
 #include <stdexcept>
@@ -40,6 +42,7 @@ struct Setup {
   std::unique_ptr<ttc::VariableLayout> layout;
   std::unique_ptr<ttc::CrossGridMap> map;
   ttc::Transcription transcription;  // the solver's (hinge residuals)
+  ttc::Transcription autodiff;       // the same with the 104-wide autodiff Jacobian
   ttc::PaperSize paper;
   int64_t structural_nonzeros = 0;
   ceres::CRSMatrix jacobian[2];
@@ -51,6 +54,9 @@ struct Setup {
     ttc::hl20::FillGuess(ttc::hl20::Hl20Guess{}, layout.get());
     ttc::ApplyBoundaryConditions(problem.spec(), layout.get());
     transcription = ttc::BuildTranscription(problem, *map, layout.get(), {});
+    ttc::TranscriptionOptions autodiff_options;
+    autodiff_options.jacobian = ttc::CollocationJacobian::kAutoDiff;
+    autodiff = ttc::BuildTranscription(problem, *map, layout.get(), autodiff_options);
     paper = ttc::CountPaperSize(problem.spec(), scheme);
 
     ttc::TranscriptionOptions probe_options;
@@ -119,17 +125,66 @@ void BM_Residuals(benchmark::State& state) {
   SizeCounters(s, state);
 }
 
-void BM_Jacobian(benchmark::State& state) {
+void JacobianOf(ttc::Transcription* t, benchmark::State& state, int threads = 1) {
   Setup& s = SetupOf(state);
   std::vector<double> r;
   ceres::CRSMatrix jacobian;
   ceres::Problem::EvaluateOptions options;
-  options.num_threads = 1;
+  options.num_threads = threads;
   for (auto _ : state) {
-    s.transcription.problem->Evaluate(options, nullptr, &r, nullptr, &jacobian);
+    t->problem->Evaluate(options, nullptr, &r, nullptr, &jacobian);
     benchmark::DoNotOptimize(jacobian.values.data());
   }
   SizeCounters(s, state);
+  // The distinct points whose local derivatives one evaluation computes (BM_LocalFloor).
+  state.counters["distinct_points"] =
+      static_cast<double>(t->local_derivatives->Entries().size());
+}
+
+// The Jacobian (taped, the solver's default).
+void BM_Jacobian(benchmark::State& state) {
+  JacobianOf(&SetupOf(state).transcription, state);
+}
+// The taped Jacobian on two threads (Ceres evaluates residual blocks in parallel).
+void BM_JacobianTwoThreads(benchmark::State& state) {
+  JacobianOf(&SetupOf(state).transcription, state, 2);
+}
+// The same with the 104-wide autodiff reference (CollocationJacobian::kAutoDiff).
+void BM_JacobianAutoDiff(benchmark::State& state) {
+  JacobianOf(&SetupOf(state).autodiff, state);
+}
+
+// The floor of a Jacobian evaluation: the local Jacobians (24-wide Jets, as
+// LocalDerivativeCache computes them) of the rates and path constraints at the distinct
+// points one evaluation reads, and nothing else.
+void BM_LocalFloor(benchmark::State& state) {
+  using Local = ceres::Jet<double, ttc::kLocalJetWidth>;
+  Setup& s = SetupOf(state);
+  s.transcription.problem->Evaluate({}, nullptr, nullptr, nullptr, nullptr);
+  ceres::CRSMatrix jacobian;
+  s.transcription.problem->Evaluate({}, nullptr, nullptr, nullptr, &jacobian);
+  const auto entries = s.transcription.local_derivatives->Entries();
+  const auto& spec = s.problem.spec();
+  const int ns = spec.num_states(), nu = static_cast<int>(spec.controls.size());
+  std::vector<Local> out(std::max(ns, static_cast<int>(spec.path_constraints.size())));
+  Local in[ttc::kLocalJetWidth];
+  for (auto _ : state) {
+    for (const auto& e : entries) {
+      const int n_in = static_cast<int>(e->input_bits.size());
+      for (int k = 0; k < n_in; ++k) {
+        double v;
+        std::memcpy(&v, &e->input_bits[k], sizeof v);
+        in[k] = Local(v, k);
+      }
+      if (e->function == ttc::LocalDerivativeCache::kRates) {
+        s.problem.Rates(in, in + ns, in[ns + nu], out.data());
+      } else {
+        s.problem.PathConstraints(in, in + ns, in[ns + nu], out.data());
+      }
+      benchmark::DoNotOptimize(out.data());
+    }
+  }
+  state.counters["distinct_points"] = static_cast<double>(entries.size());
 }
 
 // A non-owning CHOLMOD view of the upper triangle (stype 1, as Ceres passes it).
@@ -362,6 +417,9 @@ void MeshesByLibrary(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(BM_Residuals)->Apply(Meshes);
 BENCHMARK(BM_Jacobian)->Apply(Meshes);
+BENCHMARK(BM_JacobianTwoThreads)->Apply(Meshes);
+BENCHMARK(BM_JacobianAutoDiff)->Apply(Meshes);
+BENCHMARK(BM_LocalFloor)->Apply(Meshes);
 BENCHMARK(BM_AnalyzeSuiteSparse)->Apply(MeshesByPattern);
 BENCHMARK(BM_FactorSuiteSparse)->Apply(MeshesByPattern);
 BENCHMARK(BM_AnalyzeEigen)->Apply(MeshesByPattern);

@@ -9,12 +9,17 @@
 //
 // Each cost function depends on a variable list of parameter blocks (nodes of several
 // grids, control points, T), found by running the same arithmetic in double once
-// (TrajectoryEvaluator), so they are DynamicAutoDiffCostFunctions with a fixed stride.
+// (TrajectoryEvaluator). Its Jacobian comes from the same arithmetic recorded on a tape
+// (TapeCollocationCost: the pointwise functions' local Jacobians and the constant
+// weights of the linear interpolation and defect formulas, swept in reverse), or, for
+// comparison, from a DynamicAutoDiffCostFunction with a fixed stride
+// (CollocationJacobian::kAutoDiff).
 #ifndef TTC_RESIDUALS_COLLOCATION_RESIDUALS_H_
 #define TTC_RESIDUALS_COLLOCATION_RESIDUALS_H_
 
 #include <ceres/ceres.h>
 
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -123,7 +128,14 @@ void ComputeTerminalViolations(TrajectoryEvaluator<T, Problem>& ev,
   const auto& spec = problem.spec();
   const T* x = ev.StateAtLattice(map.num_lattice_points() - 1);
   std::vector<T> g(spec.terminal_constraints.size());
-  problem.TerminalConstraints(x, g.data());
+  if constexpr (std::is_same_v<T, TapeScalar>) {
+    // The terminal functions are generic code, run on local Jets and chained.
+    LocalChainRule(
+        [&problem](const auto* v, auto* out) { problem.TerminalConstraints(v, out); }, x,
+        spec.num_states(), g.data(), static_cast<int>(g.size()));
+  } else {
+    problem.TerminalConstraints(x, g.data());
+  }
   for (size_t k = 0; k < g.size(); ++k) {
     residuals[k] =
         ConstraintResidual(g[k], spec.terminal_constraints[k], function_itself);
@@ -161,6 +173,89 @@ class CollocationFunctor {
   LocalDerivativeCache* cache_;
 };
 
+// The same computation as an analytic cost function: residuals in double as the autodiff
+// one's; for the Jacobian, one pass on TapeScalars (the block's parameters, flattened in
+// table order, are the tape's first nodes) and one reverse sweep.
+template <class Problem, class Computation>
+class TapeCollocationCost : public ceres::CostFunction {
+ public:
+  TapeCollocationCost(const Problem& problem, const CrossGridMap& map, BlockTable table,
+                      Computation compute, LocalDerivativeCache* cache,
+                      const std::vector<int>& block_sizes, int num_residuals)
+      : problem_(problem),
+        map_(map),
+        table_(std::move(table)),
+        compute_(compute),
+        cache_(cache) {
+    set_num_residuals(num_residuals);
+    int offset = 0;
+    for (size_t p = 0; p < block_sizes.size(); ++p) {
+      mutable_parameter_block_sizes()->push_back(block_sizes[p]);
+      offset_.push_back(offset);
+      for (int k = 0; k < block_sizes[p]; ++k) block_of_.push_back(static_cast<int>(p));
+      offset += block_sizes[p];
+    }
+  }
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (jacobians == nullptr) {
+      TrajectoryEvaluator<double, Problem> ev(
+          problem_, map_,
+          [&](const BlockRef& b) { return parameters[table_.Position(b)]; }, cache_);
+      compute_(ev, residuals);
+      return true;
+    }
+    const int num_parameters = static_cast<int>(block_of_.size());
+    Tape& tape = Tape::ThisThread();
+    tape.Reset();
+    // The parameters are the tape's first nodes, 0 .. num_parameters - 1.
+    std::vector<TapeScalar> seeds(num_parameters);
+    for (int i = 0; i < num_parameters; ++i) {
+      const int p = block_of_[i];
+      seeds[i] = TapeScalar::Variable(parameters[p][i - offset_[p]]);
+    }
+    TrajectoryEvaluator<TapeScalar, Problem> ev(
+        problem_, map_,
+        [&](const BlockRef& b) { return seeds.data() + offset_[table_.Position(b)]; },
+        cache_);
+    const int rows = num_residuals();
+    std::vector<TapeScalar> r(rows);
+    compute_(ev, r.data());
+    std::vector<int> outputs(rows);
+    for (int row = 0; row < rows; ++row) {
+      residuals[row] = r[row].a;
+      outputs[row] = r[row].node;
+    }
+    thread_local std::vector<double> adjoint;
+    tape.Sweep(outputs, &adjoint);
+    const std::vector<int32_t>& sizes = parameter_block_sizes();
+    for (int i = 0; i < num_parameters; ++i) {
+      const int p = block_of_[i];
+      if (jacobians[p] == nullptr) continue;
+      const int k = i - offset_[p];
+      for (int row = 0; row < rows; ++row)
+        jacobians[p][row * sizes[p] + k] = adjoint[static_cast<size_t>(i) * rows + row];
+    }
+    return true;
+  }
+
+ private:
+  const Problem& problem_;
+  const CrossGridMap& map_;
+  BlockTable table_;
+  Computation compute_;
+  LocalDerivativeCache* cache_;
+  std::vector<int> offset_;    // per parameter block: its first flat parameter
+  std::vector<int> block_of_;  // per flat parameter: its block
+};
+
+// How a collocation cost function computes its Jacobian.
+enum class CollocationJacobian {
+  kTape,      // TapeCollocationCost
+  kAutoDiff,  // DynamicAutoDiffCostFunction, stride kJetStride (the reference)
+};
+
 // Finds the blocks `compute` reads by running it in double over `values`, then wraps it
 // as a cost function with `num_residuals` residuals. Returns the blocks in order.
 // `cache` (optional, must outlive the cost function) shares local derivatives.
@@ -169,7 +264,8 @@ ceres::CostFunction* CreateCollocationCost(
     const Problem& problem, const CrossGridMap& map, int num_residuals,
     Computation compute, const std::function<double*(const BlockRef&)>& values,
     const std::function<int(const BlockRef&)>& size, std::vector<BlockRef>* blocks,
-    LocalDerivativeCache* cache = nullptr) {
+    LocalDerivativeCache* cache = nullptr,
+    CollocationJacobian jacobian = CollocationJacobian::kTape) {
   BlockTable table;
   {
     TrajectoryEvaluator<double, Problem> planner(problem, map, [&](const BlockRef& b) {
@@ -180,6 +276,12 @@ ceres::CostFunction* CreateCollocationCost(
     compute(planner, scratch.data());
   }
   *blocks = table.blocks();
+  if (jacobian == CollocationJacobian::kTape) {
+    std::vector<int> sizes;
+    for (const BlockRef& b : *blocks) sizes.push_back(size(b));
+    return new TapeCollocationCost<Problem, Computation>(problem, map, table, compute,
+                                                         cache, sizes, num_residuals);
+  }
   using Functor = CollocationFunctor<Problem, Computation>;
   auto* cost = new ceres::DynamicAutoDiffCostFunction<Functor, kJetStride>(
       new Functor(problem, map, table, compute, cache));

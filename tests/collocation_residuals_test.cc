@@ -1,4 +1,5 @@
-// Every residual type's autodiff Jacobian against numeric differentiation
+// Every residual type's Jacobian (taped reverse mode, and once the autodiff reference)
+// against numeric differentiation
 // (ceres::GradientChecker), for the HL-20 problem in both schemes, at random points; and
 // the smoothing blocks' second-difference coefficients on unequal spacing.
 #include "residuals/collocation_residuals.h"
@@ -23,7 +24,8 @@ struct Setup {
 
 // The guess, perturbed so that no point sits on a symmetry (beta = 0, zero deflection
 // combinations) where the smoothed |x| kinks would defeat central differences.
-std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed) {
+std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed,
+                                 CollocationJacobian jacobian) {
   auto s = std::make_unique<Setup>();
   s->layout = MakeLayout(s->problem.spec(), scheme);
   s->map = MakeCrossGridMap(*s->layout);
@@ -35,13 +37,15 @@ std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed) {
   static const double kSmoothingWeight = 0.7;
   TranscriptionOptions options;
   options.smoothing_weight = &kSmoothingWeight;
+  options.jacobian = jacobian;
   s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), options);
   return s;
 }
 
-void CheckAllKinds(const Scheme& scheme) {
+void CheckAllKinds(const Scheme& scheme,
+                   CollocationJacobian jacobian = CollocationJacobian::kTape) {
   for (unsigned seed : {1u, 2u}) {
-    auto s = MakeSetup(scheme, seed);
+    auto s = MakeSetup(scheme, seed, jacobian);
     // GradientChecker differentiates with Ridders' method, whose first step is 1e-2 of
     // each parameter by default: wide enough to straddle the smoothed |beta| and |ddf|
     // kinks somewhere along a trajectory. Start it at 1e-6 instead.
@@ -98,6 +102,86 @@ TEST(CollocationResiduals, GradientsUnequalSegments) {
                        {3, 8},
                        {SegmentEdges{32, {0, 8, 16, 32}},
                         SegmentEdges{32, {0, 2, 4, 8, 12, 16, 20, 24, 32}}}});
+}
+// The autodiff reference path too (TranscriptionOptions::jacobian).
+TEST(CollocationResiduals, GradientsTwoTimescaleAutoDiff) {
+  CheckAllKinds(TwoTimescaleScheme(2, 3, 4), CollocationJacobian::kAutoDiff);
+}
+
+// The taped Jacobian (the default) against the 104-wide autodiff one over
+// the same layout: the same residual blocks, Jacobian pattern and residuals (bit for
+// bit), and every Jacobian entry equal to rounding relative to its row's largest.
+void CheckTapeEqualsAutoDiff(const Scheme& scheme, BoundsMode bounds,
+                             bool objective_bound) {
+  hl20::Hl20Problem problem;
+  std::unique_ptr<VariableLayout> layout = MakeLayout(problem.spec(), scheme);
+  std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(*layout);
+  hl20::FillGuess(hl20::Hl20Guess{}, layout.get());
+  ApplyBoundaryConditions(problem.spec(), layout.get());
+  PerturbByScales(problem.spec(), 3, layout.get());
+  // Below the guess's objective, so that the bound is active.
+  static const double kTarget = -1e6;
+  TranscriptionOptions options;
+  options.bounds = bounds;
+  if (objective_bound) options.objective_upper_bound = &kTarget;
+  TranscriptionOptions reference_options = options;
+  reference_options.jacobian = CollocationJacobian::kAutoDiff;
+  Transcription sparse = BuildTranscription(problem, *map, layout.get(), options);
+  Transcription reference =
+      BuildTranscription(problem, *map, layout.get(), reference_options);
+  ASSERT_EQ(sparse.residuals.size(), reference.residuals.size());
+  for (size_t b = 0; b < sparse.residuals.size(); ++b)
+    ASSERT_EQ(sparse.residuals[b].Name(), reference.residuals[b].Name());
+  EXPECT_EQ(sparse.residuals.back().kind == "objective_bound", objective_bound);
+
+  std::vector<double> r_sparse, r_reference;
+  ceres::CRSMatrix j_sparse, j_reference;
+  ASSERT_TRUE(sparse.problem->Evaluate({}, nullptr, &r_sparse, nullptr, &j_sparse));
+  ASSERT_TRUE(
+      reference.problem->Evaluate({}, nullptr, &r_reference, nullptr, &j_reference));
+  EXPECT_EQ(r_sparse, r_reference);
+  ASSERT_EQ(j_sparse.num_rows, j_reference.num_rows);
+  ASSERT_EQ(j_sparse.num_cols, j_reference.num_cols);
+  ASSERT_EQ(j_sparse.rows, j_reference.rows);
+  ASSERT_EQ(j_sparse.cols, j_reference.cols);
+  double worst = 0;
+  int64_t differing = 0;
+  for (int row = 0; row < j_reference.num_rows; ++row) {
+    double row_scale = 1e-300;
+    for (int k = j_reference.rows[row]; k < j_reference.rows[row + 1]; ++k)
+      row_scale = std::max(row_scale, std::abs(j_reference.values[k]));
+    for (int k = j_reference.rows[row]; k < j_reference.rows[row + 1]; ++k) {
+      const double diff = std::abs(j_sparse.values[k] - j_reference.values[k]);
+      if (diff != 0) ++differing;
+      worst = std::max(worst, diff / row_scale);
+    }
+  }
+  EXPECT_LT(worst, 1e-12) << scheme.Describe() << ": " << differing << " of "
+                          << j_reference.values.size() << " entries differ";
+}
+
+const Scheme kUnequalMultiRate{"multi-rate",
+                               {3, 8},
+                               {SegmentEdges{32, {0, 8, 16, 32}},
+                                SegmentEdges{32, {0, 2, 4, 8, 12, 16, 20, 24, 32}}}};
+const Scheme kUnequalStandard{
+    "standard",
+    {3, 3},
+    {SegmentEdges{32, {0, 8, 12, 32}}, SegmentEdges{32, {0, 8, 12, 32}}}};
+
+TEST(CollocationResiduals, TapeJacobianEqualsAutoDiffTwoTimescale) {
+  CheckTapeEqualsAutoDiff(TwoTimescaleScheme(2, 3, 4), BoundsMode::kHingeResiduals, true);
+  CheckTapeEqualsAutoDiff(TwoTimescaleScheme(2, 3, 4), BoundsMode::kCeresBounds, false);
+}
+TEST(CollocationResiduals, TapeJacobianEqualsAutoDiffStandard) {
+  CheckTapeEqualsAutoDiff(StandardScheme(2, 4), BoundsMode::kHingeResiduals, true);
+  CheckTapeEqualsAutoDiff(StandardScheme(2, 4), BoundsMode::kCeresBounds, false);
+}
+TEST(CollocationResiduals, TapeJacobianEqualsAutoDiffUnequalSegments) {
+  for (const Scheme& scheme : {kUnequalMultiRate, kUnequalStandard}) {
+    CheckTapeEqualsAutoDiff(scheme, BoundsMode::kHingeResiduals, true);
+    CheckTapeEqualsAutoDiff(scheme, BoundsMode::kCeresBounds, false);
+  }
 }
 
 // r = w (c_a x_a - 2 x_b + c_c x_c) / scale: zero on any straight line (whatever the

@@ -107,6 +107,16 @@ int LocalDerivativeCache::size() const {
   return n;
 }
 
+std::vector<std::shared_ptr<const LocalDerivativeCache::Entry>>
+LocalDerivativeCache::Entries() const {
+  std::vector<std::shared_ptr<const Entry>> all;
+  for (const Shard& shard : shards_) {
+    std::lock_guard<std::mutex> lock(shard.mutex);
+    for (const auto& [hash, entry] : shard.entries) all.push_back(entry);
+  }
+  return all;
+}
+
 void LocalDerivativeCache::PrepareForEvaluation(bool /*evaluate_jacobians*/,
                                                 bool new_evaluation_point) {
   if (new_evaluation_point) Clear();

@@ -61,6 +61,8 @@ class LocalDerivativeCache : public ceres::EvaluationCallback {
 
   Stats stats() const;
   int size() const;
+  // The entries stored now (for benches that time recomputing them).
+  std::vector<std::shared_ptr<const Entry>> Entries() const;
 
   // ceres::EvaluationCallback: a new point makes every entry useless; free them.
   void PrepareForEvaluation(bool evaluate_jacobians, bool new_evaluation_point) override;

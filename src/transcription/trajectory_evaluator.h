@@ -3,8 +3,9 @@
 // cross-grid rules of model.md section 6. Results are memoized for one evaluation.
 //
 // The same code runs in two modes: with T = double over the layout's own values to find
-// which parameter blocks a residual depends on (each fetch is recorded), and with Jets
-// inside Ceres' autodiff. So the dependency list can never disagree with the arithmetic.
+// which parameter blocks a residual depends on (each fetch is recorded), with TapeScalars
+// for the taped Jacobian (tape_scalar.h), and with Jets inside Ceres' autodiff (the
+// reference). So the dependency list can never disagree with the arithmetic.
 #ifndef TTC_SRC_TRANSCRIPTION_TRAJECTORY_EVALUATOR_H_
 #define TTC_SRC_TRANSCRIPTION_TRAJECTORY_EVALUATOR_H_
 
@@ -19,6 +20,7 @@
 
 #include "src/transcription/cross_grid_map.h"
 #include "src/transcription/local_derivative_cache.h"
+#include "src/transcription/tape_scalar.h"
 #include "src/transcription/variable_layout.h"
 
 namespace ttc {
@@ -115,6 +117,56 @@ void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
       }
     }
   }
+}
+
+// The chain rule on the tape: y_i gets an edge to each x_k with the local derivative
+// dy_i/dx_k, from `cache` (null or disabled: computed here) as CachedLocalChainRule's Jet
+// version, so the values are the same bits. Zero local derivatives add no edge (an
+// infinite one is kept, and multiplies only where x_k has a derivative, where the dense
+// Jet version makes every entry NaN).
+template <class F>
+void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
+                          const TapeScalar* in, int n_in, TapeScalar* out, int n_out) {
+  using Local = ceres::Jet<double, kLocalJetWidth>;
+  if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
+  double point[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k) point[k] = in[k].a;
+  const bool use_cache = cache != nullptr && cache->enabled();
+  std::shared_ptr<const LocalDerivativeCache::Entry> entry =
+      use_cache ? cache->Find(function, point, n_in) : nullptr;
+  if (entry == nullptr) {
+    Local local_in[kLocalJetWidth];
+    for (int k = 0; k < n_in; ++k) local_in[k] = Local(point[k], k);
+    std::vector<Local> local_out(n_out);
+    f(local_in, local_out.data());
+    std::vector<double> value(n_out), jacobian(n_out * n_in);
+    for (int i = 0; i < n_out; ++i) {
+      value[i] = local_out[i].a;
+      for (int k = 0; k < n_in; ++k) jacobian[i * n_in + k] = local_out[i].v[k];
+    }
+    if (use_cache) {
+      entry = cache->Insert(function, point, n_in, std::move(value), std::move(jacobian));
+    } else {
+      auto local = std::make_shared<LocalDerivativeCache::Entry>();
+      local->value = std::move(value);
+      local->jacobian = std::move(jacobian);
+      entry = std::move(local);
+    }
+  }
+  Tape& tape = Tape::ThisThread();
+  const double* dy_dx = entry->jacobian.data();
+  for (int i = 0; i < n_out; ++i) {
+    for (int k = 0; k < n_in; ++k) {
+      const double d = dy_dx[i * n_in + k];
+      if (d != 0.0) tape.Edge(in[k].node, d);
+    }
+    out[i] = TapeScalar(entry->value[i], tape.End());
+  }
+}
+template <class F>
+void LocalChainRule(const F& f, const TapeScalar* in, int n_in, TapeScalar* out,
+                    int n_out) {
+  CachedLocalChainRule(nullptr, 0, f, in, n_in, out, n_out);
 }
 
 // *x += value * xj + h * (slope * fj) and *x += w * y, with Jets evaluated in one pass

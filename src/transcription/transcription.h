@@ -38,6 +38,9 @@ struct TranscriptionOptions {
   // control over its control points, times *smoothing_weight (changeable between solves;
   // 0 turns them off). Not constraints: CheckFeasibility leaves them out.
   const double* smoothing_weight = nullptr;
+  // How the defect, path and terminal blocks compute their Jacobians: kTape (the
+  // default, fast) or kAutoDiff (104-wide Jets, the reference the tests compare with).
+  CollocationJacobian jacobian = CollocationJacobian::kTape;
 };
 
 // What one residual block is, for reports and Jacobian row labels.

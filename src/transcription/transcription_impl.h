@@ -116,8 +116,8 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
         ComputeDefects(ev, map, g, i, inverse_scale, r);
       };
       std::vector<BlockRef> blocks;
-      ceres::CostFunction* cost = CreateCollocationCost(problem, map, 2 * n, compute,
-                                                        values, size, &blocks, cache);
+      ceres::CostFunction* cost = CreateCollocationCost(
+          problem, map, 2 * n, compute, values, size, &blocks, cache, options.jacobian);
       ResidualLabel label{"defect", spec.groups[g].name, i, {}, {}, nullptr};
       for (const char* c : {"a", "b"}) {
         for (const NamedQuantity& s : spec.groups[g].states) {
@@ -141,8 +141,9 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
         ComputePathViolations(ev, *problem_ptr, map, point, r, probe);
       };
       std::vector<BlockRef> blocks;
-      ceres::CostFunction* cost = CreateCollocationCost(problem, map, num_path, compute,
-                                                        values, size, &blocks, cache);
+      ceres::CostFunction* cost =
+          CreateCollocationCost(problem, map, num_path, compute, values, size, &blocks,
+                                cache, options.jacobian);
       ResidualLabel label{"path", "", k, {}, {}, nullptr};
       for (const NamedQuantity& q : spec.path_constraints) {
         label.rows.push_back(q.name);
@@ -159,8 +160,9 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
       ComputeTerminalViolations(ev, *problem_ptr, map, r, probe);
     };
     std::vector<BlockRef> blocks;
-    ceres::CostFunction* cost = CreateCollocationCost(problem, map, num_terminal, compute,
-                                                      values, size, &blocks, cache);
+    ceres::CostFunction* cost =
+        CreateCollocationCost(problem, map, num_terminal, compute, values, size, &blocks,
+                              cache, options.jacobian);
     ResidualLabel label{"terminal", "", 0, {}, {}, nullptr};
     for (const NamedQuantity& q : spec.terminal_constraints) {
       label.rows.push_back(q.name);
