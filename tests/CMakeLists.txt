@@ -53,6 +53,8 @@ ttc_add_test(collocation_residuals_test)
 ttc_add_test(local_derivative_cache_test)
 ttc_add_test(trajectory_evaluator_test)
 ttc_add_test(hl20_point_mass_test)
+ttc_add_test(hl20_guess_test)
+target_compile_definitions(hl20_guess_test PRIVATE TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ttc_add_test(hl20_problem_file_test)
 target_compile_definitions(hl20_problem_file_test PRIVATE
                            TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,13 +1,25 @@
 #include "problems/hl20/hl20_solve.h"
 
+#include <memory>
+#include <optional>
 #include <stdexcept>
 
 namespace ttc::hl20 {
 
 StagedProblem<Hl20Problem> MakeStagedProblem(const Hl20Setup& setup) {
-  const Hl20Guess* guess = &setup.guess;
-  return {setup.problem, [guess](VariableLayout* layout) { FillGuess(*guess, layout); },
-          setup.scheme};
+  const ProblemSpec& spec = setup.problem.spec();
+  auto guess = std::make_shared<Hl20Guess>(WithBoundaryValues(setup.guess, spec));
+  StagedProblem<Hl20Problem> p{
+      setup.problem, [guess](VariableLayout* layout) { FillGuess(*guess, layout); },
+      setup.scheme};
+  // The geometric guess as the fallback start: the linear one is kept first because it
+  // is what the paper's case was tuned on (docs/approach-family.md).
+  if (std::optional<TrackGuess> track = TrackGuess::Make(setup.guess, spec)) {
+    auto shared = std::make_shared<TrackGuess>(std::move(*track));
+    p.alternatives.push_back(
+        {"track guess", [shared](VariableLayout* layout) { shared->Fill(layout); }});
+  }
+  return p;
 }
 
 std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
@@ -50,8 +62,9 @@ Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
     return SolveStaged(MakeStagedProblem(setup), WarmLayout(setup, start), settings,
                        progress);
   }
-  RefinedSolution refined = SolveRefined(MakeStagedProblem(setup), WarmLayout(setup, start),
-                                         settings, progress, setup.mesh, pass_done);
+  RefinedSolution refined =
+      SolveRefined(MakeStagedProblem(setup), WarmLayout(setup, start), settings, progress,
+                   setup.mesh, pass_done);
   if (mesh != nullptr) *mesh = refined;
   return std::move(refined.solution);
 }

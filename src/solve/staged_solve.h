@@ -13,6 +13,7 @@
 #include <limits>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "src/solve/homotopy.h"
 #include "src/solve/ipopt_solver.h"
@@ -27,12 +28,22 @@ namespace ttc {
 // Fills a layout of any scheme of the problem with the problem's initial guess.
 using GuessFiller = std::function<void(VariableLayout*)>;
 
+// Another guess of the problem, tried when the first stage stalls from `guess`.
+struct AlternativeGuess {
+  std::string name;  // for the progress table and messages: "track guess"
+  GuessFiller fill;
+};
+
 // A problem together with its guess and the scheme to solve.
 template <typename Problem>
 struct StagedProblem {
   const Problem& problem;
   GuessFiller guess;
   Scheme scheme;
+  // Tried in order, each with its own first stage (named "<name> feasibility" in the
+  // progress table), when the first stage from `guess` stalls; the first feasible one is
+  // the start of the "seeded" stage, then the homotopy. Before the scheme transfer.
+  std::vector<AlternativeGuess> alternatives = {};
 };
 
 struct StagedSolution {
@@ -67,6 +78,14 @@ namespace internal {
 inline bool IsSingleGrid(const Scheme& scheme) {
   return std::all_of(scheme.segments.begin(), scheme.segments.end(),
                      [&](int n) { return n == scheme.segments.front(); });
+}
+
+// Copies every value of `from` into `to` (the same scheme) in place: a transcription
+// built on `to` keeps pointing at its storage.
+inline void CopyValues(const VariableLayout& from, VariableLayout* to) {
+  const double* begin = from.final_time() - from.FinalTimeOffset();
+  std::copy(begin, begin + from.num_parameters(),
+            to->final_time() - to->FinalTimeOffset());
 }
 
 }  // namespace internal
@@ -113,6 +132,46 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
       TransferToFinestGrid(p.problem, *seed, *seed_map, to);
       ApplyBoundaryConditions(p.problem.spec(), to);
       return HomotopySettings::Start{from, true, r.solver_iterations};
+    };
+  }
+
+  if (from_guess && !p.alternatives.empty()) {
+    HomotopySettings first_stage_only = settings;
+    first_stage_only.max_steps = 1;
+    first_stage_only.fallback_start = nullptr;
+    first_stage_only.smoothing_weight = 0;
+    settings.fallback_start = [&p, &progress, first_stage_only,
+                               next = settings.fallback_start](VariableLayout* to) {
+      int iterations = 0;
+      std::string tried;
+      for (const AlternativeGuess& alternative : p.alternatives) {
+        std::unique_ptr<VariableLayout> layout = MakeLayout(p.problem.spec(), p.scheme);
+        alternative.fill(layout.get());
+        ApplyBoundaryConditions(p.problem.spec(), layout.get());
+        std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(*layout);
+        const std::string name = alternative.name;
+        const HomotopyResult r =
+            RunHomotopy(p.problem, *map, layout.get(), first_stage_only,
+                        [&progress, &name](const HomotopyStep& step) {
+                          if (!progress) return;
+                          HomotopyStep labelled = step;
+                          labelled.stage = name + " " + step.stage;
+                          progress(labelled);
+                        });
+        iterations += r.solver_iterations;
+        if (r.feasible) {
+          internal::CopyValues(*layout, to);
+          return HomotopySettings::Start{"the " + name, true, iterations};
+        }
+        tried += (tried.empty() ? "the " : ", the ") + name;
+      }
+      if (next) {
+        HomotopySettings::Start s = next(to);
+        s.solver_iterations += iterations;
+        if (!s.found) s.from = tried + (s.from.empty() ? "" : ", " + s.from);
+        return s;
+      }
+      return HomotopySettings::Start{tried, false, iterations};
     };
   }
 

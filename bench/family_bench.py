@@ -1,0 +1,128 @@
+#!/usr/bin/env python3
+"""The approach family of issue 19: variants of problems/hl20/hl20.json (final heading 0 to
+180 deg, initial heading 0 to 60 deg, end point up to 0.05 deg off the paper's in latitude
+and longitude), each solved from the guess with one `ttc solve` on a fixed mesh and, when
+it converged, checked by `ttc verify`. Prints one Markdown row per variant: success,
+V(tf), solver iterations, wall time (of the solve, as `ttc solve` reports it).
+
+  bench/family_bench.py --ttc build/ttc --segments 6 --ratio 4 [--only N,M] [--out DIR]
+"""
+import argparse
+import copy
+import json
+import os
+import subprocess
+import sys
+import time
+
+# (name, initial psi deg, final psi deg, final phi offset deg, final lambda offset deg)
+VARIANTS = [
+    ("paper", 0, 90, 0, 0),
+    ("psif0", 0, 0, 0, 0),
+    ("psif30", 0, 30, 0, 0),
+    ("psi0_30", 30, 90, 0, 0),
+    ("psif45", 0, 45, 0, 0),
+    ("psif60", 0, 60, 0, 0),
+    ("psif120", 0, 120, 0, 0),
+    ("psif150", 0, 150, 0, 0),
+    ("psif180", 0, 180, 0, 0),
+    ("psi0_15", 15, 90, 0, 0),
+    ("psi0_45", 45, 90, 0, 0),
+    ("psi0_60", 60, 90, 0, 0),
+    ("psi0_60_psif0", 60, 0, 0, 0),
+    ("psi0_30_psif150", 30, 150, 0, 0),
+    ("dphi+0.05", 0, 90, 0.05, 0),
+    ("dphi-0.05", 0, 90, -0.05, 0),
+    ("dlam+0.05", 0, 90, 0, 0.05),
+    ("dlam-0.05", 0, 90, 0, -0.05),
+    ("dphi+0.05_dlam+0.05", 0, 90, 0.05, 0.05),
+    ("dphi-0.05_dlam-0.05", 0, 90, -0.05, -0.05),
+    ("dphi+0.05_dlam-0.05_psif45", 0, 45, 0.05, -0.05),
+    ("dphi-0.05_dlam+0.05_psif135", 0, 135, -0.05, 0.05),
+]
+
+
+def variant_file(base, v, directory):
+    name, psi0, psif, dphi, dlam = v
+    j = copy.deepcopy(base)
+    j["initial_conditions"]["psi_deg"] = psi0
+    j["final_conditions"]["psi_deg"] = psif
+    j["final_conditions"]["phi_deg"] = round(base["final_conditions"]["phi_deg"] + dphi, 6)
+    j["final_conditions"]["lambda_deg"] = round(
+        base["final_conditions"]["lambda_deg"] + dlam, 6)
+    path = os.path.join(directory, name + ".json")
+    with open(path, "w") as f:
+        json.dump(j, f, indent=1)
+    return path
+
+
+def main():
+    a = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    a.add_argument("--ttc", default="build/ttc")
+    a.add_argument("--problem", default="problems/hl20/hl20.json")
+    a.add_argument("--segments", type=int, default=6)
+    a.add_argument("--ratio", type=int, default=4)
+    a.add_argument("--out", default="family_out")
+    a.add_argument("--only", default="", help="comma-separated variant names")
+    a.add_argument("--list", action="store_true", help="print the variants and stop")
+    args = a.parse_args()
+    with open(args.problem) as f:
+        base = json.load(f)
+    os.makedirs(args.out, exist_ok=True)
+    chosen = [v for v in VARIANTS if not args.only or v[0] in args.only.split(",")]
+    if args.list:
+        for v in chosen:
+            print(*v)
+        return 0
+    print(f"ttc solve VARIANT --segments {args.segments} --ratio {args.ratio} "
+          f"(fixed mesh), {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+          f"load average {os.getloadavg()[0]:.1f} at start")
+    print("| variant | psi(0) | psi(tf) | dphi | dlambda | result | V(tf) m/s | iterations "
+          "| wall s | start |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    solved = 0
+    for v in chosen:
+        problem = variant_file(base, v, args.out)
+        out = os.path.join(args.out, v[0])
+        log = subprocess.run([args.ttc, "solve", problem, "--segments", str(args.segments),
+                              "--ratio", str(args.ratio), "--out", out, "--quiet"],
+                             capture_output=True, text=True)
+        try:
+            with open(os.path.join(out, "solution.json")) as f:
+                status = json.load(f)["status"]
+            with open(os.path.join(out, "solution.json")) as f:
+                v_tf = json.load(f)["objective"]
+        except (OSError, KeyError, ValueError):
+            status, v_tf = None, None
+        if status is None:
+            result, v_str, iters, wall, start = f"error (exit {log.returncode})", "", "", "", ""
+        else:
+            verified = False
+            if status["converged"] and status["feasible"]:
+                check = subprocess.run([args.ttc, "verify", os.path.join(out, "solution.json"),
+                                        "--problem", problem], capture_output=True, text=True)
+                verified = check.returncode == 0
+            if verified:
+                result = "solved, verified"
+                solved += 1
+            elif status["converged"] and status["feasible"]:
+                result = "solved, verify FAILED"
+            elif status["feasible"]:
+                result = "feasible, not converged"
+            else:
+                result = "no feasible point"
+            value = v_tf.get("value") if isinstance(v_tf, dict) else v_tf
+            v_str = f"{value:.4f}" if isinstance(value, (int, float)) else str(value)
+            iters = str(status["solver_iterations"])
+            wall = f"{status['wall_time_s']:.0f}"
+            msg = status["message"]
+            start = "track guess" if "track guess" in msg else "guess"
+        print(f"| {v[0]} | {v[1]} | {v[2]} | {v[3]} | {v[4]} | {result} | {v_str} | {iters} "
+              f"| {wall} | {start} |", flush=True)
+    print(f"\n{solved} of {len(chosen)} solved and verified")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
