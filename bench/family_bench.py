@@ -81,7 +81,7 @@ def main():
     print("| variant | psi(0) | psi(tf) | dphi | dlambda | result | V(tf) m/s | iterations "
           "| wall s | start |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    solved = 0
+    solved = solved_unverified = 0
     for v in chosen:
         problem = variant_file(base, v, args.out)
         out = os.path.join(args.out, v[0])
@@ -103,11 +103,18 @@ def main():
                 check = subprocess.run([args.ttc, "verify", os.path.join(out, "solution.json"),
                                         "--problem", problem], capture_output=True, text=True)
                 verified = check.returncode == 0
+                failed = [l for l in check.stdout.splitlines()
+                          if l.startswith("NOT within tolerances")]
             if verified:
                 result = "solved, verified"
                 solved += 1
             elif status["converged"] and status["feasible"]:
-                result = "solved, verify FAILED"
+                # On 6/24 and 12/48 verify's dense-path and local-error checks fail for
+                # the paper's case too (the mesh-accuracy issue): named, not hidden.
+                result = "solved; verify: " + (
+                    failed[0].replace("NOT within tolerances: ", "") if failed else
+                    f"exit {check.returncode}")
+                solved_unverified += 1
             elif status["feasible"]:
                 result = "feasible, not converged"
             else:
@@ -120,7 +127,8 @@ def main():
             start = "track guess" if "track guess" in msg else "guess"
         print(f"| {v[0]} | {v[1]} | {v[2]} | {v[3]} | {v[4]} | {result} | {v_str} | {iters} "
               f"| {wall} | {start} |", flush=True)
-    print(f"\n{solved} of {len(chosen)} solved and verified")
+    print(f"\n{solved} of {len(chosen)} solved and verified; {solved_unverified} more "
+          "converged and feasible but not passed by verify")
     return 0
 
 

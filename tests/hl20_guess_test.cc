@@ -6,6 +6,7 @@
 #include <string>
 
 #include "problems/hl20/hl20_problem_file.h"
+#include "problems/hl20/hl20_solve.h"
 
 namespace ttc::hl20 {
 namespace {
@@ -84,6 +85,36 @@ TEST(WithBoundaryValuesTest, ReplacesOnlyFixedEnds) {
   EXPECT_EQ(g.final[kPsi], 0.0);
   EXPECT_EQ(g.initial[kH], setup.guess.initial[kH]);  // h(0) is free: the guess's own
   EXPECT_EQ(g.final[kV], setup.guess.final[kV]);
+}
+
+// A final heading of 0 deg with the guess section still saying 90 (the linear guess as
+// it was before it took its ends from the boundary conditions): its first stage stalls
+// on 3/12, and the staged solve restarts from the track guess, whose own first stage
+// the progress names, and reaches a feasible point.
+TEST(TrackGuessSolve, FallbackStartWhenTheLinearGuessStalls) {
+  Hl20Setup setup = PaperSetup();
+  for (FixedState& f : setup.problem.mutable_spec().final_conditions)
+    if (f.state == kPsi) f.value = 0.0;
+  setup.scheme = TwoTimescaleScheme(2, 3, 4);
+  StagedProblem<Hl20Problem> p = MakeStagedProblem(setup);
+  ASSERT_EQ(p.alternatives.size(), 1u);
+  const Hl20Guess unmatched = setup.guess;  // ends at psi 90
+  p.guess = [&unmatched](VariableLayout* layout) { FillGuess(unmatched, layout); };
+  HomotopySettings settings;
+  settings.feasibility_iterations = 150;
+  settings.max_steps = 2;
+  std::vector<std::string> stages;
+  const StagedSolution s =
+      SolveStaged(p, nullptr, settings, [&](const HomotopyStep& step) {
+        stages.push_back(step.stage + (step.feasible ? " feasible" : " not feasible"));
+      });
+  ASSERT_GE(stages.size(), 3u);
+  EXPECT_EQ(stages[0], "feasibility not feasible");
+  EXPECT_EQ(stages[1], "track guess feasibility feasible");
+  EXPECT_EQ(stages[2], "seeded feasible");
+  EXPECT_TRUE(s.result.feasible);
+  EXPECT_NE(s.result.message.find("restarted from the track guess"), std::string::npos)
+      << s.result.message;
 }
 
 }  // namespace
