@@ -70,7 +70,14 @@ def main():
     with open(args.problem) as f:
         base = json.load(f)
     os.makedirs(args.out, exist_ok=True)
-    chosen = [v for v in VARIANTS if not args.only or v[0] in args.only.split(",")]
+    by_name = {v[0]: v for v in VARIANTS}
+    if args.only:  # in the order given
+        unknown = [n for n in args.only.split(",") if n not in by_name]
+        if unknown:
+            a.error("unknown variant(s): " + ", ".join(unknown))
+        chosen = [by_name[n] for n in args.only.split(",")]
+    else:
+        chosen = VARIANTS
     if args.list:
         for v in chosen:
             print(*v)
@@ -124,7 +131,12 @@ def main():
             iters = str(status["solver_iterations"])
             wall = f"{status['wall_time_s']:.0f}"
             msg = status["message"]
-            start = "track guess" if "track guess" in msg else "guess"
+            if "restarted from the track guess" in msg:
+                start = "track guess"
+            elif "track guess" in msg:
+                start = "guess; track guess tried"
+            else:
+                start = "guess"
         print(f"| {v[0]} | {v[1]} | {v[2]} | {v[3]} | {v[4]} | {result} | {v_str} | {iters} "
               f"| {wall} | {start} |", flush=True)
     print(f"\n{solved} of {len(chosen)} solved and verified; {solved_unverified} more "

@@ -87,10 +87,10 @@ TEST(WithBoundaryValuesTest, ReplacesOnlyFixedEnds) {
   EXPECT_EQ(g.final[kV], setup.guess.final[kV]);
 }
 
-// A final heading of 0 deg with the guess section still saying 90 (the linear guess as
-// it was before it took its ends from the boundary conditions): its first stage stalls
-// on 3/12, and the staged solve restarts from the track guess, whose own first stage
-// the progress names, and reaches a feasible point.
+// A final heading of 0 deg with the guess section still saying 90: the first stage from
+// the linear guess stalls on 3/12 within 150 iterations, and the staged solve restarts
+// from the track guess, whose own first stage the progress names, and reaches a
+// feasible point.
 TEST(TrackGuessSolve, FallbackStartWhenTheLinearGuessStalls) {
   Hl20Setup setup = PaperSetup();
   for (FixedState& f : setup.problem.mutable_spec().final_conditions)
@@ -98,8 +98,6 @@ TEST(TrackGuessSolve, FallbackStartWhenTheLinearGuessStalls) {
   setup.scheme = TwoTimescaleScheme(2, 3, 4);
   StagedProblem<Hl20Problem> p = MakeStagedProblem(setup);
   ASSERT_EQ(p.alternatives.size(), 1u);
-  const Hl20Guess unmatched = setup.guess;  // ends at psi 90
-  p.guess = [&unmatched](VariableLayout* layout) { FillGuess(unmatched, layout); };
   HomotopySettings settings;
   settings.feasibility_iterations = 150;
   settings.max_steps = 2;

@@ -8,7 +8,10 @@ namespace ttc::hl20 {
 
 StagedProblem<Hl20Problem> MakeStagedProblem(const Hl20Setup& setup) {
   const ProblemSpec& spec = setup.problem.spec();
-  auto guess = std::make_shared<Hl20Guess>(WithBoundaryValues(setup.guess, spec));
+  // The file's guess as written: with its ends replaced by the boundary values
+  // (WithBoundaryValues) the final-heading-30 and initial-heading-30 cases stalled on
+  // 6/24, which converge from it as written (docs/approach-family.md).
+  auto guess = std::make_shared<Hl20Guess>(setup.guess);
   StagedProblem<Hl20Problem> p{
       setup.problem, [guess](VariableLayout* layout) { FillGuess(*guess, layout); },
       setup.scheme};
