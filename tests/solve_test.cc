@@ -513,6 +513,10 @@ TEST(Solve, WarmStartFromAHandWrittenSolutionFileForEitherSolver) {
   const std::string message = ipopt["status"]["message"].get<std::string>();
   EXPECT_EQ(message.rfind("IPOPT ", 0), 0u) << message;
   EXPECT_NE(message.find("warm from " + hand), std::string::npos) << message;
+  // The multipliers start from the estimate at the file's point unless told otherwise.
+  EXPECT_NE(message.find("multipliers from the least-squares estimate"),
+            std::string::npos)
+      << message;
   EXPECT_LE(ipopt["status"]["solver_iterations"].get<int>(), 20);
   EXPECT_EQ(ipopt["scheme"], cold["scheme"]);
 }

@@ -40,10 +40,11 @@ struct SolveOptions {
   int ipopt_print_level = 0;
   int ipopt_max_iterations = 3000;               // IPOPT's own default
   std::string ipopt_hessian = "limited-memory";  // or exact
-  double time_limit = 0;                         // s, 0: none
-  double mesh_tolerance = 0;                     // > 0: refine to it (overrides the file)
-  bool fixed_mesh = false;                       // solve exactly the mesh given
-  std::string objective_step = "bisection";      // or "al" (HomotopySettings)
+  bool ipopt_primal_only = false;  // a warm start without the multiplier estimate
+  double time_limit = 0;           // s, 0: none
+  double mesh_tolerance = 0;       // > 0: refine to it (overrides the file)
+  bool fixed_mesh = false;         // solve exactly the mesh given
+  std::string objective_step = "bisection";  // or "al" (HomotopySettings)
   double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
 };
 
@@ -111,6 +112,9 @@ int Run(const SolveOptions& o) {
   if (o.smooth > 0 && o.solver == "ipopt")
     throw std::invalid_argument(
         "--smooth is a stage of the ceres homotopy, not of ipopt");
+  if (o.ipopt_primal_only && (o.solver != "ipopt" || o.warm_start.empty()))
+    throw std::invalid_argument(
+        "--ipopt-primal-only needs --solver ipopt and --warm-start");
   if (setup.refine_mesh && o.solver == "ipopt")
     throw std::invalid_argument("--solver ipopt solves one mesh: add --fixed-mesh");
   if (from.warm_start != nullptr) {
@@ -167,6 +171,7 @@ int Run(const SolveOptions& o) {
   if (o.solver == "ipopt") {
     IpoptSettings ipopt;
     ipopt.warm = from.warm_start != nullptr;
+    ipopt.start_duals_from_estimate = ipopt.warm && !o.ipopt_primal_only;
     ipopt.print_level = o.ipopt_print_level;
     ipopt.stop_requested = settings.stop_requested;
     ipopt.max_iterations = o.ipopt_max_iterations;
@@ -332,6 +337,10 @@ void RegisterSolveCommand(CLI::App& app) {
                   "Hessian, block by block, by central differences of the autodiff "
                   "Jacobian")
       ->check(CLI::IsMember({"limited-memory", "exact"}));
+  cmd->add_flag("--ipopt-primal-only", options->ipopt_primal_only,
+                "with --warm-start: start IPOPT from the file's point only; by default "
+                "its multipliers start from the least-squares estimate at that point "
+                "(docs/optimality.md)");
   cmd->add_option("--time-limit", options->time_limit,
                   "stop either solver after this many seconds of wall time, saving the "
                   "point reached (exit 3, not converged)")

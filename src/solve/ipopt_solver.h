@@ -52,6 +52,11 @@ struct IpoptSettings {
   // column), in IPOPT's convention grad f + J^T lambda - z_L + z_U = 0 with f the
   // scaled objective; IpoptDualStart (src/check/multipliers.h) makes them.
   std::vector<double> start_lambda, start_z_lower, start_z_upper;
+  // SolveStagedWithIpopt from a start point: fill the start_* multipliers with the
+  // least-squares estimate at that point (EstimateMultipliers, the estimate a solution
+  // file's `multipliers` section carries, recomputed there with the path, terminal and
+  // bound rows that section leaves out).
+  bool start_duals_from_estimate = false;
   // Polled every iteration (signals, and the command line's time limit).
   std::function<bool()> stop_requested;
 };

@@ -66,13 +66,12 @@ struct ObjectiveStepRecord {
 template <class Problem>
 ObjectiveStepOutcome RunObjectiveStep(
     const Problem& problem, const CrossGridMap& map, VariableLayout* layout,
-    const ObjectiveStepSettings& given, SolverSettings solver,
+    const ObjectiveStepSettings& settings, SolverSettings solver,
     const std::vector<ceres::IterationCallback*>& callbacks,
     const std::function<bool()>& stop_requested,
     const std::function<internal::ObjectiveStepRecord(const std::string&, int, double)>&
         record) {
   const ProblemSpec& spec = problem.spec();
-  const ObjectiveStepSettings& settings = given;
   const VariableLayout::StateLocation where = layout->LocateState(spec.objective_state);
   const int last = layout->grid(where.group).num_nodes() - 1;
   const double start_value = layout->state(where.group, last)[where.component];

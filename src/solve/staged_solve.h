@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "src/check/multipliers.h"
 #include "src/solve/homotopy.h"
 #include "src/solve/ipopt_solver.h"
 #include "src/transcription/cross_grid_map.h"
@@ -241,7 +242,16 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
     nlp_options.constraint_functions = true;
     const Transcription nlp =
         BuildTranscription(p.problem, *solution.map, solution.layout.get(), nlp_options);
-    o = SolveWithIpopt(nlp, spec, solution.layout.get(), settings);
+    IpoptSettings with_duals = settings;
+    if (settings.start_duals_from_estimate && !from_guess) {
+      const MultiplierEstimate m =
+          EstimateMultipliersAt(p.problem, *solution.map, solution.layout.get());
+      IpoptDuals d = IpoptDualStart(m, spec, *solution.layout);
+      with_duals.start_lambda = std::move(d.lambda);
+      with_duals.start_z_lower = std::move(d.z_lower);
+      with_duals.start_z_upper = std::move(d.z_upper);
+    }
+    o = SolveWithIpopt(nlp, spec, solution.layout.get(), with_duals);
   }
   // The acceptance test of the homotopy, on its own residuals (hinges, bound rows).
   const HomotopySettings acceptance;
@@ -266,7 +276,11 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
   step.feasible = r.feasible;
   step.objective = o.objective;
   r.steps.push_back(step);
-  const std::string from = from_guess ? "cold from the guess" : "warm from " + start_name;
+  std::string from = from_guess ? "cold from the guess" : "warm from " + start_name;
+  if (!from_guess)
+    from += settings.start_duals_from_estimate
+                ? ", multipliers from the least-squares estimate there"
+                : ", primal point only";
   r.message = "IPOPT " + o.status + " after " + std::to_string(o.iterations) +
               " iterations, " + from +
               (settings.hessian == IpoptHessian::kExact
