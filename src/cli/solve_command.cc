@@ -251,6 +251,7 @@ int Run(const SolveOptions& o) {
         {"weight", smoothing_weight},
         {"applied", result.smoothed}};
   }
+  if (result.diagnosis.ran) solution["diagnosis"] = ToJson(result.diagnosis);
   if (setup.refine_mesh && !mesh.history.empty()) {
     solution["mesh"] = MeshSectionJson(mesh);
     solution["accuracy"] = AccuracySectionJson(mesh.local_error, mesh.tolerance);

@@ -358,7 +358,7 @@ SolutionData ParseSolution(const json& document) {
     }
     s.multipliers = root.Get("multipliers");
   }
-  for (const char* section : {"accuracy", "smoothing"}) {
+  for (const char* section : {"accuracy", "smoothing", "diagnosis"}) {
     if (root.Has(section)) root.Object(section);  // an object, not read further
   }
   root.Finish();

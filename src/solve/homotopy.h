@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "src/solve/feasibility.h"
+#include "src/solve/infeasibility.h"
 #include "src/solve/objective_step.h"
 #include "src/solve/solver_options.h"
 #include "src/transcription/transcription.h"
@@ -70,6 +71,10 @@ struct HomotopySettings {
   // best iterate) and the homotopy after it, which returns the last feasible point
   // (or, in the feasibility stage, that best iterate).
   std::function<bool()> stop_requested;
+  // When no feasible point is found: a minimal-violation solve names the constraints
+  // that conflict (src/solve/infeasibility.h), in the message and the result.
+  bool diagnose_infeasibility = true;
+  InfeasibilitySettings diagnosis;
 };
 
 struct HomotopyStep {
@@ -99,6 +104,7 @@ struct HomotopyResult {
   std::vector<HomotopyStep> steps;
   FeasibilityReport report;
   std::string message;
+  InfeasibilityDiagnosis diagnosis;  // ran only when no feasible point was found
 };
 
 namespace internal {
@@ -241,6 +247,13 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (!started_from.empty()) result.message += ", nor from " + started_from;
     if (!tried_from.empty())
       result.message += "; " + tried_from + " was not feasible either";
+    if (settings.diagnose_infeasibility && !result.interrupted) {
+      InfeasibilitySettings d = settings.diagnosis;
+      d.stop_requested = settings.stop_requested;
+      result.diagnosis = DiagnoseInfeasibility(problem, map, *layout, settings.solver, d);
+      result.solver_iterations += result.diagnosis.iterations;
+      result.message += "; " + result.diagnosis.Summary();
+    }
     return result;
   }
   best.assign(values, values + n);

@@ -117,7 +117,8 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
       HomotopySettings s = settings;
       s.max_steps = 1;
       s.fallback_start = nullptr;
-      s.smoothing_weight = 0;  // a seed's first stage: nothing to smooth yet
+      s.diagnose_infeasibility = false;  // the caller diagnoses, if it fails
+      s.smoothing_weight = 0;            // a seed's first stage: nothing to smooth yet
       return s;
     }();
     settings.fallback_start = [&p, first_stage_only, segments,
@@ -140,6 +141,7 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
     HomotopySettings first_stage_only = settings;
     first_stage_only.max_steps = 1;
     first_stage_only.fallback_start = nullptr;
+    first_stage_only.diagnose_infeasibility = false;
     first_stage_only.smoothing_weight = 0;
     settings.fallback_start = [&p, &progress, first_stage_only,
                                next = settings.fallback_start](VariableLayout* to) {
