@@ -354,7 +354,7 @@ nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
           {"rows", m.rows},
           {"columns", m.columns},
           {"passes", m.passes},
-          {"seconds", m.seconds},
+          {"wall_time_s", m.seconds},
           {"method", m.method}};
 }
 
