@@ -167,33 +167,15 @@ namespace {
 
 // The same problem with all its states in one group.
 template <class Problem>
-class SingleGroup {
- public:
-  explicit SingleGroup(const Problem& p) : problem_(p), spec_(p.spec()) {
-    StateGroupDecl merged{"all", {}};
-    for (const StateGroupDecl& g : spec_.groups) {
-      merged.states.insert(merged.states.end(), g.states.begin(), g.states.end());
-    }
-    spec_.groups = {merged};
+WithSpec<Problem> SingleGroup(const Problem& p) {
+  ProblemSpec spec = p.spec();
+  StateGroupDecl merged{"all", {}};
+  for (const StateGroupDecl& g : spec.groups) {
+    merged.states.insert(merged.states.end(), g.states.begin(), g.states.end());
   }
-  const ProblemSpec& spec() const { return spec_; }
-  template <typename T>
-  void Rates(const T* x, const T* u, const T& t, T* f) const {
-    problem_.Rates(x, u, t, f);
-  }
-  template <typename T>
-  void PathConstraints(const T* x, const T* u, const T& t, T* g) const {
-    problem_.PathConstraints(x, u, t, g);
-  }
-  template <typename T>
-  void TerminalConstraints(const T* x, T* g) const {
-    problem_.TerminalConstraints(x, g);
-  }
-
- private:
-  const Problem& problem_;
-  ProblemSpec spec_;
-};
+  spec.groups = {merged};
+  return WithSpec<Problem>(p, std::move(spec));
+}
 
 std::vector<double> SortedResiduals(Transcription* t, const std::string& kind) {
   ceres::Problem::EvaluateOptions eval;
@@ -210,7 +192,7 @@ std::vector<double> SortedResiduals(Transcription* t, const std::string& kind) {
 // every state (the standard scheme), up to the order of the rows.
 TEST(Transcription, RatioOneIsTheStandardScheme) {
   const TwoRateOscillator problem;
-  const SingleGroup<TwoRateOscillator> single(problem);
+  const WithSpec<TwoRateOscillator> single = SingleGroup(problem);
   auto two = std::make_unique<Built>();
   {
     auto b = Build(6, 6);

@@ -25,6 +25,7 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "residuals/fixed_value_cost.h"
@@ -164,31 +165,12 @@ inline nlohmann::json ToJson(const InfeasibilityDiagnosis& d) {
 // The same problem with its boundary conditions taken out of the spec (they become the
 // diagnosis' priced residuals instead of constant components).
 template <class Problem>
-class WithoutBoundaryConditions {
- public:
-  explicit WithoutBoundaryConditions(const Problem& problem)
-      : problem_(problem), spec_(problem.spec()) {
-    spec_.initial_conditions.clear();
-    spec_.final_conditions.clear();
-  }
-  const ProblemSpec& spec() const { return spec_; }
-  template <typename T>
-  void Rates(const T* x, const T* u, const T& t, T* xdot) const {
-    problem_.Rates(x, u, t, xdot);
-  }
-  template <typename T>
-  void PathConstraints(const T* x, const T* u, const T& t, T* g) const {
-    problem_.PathConstraints(x, u, t, g);
-  }
-  template <typename T>
-  void TerminalConstraints(const T* x, T* g) const {
-    problem_.TerminalConstraints(x, g);
-  }
-
- private:
-  const Problem& problem_;
-  ProblemSpec spec_;
-};
+WithSpec<Problem> WithoutBoundaryConditions(const Problem& problem) {
+  ProblemSpec spec = problem.spec();
+  spec.initial_conditions.clear();
+  spec.final_conditions.clear();
+  return WithSpec<Problem>(problem, std::move(spec));
+}
 
 // `stalled` holds the point where the feasibility stage stopped; it is not changed.
 template <class Problem>
@@ -198,7 +180,7 @@ InfeasibilityDiagnosis DiagnoseInfeasibility(const Problem& problem,
                                              const SolverSettings& solver,
                                              const InfeasibilitySettings& settings = {}) {
   const ProblemSpec& spec = problem.spec();
-  const WithoutBoundaryConditions<Problem> relaxed_problem(problem);
+  const WithSpec<Problem> relaxed_problem = WithoutBoundaryConditions(problem);
   VariableLayout layout = stalled;
   Transcription t = BuildTranscription(relaxed_problem, map, &layout, {});
   struct Condition {

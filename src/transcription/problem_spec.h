@@ -15,6 +15,7 @@
 
 #include <limits>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace ttc {
@@ -92,6 +93,33 @@ struct ProblemSpec {
     static const NamedQuantity kNone;
     return kNone;
   }
+};
+
+// A problem's functions under another spec declaring the same states, controls and
+// constraints in the same order: for variants that change declarations only (states
+// regrouped, boundary conditions freed).
+template <class Problem>
+class WithSpec {
+ public:
+  WithSpec(const Problem& problem, ProblemSpec spec)
+      : problem_(problem), spec_(std::move(spec)) {}
+  const ProblemSpec& spec() const { return spec_; }
+  template <typename T>
+  void Rates(const T* x, const T* u, const T& t, T* xdot) const {
+    problem_.Rates(x, u, t, xdot);
+  }
+  template <typename T>
+  void PathConstraints(const T* x, const T* u, const T& t, T* g) const {
+    problem_.PathConstraints(x, u, t, g);
+  }
+  template <typename T>
+  void TerminalConstraints(const T* x, T* g) const {
+    problem_.TerminalConstraints(x, g);
+  }
+
+ private:
+  const Problem& problem_;
+  ProblemSpec spec_;
 };
 
 }  // namespace ttc

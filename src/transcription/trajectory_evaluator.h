@@ -60,6 +60,45 @@ void LocalChainRule(const F& f, const ceres::Jet<double, N>* in, int n_in,
 // disabled: plain LocalChainRule). It depends only on the input values, so it is looked
 // up by them, or computed once and stored; the chain rule is the same loop over the same
 // numbers, so the result is bit-identical to LocalChainRule's.
+namespace internal {
+
+// f's value and local Jacobian at the values of `in` (anything with a `.a`), with
+// kLocalJetWidth-wide Jets: from `cache` when it has them, else computed and stored
+// there (null or disabled cache: computed, not stored).
+template <class F, class Scalar>
+std::shared_ptr<const LocalDerivativeCache::Entry> LocalEntry(LocalDerivativeCache* cache,
+                                                              int function, const F& f,
+                                                              const Scalar* in, int n_in,
+                                                              int n_out) {
+  using Local = ceres::Jet<double, kLocalJetWidth>;
+  if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
+  double point[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k) point[k] = in[k].a;
+  const bool use_cache = cache != nullptr && cache->enabled();
+  if (use_cache) {
+    std::shared_ptr<const LocalDerivativeCache::Entry> found =
+        cache->Find(function, point, n_in);
+    if (found != nullptr) return found;
+  }
+  Local local_in[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k) local_in[k] = Local(point[k], k);
+  std::vector<Local> local_out(n_out);
+  f(local_in, local_out.data());
+  std::vector<double> value(n_out), jacobian(n_out * n_in);
+  for (int i = 0; i < n_out; ++i) {
+    value[i] = local_out[i].a;
+    for (int k = 0; k < n_in; ++k) jacobian[i * n_in + k] = local_out[i].v[k];
+  }
+  if (use_cache)
+    return cache->Insert(function, point, n_in, std::move(value), std::move(jacobian));
+  auto local = std::make_shared<LocalDerivativeCache::Entry>();
+  local->value = std::move(value);
+  local->jacobian = std::move(jacobian);
+  return local;
+}
+
+}  // namespace internal
+
 template <class F>
 void CachedLocalChainRule(LocalDerivativeCache* /*cache*/, int /*function*/, const F& f,
                           const double* in, int n_in, double* out, int n_out) {
@@ -73,24 +112,8 @@ void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
     LocalChainRule(f, in, n_in, out, n_out);
     return;
   }
-  using Local = ceres::Jet<double, kLocalJetWidth>;
-  if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
-  double point[kLocalJetWidth];
-  for (int k = 0; k < n_in; ++k) point[k] = in[k].a;
-  std::shared_ptr<const LocalDerivativeCache::Entry> entry =
-      cache->Find(function, point, n_in);
-  if (entry == nullptr) {
-    Local local_in[kLocalJetWidth];
-    for (int k = 0; k < n_in; ++k) local_in[k] = Local(point[k], k);
-    std::vector<Local> local_out(n_out);
-    f(local_in, local_out.data());
-    std::vector<double> value(n_out), jacobian(n_out * n_in);
-    for (int i = 0; i < n_out; ++i) {
-      value[i] = local_out[i].a;
-      for (int k = 0; k < n_in; ++k) jacobian[i * n_in + k] = local_out[i].v[k];
-    }
-    entry = cache->Insert(function, point, n_in, std::move(value), std::move(jacobian));
-  }
+  const std::shared_ptr<const LocalDerivativeCache::Entry> entry =
+      internal::LocalEntry(cache, function, f, in, n_in, n_out);
   // The outer derivatives are sparse (a node's own state is a unit vector): only the
   // span where in[k].v is nonzero can change out[i].v. Outside it each term is d * (+-0),
   // and adding that to a sum that started at +0 changes no bit when d is finite (the sum
@@ -127,32 +150,8 @@ void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
 template <class F>
 void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
                           const TapeScalar* in, int n_in, TapeScalar* out, int n_out) {
-  using Local = ceres::Jet<double, kLocalJetWidth>;
-  if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
-  double point[kLocalJetWidth];
-  for (int k = 0; k < n_in; ++k) point[k] = in[k].a;
-  const bool use_cache = cache != nullptr && cache->enabled();
-  std::shared_ptr<const LocalDerivativeCache::Entry> entry =
-      use_cache ? cache->Find(function, point, n_in) : nullptr;
-  if (entry == nullptr) {
-    Local local_in[kLocalJetWidth];
-    for (int k = 0; k < n_in; ++k) local_in[k] = Local(point[k], k);
-    std::vector<Local> local_out(n_out);
-    f(local_in, local_out.data());
-    std::vector<double> value(n_out), jacobian(n_out * n_in);
-    for (int i = 0; i < n_out; ++i) {
-      value[i] = local_out[i].a;
-      for (int k = 0; k < n_in; ++k) jacobian[i * n_in + k] = local_out[i].v[k];
-    }
-    if (use_cache) {
-      entry = cache->Insert(function, point, n_in, std::move(value), std::move(jacobian));
-    } else {
-      auto local = std::make_shared<LocalDerivativeCache::Entry>();
-      local->value = std::move(value);
-      local->jacobian = std::move(jacobian);
-      entry = std::move(local);
-    }
-  }
+  const std::shared_ptr<const LocalDerivativeCache::Entry> entry =
+      internal::LocalEntry(cache, function, f, in, n_in, n_out);
   Tape& tape = Tape::ThisThread();
   const double* dy_dx = entry->jacobian.data();
   for (int i = 0; i < n_out; ++i) {
