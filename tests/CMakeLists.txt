@@ -116,3 +116,7 @@ ttc_binary_test_definitions(batch_slurm_test)
 add_test(NAME Verify.RefinedHl20SolutionPassesEveryCheck
          COMMAND $<TARGET_FILE:ttc> verify ${CMAKE_CURRENT_SOURCE_DIR}/data/hl20_refined/solution.json
                  --problem ${PROJECT_SOURCE_DIR}/problems/hl20/hl20.json)
+# The longest test outside the label slow (38 s in Release, 48 s under the sanitizers,
+# docs/ci.md): a high COST starts it first under ctest -j2 in a fresh build, which has no
+# CTestCostData.txt yet; declared last, it would otherwise start last and run alone.
+set_tests_properties(Verify.RefinedHl20SolutionPassesEveryCheck PROPERTIES COST 1000)
