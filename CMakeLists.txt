@@ -59,6 +59,7 @@ add_library(ttc_core STATIC
   src/check/normal_equations.cc
   src/check/multipliers.cc
   src/check/smoothness.cc
+  src/check/stiffness.cc
   src/check/verify.cc
   src/io/atomic_file.cc
   src/io/solution_file.cc

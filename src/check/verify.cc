@@ -284,6 +284,7 @@ nlohmann::json ToJson(const VerifyReport& report) {
           {"local_error", ToJson(report.local_error)},
           {"perturbation_growth", ToJson(report.perturbation_growth)},
           {"total_variation", ToJson(report.variation)},
+          {"stiffness", ToJson(report.stiffness)},
           {"model_range",
            {{"what",
              "quantities the problem's model is valid for only inside a range, at the "
@@ -332,6 +333,7 @@ std::string Describe(const VerifyReport& report) {
   s += Describe(report.perturbation_growth);
   s += Describe(report.local_error);
   s += Describe(report.variation);
+  s += Describe(report.stiffness);
   const ModelRangeReport& m = report.model_range;
   if (!m.per_quantity.empty()) {
     s += "model validity range (at the " + std::to_string(m.points) +

@@ -28,6 +28,7 @@
 #include <vector>
 
 #include "src/check/smoothness.h"
+#include "src/check/stiffness.h"
 #include "src/solve/feasibility.h"
 #include "src/transcription/collocation_weights.h"
 #include "src/transcription/cross_grid_map.h"
@@ -235,6 +236,9 @@ struct VerifyReport {
   // How much each state and control chatters (src/check/smoothness.h); reported, not a
   // check with a tolerance.
   std::vector<QuantityVariation> variation;
+  // Reported, not a check: the eigenvalues of each group's Jacobian block times its
+  // segment lengths (src/check/stiffness.h, docs/stiffness.md).
+  StiffnessReport stiffness;
   // Names of the checks that are not within their tolerance.
   std::vector<std::string> Failures() const;
   bool ok() const { return Failures().empty(); }
@@ -272,6 +276,11 @@ template <class Problem>
 LocalErrorReport EstimateLocalError(const Problem& problem, const CrossGridMap& map,
                                     const VariableLayout& layout,
                                     const PropagationOptions& options = {});
+
+// EstimateStiffness (stiffness.h) along the collocated trajectory of `layout`.
+template <class Problem>
+StiffnessReport EstimateStiffness(const Problem& problem, const CrossGridMap& map,
+                                  const VariableLayout& layout);
 
 template <class Problem>
 DensePathReport CheckDensePath(const Problem& problem, const CrossGridMap& map,

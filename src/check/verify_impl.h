@@ -439,6 +439,13 @@ LocalErrorReport EstimateLocalError(const Problem& problem, const CrossGridMap& 
   return report;
 }
 
+template <class Problem>
+StiffnessReport EstimateStiffness(const Problem& problem, const CrossGridMap& map,
+                                  const VariableLayout& layout) {
+  const CollocatedTrajectory<Problem> trajectory(problem, map, layout);
+  return EstimateStiffness(problem, map, trajectory, trajectory.final_time());
+}
+
 // Calls visit(t, segment, x, u) at the dense check points: points_per_segment equal
 // steps across each finest segment, from t = 0 to T, each time once.
 template <class Problem, class Visit>
@@ -561,6 +568,7 @@ VerifyReport Verify(const Problem& problem, const CrossGridMap& map,
   report.local_error = EstimateLocalError(problem, map, *layout, options);
   report.model_range = CheckModelRange(problem, map, *layout, options.points_per_segment);
   report.variation = TotalVariations(problem.spec(), *layout);
+  report.stiffness = EstimateStiffness(problem, map, *layout);
   report.perturbation_growth = MeasurePerturbationGrowth(problem, map, *layout, options);
   return report;
 }
