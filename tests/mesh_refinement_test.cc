@@ -121,6 +121,59 @@ TEST(MeshRefinement, ReachesTheToleranceWithFewerSegmentsThanEqualOnes) {
   }
 }
 
+// The chirp's fast block has lambda = +-i omega(t): SplitToStiffness bisects the fast
+// segments until omega h <= the limit, with omega the largest at the original
+// segment's nodes (its end), and splits the slow group only where nesting needs it.
+TEST(MeshRefinement, SplitToStiffnessBoundsLambdaHOnTheFinestGroup) {
+  const Chirp chirp;
+  const Scheme scheme = TwoTimescaleScheme(2, 2, 4);
+  auto layout = MakeLayout(chirp.spec(), scheme);
+  auto map = MakeCrossGridMap(*layout);
+  *layout->final_time() = chirp.final_time;
+  const StiffnessReport stiffness = EstimateStiffness(chirp, *map, *layout);
+  const std::vector<SegmentEdges> before = {layout->grid(0).edges, layout->grid(1).edges};
+  const double limit = 2.0;
+  const std::vector<SegmentEdges> after =
+      internal::SplitToStiffness(before, stiffness, limit, false, before);
+  const double T = chirp.final_time;
+  const double h_old = T / 8;
+  for (int i = 0; i < after[1].segments(); ++i) {
+    const double t0 = T * after[1].edges[i] / double(after[1].units);
+    const double h = T * after[1].width(i) / double(after[1].units);
+    // The original segment's end: the largest omega at its nodes.
+    const double t_end_old = h_old * (std::floor(t0 / h_old + 1e-9) + 1);
+    const double omega = chirp.omega0 + chirp.omega1 * t_end_old;
+    EXPECT_LE(omega * h, limit * (1 + 1e-12)) << i;
+    // Bisection stops at the first width within the limit.
+    EXPECT_GT(2 * omega * h, limit) << i;
+  }
+  // The slow group keeps its 2 segments (its centres and edges are fast edges already).
+  EXPECT_EQ(after[0].segments(), 2);
+  // Fewer fast segments than equal ones under the largest omega (85 rad/s): 2^7 = 128.
+  EXPECT_LT(after[1].segments(), 128);
+  EXPECT_GT(after[1].segments(), 8);
+}
+
+// With the a-priori size the refinement still ends within the tolerance, and its
+// finest mesh has omega h within the limit everywhere.
+TEST(MeshRefinement, AprioriMeshSizeStillReachesTheTolerance) {
+  const Chirp chirp;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-6;
+  mesh.max_passes = 12;
+  mesh.max_lambda_h = 1.0;
+  const RefinedSolution refined = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
+                                               nullptr, FeasibilityOnly(), nullptr, mesh);
+  ASSERT_TRUE(refined.mesh_converged) << refined.message;
+  std::cout << refined.message << "\n";
+  const GroupGrid& fast = refined.solution.layout->grid(1);
+  for (int i = 0; i < fast.segments; ++i) {
+    const double t1 = fast.node_tau[2 * i + 2] * chirp.final_time;
+    const double h = fast.Width(i) * chirp.final_time;
+    EXPECT_LE((chirp.omega0 + chirp.omega1 * t1) * h, 2 * mesh.max_lambda_h) << i;
+  }
+}
+
 TEST(MeshRefinement, StopsAtItsBudgetAndSaysSo) {
   const Chirp chirp;
   MeshRefinementSettings mesh;

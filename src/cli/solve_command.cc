@@ -43,6 +43,7 @@ struct SolveOptions {
   bool ipopt_primal_only = false;  // a warm start without the multiplier estimate
   double time_limit = 0;           // s, 0: none
   double mesh_tolerance = 0;       // > 0: refine to it (overrides the file)
+  double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
   bool fixed_mesh = false;         // solve exactly the mesh given
   std::string objective_step = "bisection";  // or "al" (HomotopySettings)
   double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
@@ -108,6 +109,11 @@ int Run(const SolveOptions& o) {
   if (o.mesh_tolerance > 0) {
     setup.refine_mesh = true;
     setup.mesh.tolerance = o.mesh_tolerance;
+  }
+  if (o.mesh_max_lambda_h > 0) {
+    if (!setup.refine_mesh)
+      throw std::invalid_argument("--mesh-max-lambda-h needs mesh refinement");
+    setup.mesh.max_lambda_h = o.mesh_max_lambda_h;
   }
   if (o.smooth > 0 && o.solver == "ipopt")
     throw std::invalid_argument(
@@ -351,6 +357,11 @@ void RegisterSolveCommand(CLI::App& app) {
                   "error is at most this fraction of each state's scale (overrides the "
                   "problem file's mesh.tolerance)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--mesh-max-lambda-h", options->mesh_max_lambda_h,
+                  "with refinement: also split every segment until its group's largest "
+                  "Jacobian eigenvalue modulus times its length is at most this "
+                  "(docs/stiffness.md; default 0: off)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--smooth", options->smooth,
                   "weight of the smoothing stage after the homotopy (docs/smoothing.md): "
                   "selects a smooth point among the feasible ones with V(tf) held; 0 "

@@ -29,6 +29,12 @@ struct MeshRefinementSettings {
   int max_passes = 8;  // solves, the first included
   int max_segments = 4000;      // finest group's segments after a bisection
   PropagationOptions estimate;  // integrator tolerances and comparison points
+  // A-priori mesh size (docs/stiffness.md): after every solve, besides the segments
+  // above the tolerance, split each segment of the finest group until the largest
+  // |lambda| of its Jacobian block (src/check/stiffness.h, at that solve's nodes) times
+  // its length is at most this (the coarser groups follow only where nesting needs
+  // it). 0: off, the error estimate alone decides.
+  double max_lambda_h = 0;
 };
 
 // One solve of the refinement and what its estimate said.
@@ -69,6 +75,50 @@ inline MeshPass DescribePass(const Scheme& scheme, const LocalErrorReport& estim
   pass.iterations = result.solver_iterations;
   pass.seconds = seconds;
   return pass;
+}
+
+// Bisects, each round, every segment of the finest group whose length times the
+// largest |lambda| of the original segment holding its midpoint exceeds `limit` (the
+// original segments' stiffness from `stiffness`, `before` their edges), until none does.
+// `one_grid` (the standard scheme): a segment splits in every group when it must in any.
+inline std::vector<SegmentEdges> SplitToStiffness(const std::vector<SegmentEdges>& before,
+                                                  const StiffnessReport& stiffness,
+                                                  double limit, bool one_grid,
+                                                  std::vector<SegmentEdges> edges) {
+  for (int round = 0; round < 64; ++round) {
+    std::vector<std::vector<bool>> split(edges.size());
+    bool any = false;
+    for (size_t g = 0; g < edges.size(); ++g) {
+      if (g + 1 < edges.size()) {  // a coarser group: split only for nesting
+        split[g].assign(edges[g].segments(), false);
+        continue;
+      }
+      const SegmentEdges& old = before[g];
+      const std::vector<SegmentStiffness>& segments = stiffness.groups[g].segments;
+      for (int i = 0; i < edges[g].segments(); ++i) {
+        // Midpoint and width as fractions of the horizon, compared on the old lattice.
+        const double mid =
+            0.5 * (edges[g].edges[i] + edges[g].edges[i + 1]) / double(edges[g].units);
+        const double width = edges[g].width(i) / double(edges[g].units);
+        int k = 0;
+        while (k + 1 < old.segments() && old.edges[k + 1] / double(old.units) <= mid) ++k;
+        const double old_width = old.width(k) / double(old.units);
+        const double lambda_h = segments[k].max_abs_lambda_h * width / old_width;
+        split[g].push_back(lambda_h > limit);
+        any = any || split[g].back();
+      }
+    }
+    if (!any) return edges;
+    if (one_grid) {
+      for (size_t g = 1; g < split.size(); ++g) {
+        for (size_t i = 0; i < split[0].size(); ++i)
+          split[0][i] = split[0][i] || split[g][i];
+      }
+      for (size_t g = 1; g < split.size(); ++g) split[g] = split[0];
+    }
+    edges = BisectSegments(edges, split);
+  }
+  throw std::logic_error("SplitToStiffness: no mesh within 64 rounds");
 }
 
 inline std::string SegmentsText(const Scheme& scheme) {
@@ -152,7 +202,13 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       }
       for (size_t g = 1; g < split.size(); ++g) split[g] = split[0];
     }
-    const std::vector<SegmentEdges> refined = BisectSegments(edges, split);
+    std::vector<SegmentEdges> refined = BisectSegments(edges, split);
+    if (mesh.max_lambda_h > 0) {
+      const StiffnessReport stiffness =
+          EstimateStiffness(p.problem, *out.solution.map, *out.solution.layout);
+      refined = internal::SplitToStiffness(edges, stiffness, mesh.max_lambda_h,
+                                           p.scheme.name == "standard", refined);
+    }
     if (refined.back().segments() > mesh.max_segments) {
       out.message += ", NOT within the tolerance: the next mesh would have " +
                      std::to_string(refined.back().segments()) +
