@@ -64,6 +64,34 @@ TEST(VerifyCommand, ReportsEveryCheckOfTheSolvedFile) {
   }
 }
 
+// The stiffness report (docs/stiffness.md) beside the local error: every segment of
+// each group, |lambda| h the largest |lambda| at its nodes times its length.
+TEST(VerifyCommand, StiffnessPerSegmentOfEachGroup) {
+  const std::string report = Scratch("stiffness.json");
+  ASSERT_EQ(RunTtc("verify " + kSolution + " --json > " + report), 3);
+  const json r = ReadJson(report);
+  const json& st = r["stiffness"];
+  ASSERT_EQ(st["groups"].size(), 2u);
+  EXPECT_EQ(st["groups"][0]["group"], "translational");
+  EXPECT_EQ(st["groups"][0]["segments"].size(), 6u);
+  EXPECT_EQ(st["groups"][1]["segments"].size(), 24u);
+  EXPECT_EQ(st["groups"][1]["nodes"].size(), 49u);
+  for (const json& g : st["groups"]) {
+    double largest = 0;
+    for (const json& s : g["segments"]) {
+      const double h = s["t_end"].get<double>() - s["t_start"].get<double>();
+      const double lambda = s["max_abs_lambda"].get<double>();
+      EXPECT_NEAR(s["max_abs_lambda_h"].get<double>(), lambda * h, 1e-12 * lambda * h);
+      EXPECT_NEAR(std::hypot(s["lambda_of_max_abs"][0].get<double>(),
+                             s["lambda_of_max_abs"][1].get<double>()),
+                  lambda, 1e-12 * lambda);
+      EXPECT_LE(s["max_real_lambda"].get<double>(), lambda);
+      largest = std::max(largest, s["max_abs_lambda_h"].get<double>());
+    }
+    EXPECT_EQ(g["max_abs_lambda_h"].get<double>(), largest);
+  }
+}
+
 TEST(VerifyCommand, LocalErrorPerSegmentOfEachGroupAndItsTolerance) {
   const std::string report = Scratch("local_error.json");
   ASSERT_EQ(RunTtc("verify " + kSolution + " --json > " + report), 3);
