@@ -6,6 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+#include <string>
+#include <vector>
+
 #include "src/solve/homotopy.h"
 #include "src/transcription/scheme.h"
 
@@ -81,6 +85,41 @@ TEST(Infeasibility, NamesTheBoundaryConditionsAndHowFarEachMustMove) {
       << r.result.message;
   // The stalled point the caller gets back is not the relaxed one: x(T) is still 10.
   EXPECT_EQ(r.layout->state(0, r.layout->grid(0).num_nodes() - 1)[0], 10.0);
+}
+
+TEST(Infeasibility, TheMessageShowsValuesInTheUnitsTheProblemFormatsThem) {
+  const BoundedPush problem(10.0);
+  PushRun r;
+  r.layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  r.map = MakeCrossGridMap(*r.layout);
+  *r.layout->final_time() = 2.0;
+  ApplyBoundaryConditions(problem.spec(), r.layout.get());
+  HomotopySettings settings;
+  settings.max_steps = 1;
+  std::vector<std::string> formatted;  // the quantities it was asked about
+  settings.diagnosis.format_value = [&formatted](const std::string& q, double v) {
+    formatted.push_back(q);
+    char b[32];
+    std::snprintf(b, sizeof b, "%.3g %s", v / 1000, q == "x" ? "km" : "km/s");
+    return std::string(b);
+  };
+  r.result = RunHomotopy(problem, *r.map, r.layout.get(), settings, nullptr);
+  ASSERT_FALSE(r.result.feasible);
+  EXPECT_NE(r.result.message.find("x(T) would need 0.00775 km; it is fixed at 0.01 km"),
+            std::string::npos)
+      << r.result.message;
+  // The finding's numbers stay in the problem's units.
+  bool x_end = false;
+  for (const InfeasibilityFinding& f : r.result.diagnosis.findings) {
+    if (f.quantity != "x(T)") continue;
+    x_end = true;
+    EXPECT_NEAR(f.needed, 7.75, 0.02);
+    EXPECT_EQ(f.limit, 10.0);
+  }
+  EXPECT_TRUE(x_end);
+  // Asked by the spec's name, not the finding's "x(T)".
+  for (const std::string& q : formatted)
+    EXPECT_TRUE(q == "x" || q == "v" || q == "u" || q == "T") << q;
 }
 
 TEST(Infeasibility, AFeasibleProblemIsNotDiagnosed) {

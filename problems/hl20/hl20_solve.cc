@@ -1,12 +1,49 @@
 #include "problems/hl20/hl20_solve.h"
 
+#include <cmath>
+#include <cstdio>
 #include <memory>
 #include <optional>
+#include <set>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 namespace ttc::hl20 {
 
-StagedProblem<Hl20Problem> MakeStagedProblem(const Hl20Setup& setup) {
+namespace {
+
+// The paper's boundary value of `state` at that end, if the paper fixes it.
+std::optional<double> PaperValue(int state, bool at_end) {
+  static const Hl20Problem paper;
+  const ProblemSpec& spec = paper.spec();
+  for (const FixedState& c : at_end ? spec.final_conditions : spec.initial_conditions)
+    if (c.state == state) return c.value;
+  return std::nullopt;
+}
+
+// The setup with the paper's boundary values; nullopt when it has them already, or one
+// is outside the setup's bounds (then it is no neighbour of this problem).
+std::optional<Hl20Setup> PaperNeighbour(const Hl20Setup& setup) {
+  Hl20Setup n = setup;
+  ProblemSpec& spec = n.problem.mutable_spec();
+  bool differs = false;
+  for (const auto& [conditions, at_end] : {std::pair{&spec.initial_conditions, false},
+                                           std::pair{&spec.final_conditions, true}}) {
+    for (FixedState& c : *conditions) {
+      const std::optional<double> v = PaperValue(c.state, at_end);
+      if (!v || *v == c.value) continue;
+      const ScalarBounds& b = spec.state(c.state).bounds;
+      if (*v < b.lower || *v > b.upper) return std::nullopt;
+      c.value = *v;
+      differs = true;
+    }
+  }
+  if (!differs) return std::nullopt;
+  return n;
+}
+
+StagedProblem<Hl20Problem> MakeStagedProblemWithoutNeighbour(const Hl20Setup& setup) {
   const ProblemSpec& spec = setup.problem.spec();
   // The file's guess as written: with its ends replaced by the boundary values
   // (WithBoundaryValues) the final-heading-30 and initial-heading-30 cases stalled on
@@ -25,8 +62,57 @@ StagedProblem<Hl20Problem> MakeStagedProblem(const Hl20Setup& setup) {
   return p;
 }
 
+}  // namespace
+
+StagedProblem<Hl20Problem> MakeStagedProblem(const Hl20Setup& setup) {
+  StagedProblem<Hl20Problem> p = MakeStagedProblemWithoutNeighbour(setup);
+  if (std::optional<Hl20Setup> paper = PaperNeighbour(setup)) {
+    auto shared = std::make_shared<Hl20Setup>(std::move(*paper));
+    p.neighbour.name = "paper's case";
+    p.neighbour.solve = [shared](
+                            const Scheme& scheme, const HomotopySettings& settings,
+                            const std::function<void(const HomotopyStep&)>& progress) {
+      Hl20Setup on_scheme = *shared;
+      on_scheme.scheme = scheme;
+      StagedSolution s = SolveStaged(MakeStagedProblemWithoutNeighbour(on_scheme),
+                                     nullptr, settings, progress);
+      return NeighbourPoint{std::move(s.layout), s.result.feasible,
+                            s.result.solver_iterations};
+    };
+  }
+  return p;
+}
+
+std::string FormatHl20Value(const std::string& quantity, double value) {
+  static const std::set<std::string> kAngles = {
+      "phi",    "lambda", "gamma",  "psi",   "alpha", "beta", "d_bful",
+      "d_bfur", "d_bfll", "d_bflr", "d_wfl", "d_wfr", "d_r"};
+  static const std::set<std::string> kRates = {"wx", "wy", "wz", "gamma_rate"};
+  char b[48];
+  if (kAngles.count(quantity)) {
+    // Latitude and longitude differ in the fifth decimal of a degree (~1 m).
+    const bool position = quantity == "phi" || quantity == "lambda";
+    std::snprintf(b, sizeof b, position ? "%.5f deg" : "%.4g deg", value * kDegPerRad);
+  } else if (kRates.count(quantity)) {
+    std::snprintf(b, sizeof b, "%.4g deg/s", value * kDegPerRad);
+  } else if (quantity == "h") {
+    if (std::abs(value) >= 1000)
+      std::snprintf(b, sizeof b, "%.4g km", value / 1000);
+    else
+      std::snprintf(b, sizeof b, "%.4g m", value);
+  } else if (quantity == "V" || quantity == "sink_rate") {
+    std::snprintf(b, sizeof b, "%.4g m/s", value);
+  } else if (quantity == "T") {
+    std::snprintf(b, sizeof b, "%.4g s", value);
+  } else {
+    std::snprintf(b, sizeof b, "%.6g", value);
+  }
+  return b;
+}
+
 std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
-                                                const Hl20Start& start) {
+                                                const Hl20Start& start,
+                                                bool keep_file_boundary_values) {
   if (start.warm_start == nullptr)
     return GuessLayout(MakeStagedProblem(setup), setup.scheme);
   const Scheme file_scheme = start.warm_start->scheme();
@@ -40,17 +126,18 @@ std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
   std::unique_ptr<VariableLayout> layout = MakeLayout(setup.problem.spec(), setup.scheme);
   LoadIntoLayout(*start.warm_start, setup.problem.spec(), layout.get());
   // The problem file's boundary values are what is solved, whatever the file held.
-  ApplyBoundaryConditions(setup.problem.spec(), layout.get());
+  if (!keep_file_boundary_values)
+    ApplyBoundaryConditions(setup.problem.spec(), layout.get());
   return layout;
 }
 
 namespace {
 
 // nullptr for the guess: SolveStaged then runs its strategies.
-std::unique_ptr<VariableLayout> WarmLayout(const Hl20Setup& setup,
-                                           const Hl20Start& start) {
+std::unique_ptr<VariableLayout> WarmLayout(const Hl20Setup& setup, const Hl20Start& start,
+                                           bool keep_file_boundary_values = false) {
   if (start.warm_start == nullptr) return nullptr;
-  return MakeStartLayout(setup, start);
+  return MakeStartLayout(setup, start, keep_file_boundary_values);
 }
 
 }  // namespace
@@ -61,13 +148,15 @@ Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
                        const std::function<void(const MeshPass&)>& pass_done) {
   settings.bracket = setup.bracket;
   settings.first_step = setup.first_step;
+  settings.diagnosis.format_value = FormatHl20Value;
+  // The warm start's own boundary values: SolveStaged continues from them.
   if (!setup.refine_mesh) {
-    return SolveStaged(MakeStagedProblem(setup), WarmLayout(setup, start), settings,
+    return SolveStaged(MakeStagedProblem(setup), WarmLayout(setup, start, true), settings,
                        progress);
   }
   RefinedSolution refined =
-      SolveRefined(MakeStagedProblem(setup), WarmLayout(setup, start), settings, progress,
-                   setup.mesh, pass_done);
+      SolveRefined(MakeStagedProblem(setup), WarmLayout(setup, start, true), settings,
+                   progress, setup.mesh, pass_done);
   if (mesh != nullptr) *mesh = refined;
   return std::move(refined.solution);
 }

@@ -25,16 +25,34 @@ struct Hl20Start {
   std::string warm_start_name;  // for messages: the file
 };
 
-// The problem, its guess and the scheme to solve, for the generic strategies.
+// The problem, its guess and the scheme to solve, for the generic strategies. Its
+// neighbour (boundary-condition continuation, when no guess gives a feasible first
+// stage) is the paper's case: the same setup with the paper's boundary values (those of
+// Hl20Problem's own spec) for the states the paper fixes, solved from the same guesses;
+// none when the setup has the paper's values already or those are outside its bounds.
 StagedProblem<Hl20Problem> MakeStagedProblem(const Hl20Setup& setup);
 
 // The layout a solve starts from; throws std::invalid_argument (scheme mismatch) or
 // SolutionFileError (a file that does not fit the problem) before anything is solved.
+// A warm start holds the problem file's boundary values, or with
+// `keep_file_boundary_values` the solution file's own (SolveHl20 then moves them to the
+// problem's by boundary-condition continuation).
 std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
-                                                const Hl20Start& start);
+                                                const Hl20Start& start,
+                                                bool keep_file_boundary_values = false);
 
-// `settings` as given, with the file's bracket and first step; from the guess with the
-// staged strategies of SolveStaged (mesh continuation, scheme transfer). With
+// A value of an HL-20 quantity (a state, control, path or terminal constraint of
+// Hl20Problem's spec, or T) as people read it: angles in degrees ("180 deg"), body
+// rates and d(gamma)/dt in deg/s, h in km from 1 km up and in m below, V and the sink
+// rate in m/s, T in s; anything else as the number. For the infeasibility diagnosis
+// (InfeasibilitySettings::format_value).
+std::string FormatHl20Value(const std::string& quantity, double value);
+
+// `settings` as given, with the file's bracket and first step and the diagnosis in
+// physical units (FormatHl20Value); from the guess with the staged strategies of
+// SolveStaged (mesh continuation, the track guess, boundary-condition continuation from
+// the paper's case, scheme transfer); from a warm start at other boundary values than
+// the problem file's with boundary-condition continuation from the warm start's. With
 // setup.refine_mesh, refined until the local error is within setup.mesh.tolerance
 // (SolveRefined), and `mesh` (if given) receives how that went.
 Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,

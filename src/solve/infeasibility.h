@@ -13,9 +13,11 @@
 // conditions can make it do so, moving them as little as it can (a price of 1 instead
 // spreads the conflict over the defects too: measured on tests/infeasibility_test.cc, the
 // relaxed point then leaves the dynamics by 0.42 of a scale and says nothing). What the
-// result still violates or moves, in each quantity's own units and largest first
-// (scaled by the quantity's scale), is the set of demands that conflict: "x(T) would
-// need 1.0; it is fixed at 10". A relaxed solve that does not meet the dynamics says so.
+// result still violates or moves, largest first (scaled by the quantity's scale), is the
+// set of demands that conflict: "x(T) would need 1.0; it is fixed at 10", in the units
+// the problem's InfeasibilitySettings::format_value shows (the HL-20's: "h(0) would need
+// 35.2 km; its upper bound is 10 km"). A relaxed solve that does not meet the dynamics
+// says so.
 #ifndef TTC_SRC_SOLVE_INFEASIBILITY_H_
 #define TTC_SRC_SOLVE_INFEASIBILITY_H_
 
@@ -48,6 +50,10 @@ struct InfeasibilitySettings {
   int max_findings = 8;
   // Polled every iteration: true ends the relaxed solve there (signals, time limits).
   std::function<bool()> stop_requested;
+  // How a finding's text shows a value of the quantity named (the spec's name: "h",
+  // "psi", "alpha", "T"), in the units people read it in ("35.2 km", "180 deg"); the
+  // finding's numbers stay in the problem's own units. Empty: the number as it is.
+  std::function<std::string(const std::string& quantity, double value)> format_value;
 };
 
 struct InfeasibilityFinding {
@@ -83,10 +89,16 @@ inline std::string FormatNumber(double v) {
   return b;
 }
 
-inline InfeasibilityFinding MakeFinding(const std::string& kind,
+// `name` is the spec's name of the quantity (for `format`), `quantity` how the finding
+// names it ("h(0)").
+inline InfeasibilityFinding MakeFinding(const std::string& kind, const std::string& name,
                                         const std::string& quantity, double needed,
                                         double limit, double scale, double t,
-                                        const std::string& limit_name) {
+                                        const std::string& limit_name,
+                                        const InfeasibilitySettings& settings) {
+  const auto show = [&](double v) {
+    return settings.format_value ? settings.format_value(name, v) : FormatNumber(v);
+  };
   InfeasibilityFinding f;
   f.kind = kind;
   f.quantity = quantity;
@@ -96,8 +108,8 @@ inline InfeasibilityFinding MakeFinding(const std::string& kind,
   f.t = t;
   char at[40];
   std::snprintf(at, sizeof at, " at t = %.4g s", t);
-  f.text = quantity + " would need " + FormatNumber(needed) + "; " + limit_name + " " +
-           FormatNumber(limit) + (kind == "bound" || kind == "path" ? at : "");
+  f.text = quantity + " would need " + show(needed) + "; " + limit_name + " " +
+           show(limit) + (kind == "bound" || kind == "path" ? at : "");
   return f;
 }
 
@@ -235,16 +247,17 @@ InfeasibilityDiagnosis DiagnoseInfeasibility(const Problem& problem,
     const NamedQuantity& q = spec.state(c.fixed.state);
     const double x = layout.state(c.group, c.node)[c.component];
     all.push_back(internal::MakeFinding(
-        c.kind, q.name + (c.kind == "initial condition" ? "(0)" : "(T)"), x,
-        c.fixed.value, q.scale, c.node == 0 ? 0.0 : T, "it is fixed at"));
+        c.kind, q.name, q.name + (c.kind == "initial condition" ? "(0)" : "(T)"), x,
+        c.fixed.value, q.scale, c.node == 0 ? 0.0 : T, "it is fixed at", settings));
   }
   // Bounds of every state over its group's nodes, of every control over the control
   // points, of the final time.
-  auto bound_finding = [&all](const NamedQuantity& q, const internal::Excursion& e) {
+  auto bound_finding = [&all, &settings](const NamedQuantity& q,
+                                         const internal::Excursion& e) {
     if (e.scaled > 0)
-      all.push_back(
-          internal::MakeFinding("bound", q.name, e.needed, e.limit, q.scale, e.t,
-                                e.upper ? "its upper bound is" : "its lower bound is"));
+      all.push_back(internal::MakeFinding(
+          "bound", q.name, q.name, e.needed, e.limit, q.scale, e.t,
+          e.upper ? "its upper bound is" : "its lower bound is", settings));
   };
   for (int g = 0; g < layout.num_groups(); ++g) {
     for (int i = 0; i < layout.num_states(g); ++i) {
@@ -289,8 +302,8 @@ InfeasibilityDiagnosis DiagnoseInfeasibility(const Problem& problem,
         e.See(value, q.bounds, q.scale, T);
         if (e.scaled > 0)
           all.push_back(internal::MakeFinding(
-              "terminal", q.name, e.needed, e.limit, q.scale, T,
-              e.upper ? "its upper bound is" : "its lower bound is"));
+              "terminal", q.name, q.name, e.needed, e.limit, q.scale, T,
+              e.upper ? "its upper bound is" : "its lower bound is", settings));
       } else {
         const PathPoint& point = points[label.index];
         const double tau = point.at_node
@@ -303,9 +316,9 @@ InfeasibilityDiagnosis DiagnoseInfeasibility(const Problem& problem,
   for (size_t k = 0; k < path.size(); ++k) {
     if (path[k].scaled > 0)
       all.push_back(internal::MakeFinding(
-          "path", spec.path_constraints[k].name, path[k].needed, path[k].limit,
-          spec.path_constraints[k].scale, path[k].t,
-          path[k].upper ? "its upper bound is" : "its lower bound is"));
+          "path", spec.path_constraints[k].name, spec.path_constraints[k].name,
+          path[k].needed, path[k].limit, spec.path_constraints[k].scale, path[k].t,
+          path[k].upper ? "its upper bound is" : "its lower bound is", settings));
   }
   std::stable_sort(all.begin(), all.end(),
                    [](const InfeasibilityFinding& a, const InfeasibilityFinding& b) {

@@ -2,17 +2,22 @@
 // problem's guess on a fine multi-rate mesh first solves the half mesh (recursively) and
 // starts from it (mesh continuation); a standard (single-grid) scheme whose first stage
 // stalls from the guess is started from the two-timescale first stage on the same fine
-// grid (scheme transfer). The problem supplies its guess on any mesh; the rest is here.
-// IPOPT on the same NLP is here too, with the homotopy's own acceptance test.
+// grid (scheme transfer); when no guess gives a feasible first stage, or a warm start
+// holds other boundary values than the problem's, the boundary conditions are moved from
+// a solved neighbour's values to the problem's in steps (boundary-condition
+// continuation). The problem supplies its guess on any mesh (and its neighbour); the rest
+// is here. IPOPT on the same NLP is here too, with the homotopy's own acceptance test.
 #ifndef TTC_SRC_SOLVE_STAGED_SOLVE_H_
 #define TTC_SRC_SOLVE_STAGED_SOLVE_H_
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <functional>
 #include <limits>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "src/check/multipliers.h"
@@ -35,6 +40,24 @@ struct AlternativeGuess {
   GuessFiller fill;
 };
 
+// A feasible point of a neighbour of the problem: the same problem (states, bounds,
+// dynamics) with other boundary values, on the scheme asked for.
+struct NeighbourPoint {
+  std::unique_ptr<VariableLayout> layout;  // nullptr when none was found
+  bool feasible = false;
+  int solver_iterations = 0;
+};
+
+// How to get a solved neighbour: from the problem's own first-stage settings (one stage,
+// no fallback, no diagnosis) and the progress callback (its stages are named by the
+// caller).
+struct BoundaryNeighbour {
+  std::string name;  // for the progress table and messages: "paper's case"
+  std::function<NeighbourPoint(const Scheme&, const HomotopySettings&,
+                               const std::function<void(const HomotopyStep&)>&)>
+      solve;
+};
+
 // A problem together with its guess and the scheme to solve.
 template <typename Problem>
 struct StagedProblem {
@@ -45,12 +68,26 @@ struct StagedProblem {
   // progress table), when the first stage from `guess` stalls; the first feasible one is
   // the start of the "seeded" stage, then the homotopy. Before the scheme transfer.
   std::vector<AlternativeGuess> alternatives = {};
+  // When no guess (nor alternative) gives a feasible first stage: its solved point is
+  // the start of boundary-condition continuation (ContinueBoundaryConditions) to this
+  // problem's boundary values; before the scheme transfer. Empty `solve`: none.
+  BoundaryNeighbour neighbour = {};
 };
 
 struct StagedSolution {
   std::unique_ptr<VariableLayout> layout;  // the returned point
   std::unique_ptr<CrossGridMap> map;
   HomotopyResult result;
+};
+
+// Boundary-condition continuation's steps: a fraction of the way from the neighbour's
+// boundary values to the problem's, the whole way first, halved after a step that finds
+// no feasible point (down to 2^-halvings), doubled after one that does (up to the rest
+// of the way), `max_tries` steps solved at most. Each try is a first stage of up to
+// HomotopySettings::feasibility_iterations.
+struct ContinuationSettings {
+  int halvings = 3;
+  int max_tries = 6;
 };
 
 struct StagedSolveOptions {
@@ -62,6 +99,26 @@ struct StagedSolveOptions {
   // Scheme transfer: the standard n-segment scheme's fallback start is the two-timescale
   // n/seed_ratio x seed_ratio first stage (the paper's ratio).
   int seed_ratio = 4;
+  ContinuationSettings continuation;
+};
+
+// How boundary-condition continuation went.
+struct ContinuationOutcome {
+  bool reached = false;  // the layout is feasible at the problem's boundary values
+  std::vector<double> fractions;  // of the way, of each feasible step, in order
+  int tries = 0;                  // steps solved, feasible or not
+  int solver_iterations = 0;
+  // "2 steps (0.5, 1) in 3 tries": for messages.
+  std::string Describe() const {
+    std::string s = std::to_string(fractions.size()) +
+                    (fractions.size() == 1 ? " step (" : " steps (");
+    for (size_t i = 0; i < fractions.size(); ++i) {
+      char b[24];
+      std::snprintf(b, sizeof b, "%s%.4g", i ? ", " : "", fractions[i]);
+      s += b;
+    }
+    return s + ") in " + std::to_string(tries) + (tries == 1 ? " try" : " tries");
+  }
 };
 
 // The guess on `scheme`, boundary conditions applied.
@@ -89,7 +146,101 @@ inline void CopyValues(const VariableLayout& from, VariableLayout* to) {
             to->final_time() - to->FinalTimeOffset());
 }
 
+// `settings` for a first stage alone: one feasibility stage, nothing after it.
+inline HomotopySettings FirstStageOnly(HomotopySettings s) {
+  s.max_steps = 1;
+  s.fallback_start = nullptr;
+  s.diagnose_infeasibility = false;  // the caller diagnoses, if it fails
+  s.smoothing_weight = 0;            // nothing to smooth yet
+  s.objective_step = ObjectiveStepKind::kBoundBisection;  // no objective stage
+  return s;
+}
+
+// The largest scaled difference between the layout's end values and the problem's
+// boundary values: 0 when the layout already holds them.
+inline double BoundaryValueDistance(const ProblemSpec& spec,
+                                    const VariableLayout& layout) {
+  double d = 0;
+  for (const auto& [conditions, at_end] : {std::pair{&spec.initial_conditions, false},
+                                           std::pair{&spec.final_conditions, true}}) {
+    for (const FixedState& c : *conditions) {
+      const VariableLayout::StateLocation w = layout.LocateState(c.state);
+      const int node = at_end ? layout.grid(w.group).num_nodes() - 1 : 0;
+      d = std::max(d, std::abs(layout.state(w.group, node)[w.component] - c.value) /
+                          spec.state(c.state).scale);
+    }
+  }
+  return d;
+}
+
 }  // namespace internal
+
+// Boundary-condition continuation: `layout` holds a point (feasible, ideally) of the
+// problem with other boundary values, those at its end nodes. They are moved toward the
+// problem's in steps (ContinuationSettings), each a first stage (`first_stage`, as
+// FirstStageOnly gives) warm-started from the last feasible point under the boundary
+// values that fraction of the way there. The progress table names each try
+// "bc continuation K (F)", F the fraction reached if it is feasible. On success `layout`
+// holds the feasible point at the problem's boundary values; otherwise the last feasible
+// point reached (not at them).
+template <typename Problem>
+ContinuationOutcome ContinueBoundaryConditions(
+    const Problem& problem, VariableLayout* layout, const HomotopySettings& first_stage,
+    const std::function<void(const HomotopyStep&)>& progress,
+    const ContinuationSettings& settings = {}) {
+  const ProblemSpec& spec = problem.spec();
+  std::vector<FixedState> from_initial = spec.initial_conditions,
+                          from_final = spec.final_conditions;
+  for (const auto& [conditions, at_end] :
+       {std::pair{&from_initial, false}, std::pair{&from_final, true}}) {
+    for (FixedState& c : *conditions) {
+      const VariableLayout::StateLocation w = layout->LocateState(c.state);
+      const int node = at_end ? layout->grid(w.group).num_nodes() - 1 : 0;
+      c.value = layout->state(w.group, node)[w.component];
+    }
+  }
+  ContinuationOutcome out;
+  const double smallest_step = std::ldexp(1.0, -settings.halvings);
+  double reached = 0, step = 1;
+  while (reached < 1 && out.tries < settings.max_tries && step >= smallest_step) {
+    if (first_stage.stop_requested && first_stage.stop_requested()) break;
+    const double fraction = std::min(1.0, reached + step);
+    ProblemSpec at = spec;
+    for (size_t i = 0; i < at.initial_conditions.size(); ++i)
+      at.initial_conditions[i].value +=
+          (1 - fraction) * (from_initial[i].value - at.initial_conditions[i].value);
+    for (size_t i = 0; i < at.final_conditions.size(); ++i)
+      at.final_conditions[i].value +=
+          (1 - fraction) * (from_final[i].value - at.final_conditions[i].value);
+    const WithSpec<Problem> stepped(problem, std::move(at));
+    VariableLayout trial = *layout;
+    ApplyBoundaryConditions(stepped.spec(), &trial);
+    const std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(trial);
+    ++out.tries;
+    char name[48];
+    std::snprintf(name, sizeof name, "bc continuation %d (%.4g)", out.tries, fraction);
+    const std::string label = name;
+    const HomotopyResult r = RunHomotopy(stepped, *map, &trial, first_stage,
+                                         [&progress, &label](const HomotopyStep& s) {
+                                           if (!progress) return;
+                                           HomotopyStep labelled = s;
+                                           labelled.stage = label;
+                                           progress(labelled);
+                                         });
+    out.solver_iterations += r.solver_iterations;
+    if (r.interrupted) break;
+    if (r.feasible) {
+      internal::CopyValues(trial, layout);
+      reached = fraction;
+      out.fractions.push_back(fraction);
+      step = std::min(2 * step, 1 - reached);
+    } else {
+      step *= 0.5;
+    }
+  }
+  out.reached = reached == 1;
+  return out;
+}
 
 // RunHomotopy on p.scheme from `start` (a layout of p.scheme; nullptr: the guess), with
 // the strategies above when it starts from the guess. The result's iterations and
@@ -113,14 +264,7 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
   const bool equal_segments = !p.scheme.refined();
   if (from_guess && equal_segments && internal::IsSingleGrid(p.scheme) &&
       segments % seed_ratio == 0 && segments > seed_ratio) {
-    const HomotopySettings first_stage_only = [&] {
-      HomotopySettings s = settings;
-      s.max_steps = 1;
-      s.fallback_start = nullptr;
-      s.diagnose_infeasibility = false;  // the caller diagnoses, if it fails
-      s.smoothing_weight = 0;            // a seed's first stage: nothing to smooth yet
-      return s;
-    }();
+    const HomotopySettings first_stage_only = internal::FirstStageOnly(settings);
     settings.fallback_start = [&p, first_stage_only, segments,
                                seed_ratio](VariableLayout* to) {
       const Scheme seed_scheme = TwoTimescaleScheme(
@@ -137,12 +281,49 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
     };
   }
 
+  if (from_guess && p.neighbour.solve) {
+    const HomotopySettings first_stage = internal::FirstStageOnly(settings);
+    const ContinuationSettings continuation = options.continuation;
+    settings.fallback_start = [&p, &progress, first_stage, continuation,
+                               next = settings.fallback_start](VariableLayout* to) {
+      const std::string& name = p.neighbour.name;
+      NeighbourPoint n = p.neighbour.solve(p.scheme, first_stage,
+                                           [&progress, &name](const HomotopyStep& step) {
+                                             if (!progress) return;
+                                             HomotopyStep labelled = step;
+                                             labelled.stage = name + " " + step.stage;
+                                             progress(labelled);
+                                           });
+      int iterations = n.solver_iterations;
+      std::string tried;
+      if (!n.feasible || n.layout == nullptr) {
+        tried = "the " + name + " (no feasible point)";
+      } else if (internal::BoundaryValueDistance(p.problem.spec(), *n.layout) == 0) {
+        tried = "the " + name + " (the same boundary values)";
+      } else {
+        const ContinuationOutcome c = ContinueBoundaryConditions(
+            p.problem, n.layout.get(), first_stage, progress, continuation);
+        iterations += c.solver_iterations;
+        const std::string what =
+            "boundary-condition continuation from the " + name + ", " + c.Describe();
+        if (c.reached) {
+          internal::CopyValues(*n.layout, to);
+          return HomotopySettings::Start{what, true, iterations};
+        }
+        tried = what + " not reaching the problem's";
+      }
+      if (next) {
+        HomotopySettings::Start s = next(to);
+        s.solver_iterations += iterations;
+        if (!s.found) s.from = tried + (s.from.empty() ? "" : ", " + s.from);
+        return s;
+      }
+      return HomotopySettings::Start{tried, false, iterations};
+    };
+  }
+
   if (from_guess && !p.alternatives.empty()) {
-    HomotopySettings first_stage_only = settings;
-    first_stage_only.max_steps = 1;
-    first_stage_only.fallback_start = nullptr;
-    first_stage_only.diagnose_infeasibility = false;
-    first_stage_only.smoothing_weight = 0;
+    const HomotopySettings first_stage_only = internal::FirstStageOnly(settings);
     settings.fallback_start = [&p, &progress, first_stage_only,
                                next = settings.fallback_start](VariableLayout* to) {
       int iterations = 0;
@@ -213,6 +394,17 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
                     " solve found no feasible point (" + std::to_string(seed_iterations) +
                     " iterations), started from the guess; ";
     }
+  }
+  // A warm start at other boundary values than the problem's: moved to them in steps
+  // (the whole way first, as a plain warm start would), from its own end values.
+  if (!from_guess && internal::BoundaryValueDistance(spec, *solution.layout) > 0) {
+    const ContinuationOutcome c = ContinueBoundaryConditions(
+        p.problem, solution.layout.get(), internal::FirstStageOnly(settings), progress,
+        options.continuation);
+    seed_iterations += c.solver_iterations;
+    seeded_from = "boundary-condition continuation from the start's boundary values, " +
+                  c.Describe() + (c.reached ? "; " : ", not reaching the problem's; ");
+    ApplyBoundaryConditions(spec, solution.layout.get());
   }
   solution.result =
       RunHomotopy(p.problem, *solution.map, solution.layout.get(), settings, progress);

@@ -1,0 +1,201 @@
+// Boundary-condition continuation (src/solve/staged_solve.h) on a small car problem:
+// px' = cos(theta), py' = sin(theta), theta' = w, |w| <= 1, over T = 10 s at speed 1,
+// from the origin heading 0 to px(T) = 4, py(T) = 0, heading 0: 4 m in 10 s, so the car
+// must weave. Its guess, every state linear between the ends (theta = py = 0), is a
+// stationary point of the first stage's least squares: with theta = 0 the py defects
+// vanish and the px defects do not depend on theta, so no Gauss-Newton step turns the
+// car; the guess alone stalls. Its neighbour, the same car to (4, 2) heading 1 rad, is
+// solved from its own linear guess (which breaks the symmetry) and moved to (4, 0, 0).
+#include "src/solve/staged_solve.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+namespace ttc {
+namespace {
+
+constexpr double kT = 10.0;
+
+class Car {
+ public:
+  Car(double px_final, double py_final, double theta_final) {
+    spec_.name = "car";
+    spec_.groups = {{"motion",
+                     {{"px", {-100, 100}, 1.0},
+                      {"py", {-100, 100}, 1.0},
+                      {"theta", {-10, 10}, 1.0}}}};
+    spec_.controls = {{"w", {-1, 1}, 1.0}};
+    spec_.initial_conditions = {{0, 0.0}, {1, 0.0}, {2, 0.0}};
+    spec_.final_conditions = {{0, px_final}, {1, py_final}, {2, theta_final}};
+    spec_.final_time = {"T", {kT, kT}, 1.0};
+    spec_.objective_state = 0;  // fixed by a final condition: feasibility is the test
+  }
+  const ProblemSpec& spec() const { return spec_; }
+  template <typename T>
+  void Rates(const T* x, const T* u, const T&, T* xdot) const {
+    using std::cos;
+    using std::sin;
+    xdot[0] = cos(x[2]);
+    xdot[1] = sin(x[2]);
+    xdot[2] = u[0];
+  }
+  template <typename T>
+  void PathConstraints(const T*, const T*, const T&, T*) const {}
+  template <typename T>
+  void TerminalConstraints(const T*, T*) const {}
+
+ private:
+  ProblemSpec spec_;
+};
+
+// Every state linear in time between the boundary values, w constant.
+GuessFiller LinearGuess(const Car& car) {
+  return [&car](VariableLayout* layout) {
+    double x0[3] = {0, 0, 0}, xf[3] = {0, 0, 0};
+    for (const FixedState& c : car.spec().initial_conditions) x0[c.state] = c.value;
+    for (const FixedState& c : car.spec().final_conditions) xf[c.state] = c.value;
+    *layout->final_time() = kT;
+    for (int n = 0; n < layout->grid(0).num_nodes(); ++n) {
+      const double tau = layout->grid(0).node_tau[n];
+      for (int i = 0; i < 3; ++i) layout->state(0, n)[i] = x0[i] + tau * (xf[i] - x0[i]);
+    }
+    for (int p = 0; p < layout->num_control_points(); ++p)
+      layout->control(p)[0] = (xf[2] - x0[2]) / kT;
+  };
+}
+
+const Car kWeave(4.0, 0.0, 0.0);
+// The neighbour: 4 m along, 2 m left, heading 1 rad. Its linear guess gives a feasible
+// first stage, and from there one step reaches (4, 0, 0). Measured on this mesh: the
+// linear guesses to (4, 2, 0) and (4, 4, 0) stall; from the solved (6, 2, 0) and
+// (6, 4, 0) every step down to 1/8 stalls (another branch of weaves).
+const Car kWeaveLeft(4.0, 2.0, 1.0);
+const Scheme kScheme = StandardScheme(1, 6);
+
+HomotopySettings FirstStageSettings() {
+  HomotopySettings s;
+  s.max_steps = 1;
+  s.feasibility_iterations = 200;
+  return s;
+}
+
+// The neighbour solved by the staged solve itself, from its linear guess.
+BoundaryNeighbour SolvedNeighbour(int* calls) {
+  return {
+      "left weave", [calls](const Scheme& scheme, const HomotopySettings& settings,
+                            const std::function<void(const HomotopyStep&)>& progress) {
+        ++*calls;
+        StagedSolution s =
+            SolveStaged(StagedProblem<Car>{kWeaveLeft, LinearGuess(kWeaveLeft), scheme},
+                        nullptr, settings, progress);
+        return NeighbourPoint{std::move(s.layout), s.result.feasible,
+                              s.result.solver_iterations};
+      }};
+}
+
+struct CarRun {
+  StagedSolution solution;
+  std::vector<std::string> stages;
+};
+
+CarRun SolveFromGuess(const StagedProblem<Car>& p) {
+  CarRun r;
+  r.solution = SolveStaged(p, nullptr, FirstStageSettings(), [&r](const HomotopyStep& s) {
+    r.stages.push_back(s.stage + (s.feasible ? " feasible" : " not feasible"));
+  });
+  return r;
+}
+
+const double* FinalState(const VariableLayout& l) {
+  return l.state(0, l.grid(0).num_nodes() - 1);
+}
+
+TEST(BoundaryContinuation, SolvesWhatTheGuessAloneDoesNot) {
+  const StagedProblem<Car> alone{kWeave, LinearGuess(kWeave), kScheme};
+  const CarRun without = SolveFromGuess(alone);
+  ASSERT_FALSE(without.solution.result.feasible)
+      << "the guess alone solves it: no test of the continuation";
+
+  int calls = 0;
+  StagedProblem<Car> p = alone;
+  p.neighbour = SolvedNeighbour(&calls);
+  const CarRun with = SolveFromGuess(p);
+  EXPECT_EQ(calls, 1);
+  EXPECT_TRUE(with.solution.result.feasible) << with.solution.result.message;
+  ASSERT_GE(with.stages.size(), 4u);
+  EXPECT_EQ(with.stages.front(), "feasibility not feasible");
+  EXPECT_EQ(with.stages[1], "left weave feasibility feasible");
+  EXPECT_EQ(with.stages[2].rfind("bc continuation 1 (1)", 0), 0u) << with.stages[2];
+  EXPECT_EQ(with.stages.back(), "seeded feasible");
+  EXPECT_NE(with.solution.result.message.find(
+                "restarted from boundary-condition continuation from the left weave"),
+            std::string::npos)
+      << with.solution.result.message;
+  // At the problem's boundary values, not the neighbour's, and it weaves.
+  const VariableLayout& l = *with.solution.layout;
+  EXPECT_EQ(FinalState(l)[0], 4.0);
+  EXPECT_EQ(FinalState(l)[1], 0.0);
+  EXPECT_EQ(FinalState(l)[2], 0.0);
+  double largest_heading = 0;
+  for (int n = 0; n < l.grid(0).num_nodes(); ++n)
+    largest_heading = std::max(largest_heading, std::abs(l.state(0, n)[2]));
+  EXPECT_GT(largest_heading, 1.0);
+}
+
+TEST(BoundaryContinuation, StepsAreHalvedAfterAFailureAndEndAtTheTarget) {
+  // From the straight drive (px(T) = 10, theta = 0) the symmetry is never broken: every
+  // try stalls, the step halves down to 1/8 and the layout keeps the straight drive.
+  const Car straight(kT, 0, 0);
+  std::unique_ptr<VariableLayout> layout = MakeLayout(straight.spec(), kScheme);
+  LinearGuess(straight)(layout.get());
+  std::vector<std::string> stages;
+  const ContinuationOutcome c = ContinueBoundaryConditions(
+      kWeave, layout.get(), internal::FirstStageOnly(FirstStageSettings()),
+      [&stages](const HomotopyStep& s) { stages.push_back(s.stage); }, {3, 6});
+  EXPECT_FALSE(c.reached);
+  EXPECT_EQ(c.tries, 4);  // 1, 1/2, 1/4, 1/8 of the way
+  EXPECT_TRUE(c.fractions.empty());
+  ASSERT_EQ(stages.size(), 4u);
+  EXPECT_EQ(stages[0], "bc continuation 1 (1)");
+  EXPECT_EQ(stages[3], "bc continuation 4 (0.125)");
+  EXPECT_EQ(FinalState(*layout)[0], kT);
+
+  // From the left weave it reaches the target, every feasible fraction above the last.
+  std::unique_ptr<VariableLayout> left = MakeLayout(kWeaveLeft.spec(), kScheme);
+  LinearGuess(kWeaveLeft)(left.get());
+  const ContinuationOutcome d = ContinueBoundaryConditions(
+      kWeave, left.get(), internal::FirstStageOnly(FirstStageSettings()), nullptr);
+  ASSERT_TRUE(d.reached) << d.Describe();
+  EXPECT_EQ(d.fractions.back(), 1.0);
+  for (size_t i = 1; i < d.fractions.size(); ++i)
+    EXPECT_GT(d.fractions[i], d.fractions[i - 1]);
+  EXPECT_EQ(internal::BoundaryValueDistance(kWeave.spec(), *left), 0.0);
+}
+
+TEST(BoundaryContinuation, AWarmStartAtOtherBoundaryValuesIsMovedToTheProblems) {
+  // A warm start holding the left weave's boundary values (its linear guess, not
+  // solved: a warm start need not be feasible): SolveStaged moves them to the
+  // problem's before its first stage.
+  std::unique_ptr<VariableLayout> start = MakeLayout(kWeaveLeft.spec(), kScheme);
+  LinearGuess(kWeaveLeft)(start.get());
+  const StagedProblem<Car> p{kWeave, LinearGuess(kWeave), kScheme};
+  std::vector<std::string> stages;
+  const StagedSolution s =
+      SolveStaged(p, std::move(start), FirstStageSettings(),
+                  [&stages](const HomotopyStep& step) { stages.push_back(step.stage); });
+  EXPECT_TRUE(s.result.feasible) << s.result.message;
+  ASSERT_GE(stages.size(), 2u);
+  EXPECT_EQ(stages.front().rfind("bc continuation 1 (", 0), 0u) << stages.front();
+  EXPECT_EQ(stages.back(), "feasibility");
+  EXPECT_EQ(s.result.message.rfind(
+                "boundary-condition continuation from the start's boundary values", 0),
+            0u)
+      << s.result.message;
+  EXPECT_EQ(FinalState(*s.layout)[1], 0.0);
+}
+
+}  // namespace
+}  // namespace ttc
