@@ -42,6 +42,44 @@ VARIANTS = [
 ]
 
 
+# verify's gated checks (src/check/verify.cc VerifyReport::Failures; propagation is
+# reported, not gated): a row names those that pass and those that fail.
+CHECKS = ["defects", "path constraints", "terminal constraints", "bounds",
+          "dense path constraints", "local error", "model validity range"]
+
+
+def verify_text(failed_line):
+    # The failures are joined by spaces: match the longest check name at each place.
+    rest = failed_line.replace("NOT within tolerances:", "").strip()
+    fails = []
+    while rest:
+        name = next((c for c in sorted(CHECKS, key=len, reverse=True)
+                     if rest.startswith(c)), None)
+        if name is None:
+            fails.append(rest)
+            break
+        fails.append(name)
+        rest = rest[len(name):].strip()
+    passes = [c for c in CHECKS if c not in fails]
+    return "passes " + ", ".join(passes) + "; fails " + (", ".join(fails) or "nothing")
+
+
+def start_text(msg):
+    if "restarted from boundary-condition continuation" in msg:
+        i = msg.find("boundary-condition continuation from the")
+        tail = msg[i:].split(";")[0]
+        steps = tail[tail.find(", ") + 2:] if ", " in tail else ""
+        return "bc continuation from the paper's case: " + steps
+    if "restarted from the track guess" in msg:
+        return "track guess"
+    tried = []
+    if "track guess" in msg:
+        tried.append("track guess")
+    if "boundary-condition continuation" in msg:
+        tried.append("bc continuation")
+    return "guess" + ("; tried " + ", ".join(tried) if tried else "")
+
+
 def variant_file(base, v, directory):
     name, psi0, psif, dphi, dlam = v
     j = copy.deepcopy(base)
@@ -88,7 +126,7 @@ def main():
     print("| variant | psi(0) | psi(tf) | dphi | dlambda | result | V(tf) m/s | iterations "
           "| wall s | start |")
     print("|---|---|---|---|---|---|---|---|---|---|")
-    solved = solved_unverified = 0
+    solved = solved_unverified = diagnosed = 0
     for v in chosen:
         problem = variant_file(base, v, args.out)
         out = os.path.join(args.out, v[0])
@@ -97,9 +135,9 @@ def main():
                              capture_output=True, text=True)
         try:
             with open(os.path.join(out, "solution.json")) as f:
-                status = json.load(f)["status"]
-            with open(os.path.join(out, "solution.json")) as f:
-                v_tf = json.load(f)["objective"]
+                solution_json = json.load(f)
+            status = solution_json["status"]
+            v_tf = solution_json["objective"]
         except (OSError, KeyError, ValueError):
             status, v_tf = None, None
         if status is None:
@@ -118,29 +156,28 @@ def main():
             elif status["converged"] and status["feasible"]:
                 # On 6/24 and 12/48 verify's dense-path and local-error checks fail for
                 # the paper's case too (the mesh-accuracy issue): named, not hidden.
-                result = "solved; verify: " + (
-                    failed[0].replace("NOT within tolerances: ", "") if failed else
-                    f"exit {check.returncode}")
+                result = "solved; verify " + (
+                    verify_text(failed[0]) if failed else f"exit {check.returncode}")
                 solved_unverified += 1
             elif status["feasible"]:
                 result = "feasible, not converged"
             else:
                 result = "no feasible point"
+                diagnosis = solution_json.get("diagnosis")
+                if isinstance(diagnosis, dict):
+                    result += "; diagnosis: " + diagnosis.get("summary", "").replace(
+                        "|", "/")
+                    diagnosed += 1
             value = v_tf.get("value") if isinstance(v_tf, dict) else v_tf
             v_str = f"{value:.4f}" if isinstance(value, (int, float)) else str(value)
             iters = str(status["solver_iterations"])
             wall = f"{status['wall_time_s']:.0f}"
-            msg = status["message"]
-            if "restarted from the track guess" in msg:
-                start = "track guess"
-            elif "track guess" in msg:
-                start = "guess; track guess tried"
-            else:
-                start = "guess"
+            start = start_text(status["message"])
         print(f"| {v[0]} | {v[1]} | {v[2]} | {v[3]} | {v[4]} | {result} | {v_str} | {iters} "
               f"| {wall} | {start} |", flush=True)
     print(f"\n{solved} of {len(chosen)} solved and verified; {solved_unverified} more "
-          "converged and feasible but not passed by verify")
+          f"converged and feasible but not passed by verify; {diagnosed} with no feasible "
+          "point, diagnosed")
     return 0
 
 
