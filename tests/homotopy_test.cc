@@ -8,6 +8,8 @@
 #include <cmath>
 #include <iostream>
 
+#include "src/check/jacobian_structure.h"
+#include "src/check/multipliers.h"
 #include "src/check/smoothness.h"
 #include "src/transcription/scheme.h"
 
@@ -175,11 +177,8 @@ struct EnergyRun {
   bool feasible_afresh = false;
 };
 
-EnergyRun SolveEnergy(const HomotopySettings& settings) {
-  const MinimumEnergy problem;
-  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
-  auto map = MakeCrossGridMap(*layout);
-  // The unconstrained optimum, which violates the path constraint; E from a cruder u.
+// The unconstrained optimum, which violates the path constraint; E from a cruder u.
+void FillEnergyGuess(const MinimumEnergy& problem, VariableLayout* layout) {
   *layout->final_time() = 1.0;
   for (int n = 0; n < layout->grid(0).num_nodes(); ++n) {
     const double t = layout->grid(0).node_tau[n];
@@ -190,7 +189,14 @@ EnergyRun SolveEnergy(const HomotopySettings& settings) {
   for (int p = 0; p < layout->num_control_points(); ++p) {
     layout->control(p)[0] = 6 - 12 * layout->control_grid().control_tau[p];
   }
-  ApplyBoundaryConditions(problem.spec(), layout.get());
+  ApplyBoundaryConditions(problem.spec(), layout);
+}
+
+EnergyRun SolveEnergy(const HomotopySettings& settings) {
+  const MinimumEnergy problem;
+  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  FillEnergyGuess(problem, layout.get());
   EnergyRun run;
   run.result = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
   double bound = run.result.objective + settings.violation_tolerance;
@@ -234,6 +240,114 @@ TEST(Homotopy, AugmentedLagrangianReachesTheOptimumTheBisectionStopsShortOf) {
   EXPECT_GT(bisection.result.objective, optimum + 1e-3);
   EXPECT_NEAR(al.result.objective, optimum, 1e-4 * optimum);
   EXPECT_LT(al.result.solver_iterations, bisection.result.solver_iterations);
+}
+
+}  // namespace
+}  // namespace ttc
+
+namespace ttc {
+namespace {
+
+void PrintSteps(const HomotopyResult& r) {
+  for (const HomotopyStep& s : r.steps)
+    std::cout << s.stage << " it " << s.iterations << " target " << s.target << " E "
+              << s.objective << " feasible " << s.feasible << "\n";
+  std::cout << r.message << "\n";
+}
+
+TEST(Homotopy, TangentPredictorReachesTheOptimumInFewerIterationsThanTheBisection) {
+  HomotopySettings reference_settings;  // the bisection, run to a tight bracket
+  reference_settings.bracket = 1e-5;
+  reference_settings.max_steps = 100;
+  reference_settings.step_iterations = 2000;
+  const EnergyRun reference = SolveEnergy(reference_settings);
+  const EnergyRun bisection = SolveEnergy(HomotopySettings{});  // bracket 0.1
+  HomotopySettings tangent_settings;
+  tangent_settings.objective_step = ObjectiveStepKind::kTangentPredictor;
+  const EnergyRun tangent = SolveEnergy(tangent_settings);
+  PrintSteps(tangent.result);
+  ASSERT_TRUE(reference.feasible_afresh) << reference.result.message;
+  ASSERT_TRUE(reference.result.converged) << reference.result.message;
+  ASSERT_TRUE(bisection.feasible_afresh) << bisection.result.message;
+  ASSERT_TRUE(tangent.feasible_afresh) << tangent.result.message;
+  EXPECT_TRUE(tangent.result.converged) << tangent.result.message;
+  const double optimum = reference.result.objective;
+  EXPECT_GT(bisection.result.objective, optimum + 1e-3);
+  EXPECT_NEAR(tangent.result.objective, optimum, 1e-4 * optimum);
+  EXPECT_LT(tangent.result.solver_iterations, bisection.result.solver_iterations);
+}
+
+// At a feasible point that is not optimal, the predictor's direction d = -(grad f +
+// J_A^T lambda) has no first-order change of the active constraints (J_A d = 0), while
+// the plain negative gradient has.
+TEST(Homotopy, TangentPredictorDirectionKeepsTheActiveConstraints) {
+  const MinimumEnergy problem;
+  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  FillEnergyGuess(problem, layout.get());
+  HomotopySettings feasibility_only;
+  feasibility_only.max_steps = 1;
+  const HomotopyResult first =
+      RunHomotopy(problem, *map, layout.get(), feasibility_only, nullptr);
+  ASSERT_TRUE(first.feasible) << first.message;
+
+  TranscriptionOptions probe_options;
+  probe_options.constraint_functions = true;
+  const Transcription probe =
+      BuildTranscription(problem, *map, layout.get(), probe_options);
+  const MultiplierEstimate m = EstimateMultipliers(probe, problem.spec(), *layout);
+  ASSERT_EQ(m.stationarity_residual.size(), m.column_refs.size());
+  ASSERT_EQ(static_cast<int>(m.column_refs.size()), m.columns);
+  EXPECT_GT(m.stationarity, 1e-4);  // not optimal: a direction to move along
+
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = VariableBlocks(probe);
+  std::vector<int> active;
+  for (size_t b = 0, k = 0; b < probe.residuals.size(); ++b) {
+    const ResidualLabel& l = probe.residuals[b];
+    if (l.kind != "defect" && l.kind != "path" && l.kind != "terminal" &&
+        l.kind != "bound")
+      continue;
+    evaluate.residual_blocks.push_back(l.id);
+    active.insert(active.end(), m.blocks[k].active.begin(), m.blocks[k].active.end());
+    ++k;
+  }
+  ceres::CRSMatrix j;
+  ASSERT_TRUE(probe.problem->Evaluate(evaluate, nullptr, nullptr, nullptr, &j));
+  ASSERT_EQ(j.num_rows, static_cast<int>(active.size()));
+  // Largest |J_A v| relative to the largest sum |J_rk v_k| over the active rows, v in
+  // the scaled variables.
+  auto active_change = [&](const std::vector<double>& v) {
+    double worst = 0, size = 0;
+    for (int r = 0; r < j.num_rows; ++r) {
+      if (active[r] == 0) continue;
+      double sum = 0, magnitude = 0;
+      for (int k = j.rows[r]; k < j.rows[r + 1]; ++k) {
+        const double term = j.values[k] * m.column_refs[j.cols[k]].scale * v[j.cols[k]];
+        sum += term;
+        magnitude += std::abs(term);
+      }
+      worst = std::max(worst, std::abs(sum));
+      size = std::max(size, magnitude);
+    }
+    return worst / size;
+  };
+  std::vector<double> d, gradient(m.columns, 0.0);
+  for (double s : m.stationarity_residual) d.push_back(-s);
+  int objective_column = -1;
+  const auto [group, component] = layout->LocateState(problem.spec().objective_state);
+  const double* objective = layout->state(group, layout->grid(group).num_nodes() - 1);
+  for (int c = 0; c < m.columns; ++c)
+    if (m.column_refs[c].value == objective + component) objective_column = c;
+  ASSERT_GE(objective_column, 0);
+  gradient[objective_column] = -1.0;  // -grad f: only V(T)'s column
+  std::cout << "active rows " << m.active_rows << ", |J_A d| / |J_A||d| "
+            << active_change(d) << ", for -grad f " << active_change(gradient) << "\n";
+  EXPECT_GT(m.active_rows, 0);
+  EXPECT_LT(active_change(d), 1e-10);
+  EXPECT_GT(active_change(gradient), 1e-2);
+  // It lowers the objective: V(T)'s own component of d is negative.
+  EXPECT_LT(d[objective_column], 0.0);
 }
 
 }  // namespace

@@ -102,16 +102,24 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
       layout.LocateState(spec.objective_state);
   const double* objective_block =
       layout.state(objective_group, layout.grid(objective_group).num_nodes() - 1);
+  MultiplierEstimate m;
+  const std::vector<BlockRef> layout_blocks = internal::AllBlocks(layout);
+  if (layout_blocks.size() != t.parameter_blocks.size())
+    throw std::invalid_argument("multipliers: parameter blocks do not match the layout");
   for (size_t b = 0; b < t.parameter_blocks.size(); ++b) {
     double* block = t.parameter_blocks[b];
     if (t.problem->IsParameterBlockConstant(block)) continue;
     const std::vector<int>& constant = t.constant_components[b];
     const int size = t.problem->ParameterBlockSize(block);
+    const std::vector<ScalarBounds> bounds =
+        internal::BlockBounds(spec, layout, layout_blocks[b]).bounds;
     for (int k = 0; k < size; ++k) {
       if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
       if (block == objective_block && k == objective_component)
         objective_column = static_cast<int>(column_scale.size());
       column_scale.push_back(parameter_scales[(block - base) + k]);
+      m.column_refs.push_back(
+          {block + k, column_scale.back(), bounds[k].lower, bounds[k].upper});
     }
   }
   const int num_columns = static_cast<int>(column_scale.size());
@@ -124,7 +132,6 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
   // Rows and the Jacobian at the point.
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = variable_blocks;
-  MultiplierEstimate m;
   for (const ResidualLabel& l : t.residuals) {
     if (!IsConstraint(l.kind)) continue;
     evaluate.residual_blocks.push_back(l.id);
@@ -241,6 +248,8 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
         unscaled_gradient, std::abs(gradient[c]) * objective_scale / column_scale[c]);
   }
   m.stationarity_unscaled = unscaled / std::max(1.0, unscaled_gradient);
+  m.stationarity_residual.assign(stationarity.data(),
+                                 stationarity.data() + stationarity.size());
   int row = 0;
   for (BlockMultipliers& b : m.blocks) {
     for (size_t k = 0; k < b.rows.size(); ++k, ++row) {

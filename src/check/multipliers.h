@@ -93,6 +93,17 @@ struct MultiplierEstimate {
   int rank = 0;                 // SuiteSparseQR's numerical rank of J_A^T
   double seconds = 0;
   std::string method;
+  // Per free column of the Jacobian (layout order): where its value lives, its scale
+  // s_x and bounds (own units), and the stationarity residual g + J^T lambda (scaled).
+  // Its negative is the objective gradient projected on the tangent space of the final
+  // active set: the least-squares residual is orthogonal to the columns of J_A^T, so
+  // J_A (g + J_A^T lambda) = 0 (src/solve/tangent_step.h moves along it).
+  struct Column {
+    double* value = nullptr;
+    double scale = 1, lower = 0, upper = 0;
+  };
+  std::vector<Column> column_refs;
+  std::vector<double> stationarity_residual;
 };
 
 // `probe` must come from BuildTranscription(problem, map, layout, {kHingeResiduals,

@@ -44,7 +44,7 @@ struct SolveOptions {
   double time_limit = 0;           // s, 0: none
   double mesh_tolerance = 0;       // > 0: refine to it (overrides the file)
   bool fixed_mesh = false;         // solve exactly the mesh given
-  std::string objective_step = "bisection";  // or "al" (HomotopySettings)
+  std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
   double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
 };
 
@@ -134,6 +134,8 @@ int Run(const SolveOptions& o) {
   if (o.max_steps > 0) settings.max_steps = o.max_steps;
   if (o.objective_step == "al")
     settings.objective_step = ObjectiveStepKind::kAugmentedLagrangian;
+  if (o.objective_step == "tangent")
+    settings.objective_step = ObjectiveStepKind::kTangentPredictor;
   const double smoothing_weight =
       o.solver == "ipopt" ? 0 : (o.smooth >= 0 ? o.smooth : kDefaultSmoothingWeight);
   settings.smoothing_weight = smoothing_weight;
@@ -358,10 +360,12 @@ void RegisterSolveCommand(CLI::App& app) {
       ->check(CLI::Range(0.0, 1e3));
   cmd->add_option("--objective-step", options->objective_step,
                   "how the homotopy lowers V(tf) from the first feasible point: "
-                  "bisection (of an upper bound, the default) or al (augmented "
-                  "Lagrangian with V(tf) as the objective, then a polish under the "
-                  "bound reached; docs/objective-step.md)")
-      ->check(CLI::IsMember({"bisection", "al"}));
+                  "bisection (of an upper bound, the default), tangent (the same "
+                  "bound steps, each from the last feasible point moved along the "
+                  "projected objective gradient; stops on the first-order certificate) "
+                  "or al (augmented Lagrangian with V(tf) as the objective, then a "
+                  "polish under the bound reached); docs/objective-step.md")
+      ->check(CLI::IsMember({"bisection", "tangent", "al"}));
   cmd->add_flag("--fixed-mesh", options->fixed_mesh,
                 "solve exactly the mesh given (the scheme's, or the warm start's), "
                 "without refinement");

@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <exception>
 #include <functional>
 #include <limits>
 #include <string>
@@ -17,6 +18,7 @@
 #include "src/solve/infeasibility.h"
 #include "src/solve/objective_step.h"
 #include "src/solve/solver_options.h"
+#include "src/solve/tangent_step.h"
 #include "src/transcription/transcription.h"
 
 namespace ttc {
@@ -25,6 +27,9 @@ namespace ttc {
 enum class ObjectiveStepKind {
   kBoundBisection,       // lower and bisect an upper bound on V(T) (model.md section 5)
   kAugmentedLagrangian,  // src/solve/objective_step.h, then a polish under the bound
+  // The bound step with a predictor along the projected objective gradient
+  // (src/solve/tangent_step.h), stopping on the first-order certificate or the bracket.
+  kTangentPredictor,
 };
 
 struct HomotopySettings {
@@ -38,6 +43,7 @@ struct HomotopySettings {
   int max_steps = 40;
   ObjectiveStepKind objective_step = ObjectiveStepKind::kBoundBisection;
   ObjectiveStepSettings augmented_lagrangian;  // for kAugmentedLagrangian
+  TangentStepSettings tangent;                 // for kTangentPredictor
   bool ceres_reports = false;  // print Ceres' FullReport of every step to stderr
   // When the first stage does not reach feasibility from the guess: tries another start,
   // says what it was and whether it refilled the layout; if so, the first stage runs
@@ -79,8 +85,8 @@ struct HomotopySettings {
 
 struct HomotopyStep {
   int step = 0;
-  // "feasibility", "seeded", "bound", "polish", "al <weight>" (an augmented-Lagrangian
-  // subproblem), "smooth <weight>" or "smooth-polish"
+  // "feasibility", "seeded", "bound", "polish", "tangent" (a predicted bound step), "al
+  // <weight>" (an augmented-Lagrangian subproblem), "smooth <weight>" or "smooth-polish"
   std::string stage;
   double target = 0;  // objective upper bound (inf in the first stage)
   double cost = 0, max_scaled_defect = 0, max_path_violation = 0;
@@ -289,7 +295,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     }
     std::copy(best.begin(), best.end(), values);
   }
-  while (!augmented_lagrangian && !result.interrupted &&
+  const bool tangent = settings.objective_step == ObjectiveStepKind::kTangentPredictor;
+  while (!augmented_lagrangian && !tangent && !result.interrupted &&
          static_cast<int>(result.steps.size()) < settings.max_steps) {
     if (std::isfinite(lo) && hi - lo <= settings.bracket) break;
     target = std::isfinite(lo) ? 0.5 * (lo + hi) : hi - step;
@@ -309,6 +316,80 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       if (!std::isfinite(lo)) step *= settings.step_growth;
     } else {
       lo = target;
+    }
+  }
+  // The tangent predictor: the bound step of the bisection, each from the last feasible
+  // point moved along the projected objective gradient so that V(T) falls by the step
+  // to first order; the step grows on success (at most to a fraction of the decrease
+  // left to the optimum estimated from the projected gradients, and below half of the
+  // gap to a bound that failed) and halves on failure. Stops on the certificate
+  // (stationarity of the multipliers at an accepted point) or when a step of at most
+  // TangentStepSettings::min_step fails.
+  bool certified = false, tangent_bracketed = false;
+  double stationarity = std::numeric_limits<double>::quiet_NaN();
+  int estimates = 0;
+  std::string tangent_note;
+  if (tangent) {
+    const double objective_scale = spec.state(spec.objective_state).scale;
+    MultiplierEstimate estimate;
+    bool estimate_current = false;                // `estimate` is at `best`
+    double previous_slope = 0, previous_hi = hi;  // at the last accepted point
+    double taken = step;                          // the last step tried
+    const double min_step = settings.tangent.min_step * objective_scale;
+    while (!result.interrupted &&
+           static_cast<int>(result.steps.size()) < settings.max_steps) {
+      std::copy(best.begin(), best.end(), values);
+      if (!estimate_current) {
+        try {
+          estimate =
+              EstimateMultipliersAt(problem, map, layout, settings.tangent.multipliers);
+        } catch (const std::exception& e) {
+          tangent_note = std::string("; multiplier estimate failed: ") + e.what();
+          break;
+        }
+        ++estimates;
+        estimate_current = true;
+        stationarity = estimate.stationarity;
+        if (stationarity <= settings.tangent.stationarity_tolerance) {
+          certified = true;
+          break;
+        }
+        const double slope = ProjectedGradientSquaredNorm(estimate);
+        const double left =
+            EstimatedDecreaseLeft(previous_hi - hi, previous_slope, slope);
+        if (left > 0) {
+          step = std::min(step, settings.tangent.gap_fraction * left);
+        } else if (previous_slope > 0) {
+          step = std::min(step, taken);  // |d| grew (the active set changed): no growth
+        }
+        previous_slope = slope;
+        previous_hi = hi;
+      }
+      if (std::isfinite(lo) && lo < hi) step = std::min(step, 0.5 * (hi - lo));
+      target = hi - step;
+      taken = step;
+      MoveAlongProjectedGradient(estimate, objective_scale, step);
+      HomotopyStep s = solve("tangent", settings.step_iterations);
+      if (result.interrupted) break;
+      if (!s.feasible && s.objective < hi - 0.1 * settings.bracket && s.cost < 1e-8) {
+        target = s.objective + settings.violation_tolerance;  // as in the bisection
+        s = solve("polish", settings.step_iterations);
+        if (result.interrupted) break;
+      }
+      if (s.feasible) {
+        hi = std::min(s.objective, target);
+        best.assign(values, values + n);
+        estimate_current = false;
+        if (hi <= lo) lo = -std::numeric_limits<double>::infinity();
+        step *= settings.step_growth;
+      } else {
+        lo = target;
+        if (step <= min_step) {
+          tangent_bracketed = true;
+          break;
+        }
+        step *= 0.5;
+      }
     }
   }
   std::copy(best.begin(), best.end(), values);
@@ -360,9 +441,31 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   result.lower_bracket = lo;
   const bool bracketed = std::isfinite(lo) && hi - lo <= settings.bracket;
   result.converged = result.feasible && !result.interrupted &&
-                     (augmented_lagrangian ? al.converged && al_polished : bracketed);
+                     (augmented_lagrangian ? al.converged && al_polished
+                      : tangent            ? certified || tangent_bracketed
+                                           : bracketed);
   char buffer[300];
-  if (augmented_lagrangian) {
+  if (tangent) {
+    const char* name = spec.state(spec.objective_state).name.c_str();
+    if (certified) {
+      std::snprintf(buffer, sizeof buffer,
+                    "%s(T) stationary to %.2e (tangent predictor, %d multiplier "
+                    "estimates): feasible at %.4f",
+                    name, stationarity, estimates, hi);
+    } else if (tangent_bracketed) {
+      std::snprintf(buffer, sizeof buffer,
+                    "%s(T) bracketed to %.3g by the tangent predictor: feasible at %.4f, "
+                    "bound %.4f not reached; stationarity %.2e there",
+                    name, hi - lo, hi, lo, stationarity);
+    } else {
+      std::snprintf(buffer, sizeof buffer,
+                    "tangent predictor stopped after %d steps, neither stationary nor "
+                    "bracketed: feasible at %.4f, stationarity %.2e",
+                    static_cast<int>(result.steps.size()), hi, stationarity);
+    }
+    buffer[sizeof buffer - 1] = 0;
+    result.message = std::string(buffer) + tangent_note;
+  } else if (augmented_lagrangian) {
     const char* name = spec.state(spec.objective_state).name.c_str();
     if (result.converged) {
       std::snprintf(buffer, sizeof buffer,
@@ -391,7 +494,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                   static_cast<int>(result.steps.size()),
                   spec.state(spec.objective_state).name.c_str(), settings.bracket);
   }
-  result.message = buffer;
+  if (!tangent) result.message = buffer;
   if (result.smoothed) {
     std::snprintf(buffer, sizeof buffer, "; smoothed (weight %g) with the bound held",
                   settings.smoothing_weight);
