@@ -264,6 +264,7 @@ TEST(Homotopy, TangentPredictorReachesTheOptimumInFewerIterationsThanTheBisectio
   const EnergyRun bisection = SolveEnergy(HomotopySettings{});  // bracket 0.1
   HomotopySettings tangent_settings;
   tangent_settings.objective_step = ObjectiveStepKind::kTangentPredictor;
+  tangent_settings.max_steps = 100;  // as the reference: small steps near the optimum
   const EnergyRun tangent = SolveEnergy(tangent_settings);
   PrintSteps(tangent.result);
   ASSERT_TRUE(reference.feasible_afresh) << reference.result.message;

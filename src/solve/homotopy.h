@@ -335,6 +335,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     bool estimate_current = false;                // `estimate` is at `best`
     double previous_slope = 0, previous_hi = hi;  // at the last accepted point
     double taken = step;                          // the last step tried
+    bool failed = false;                          // a step has failed
     const double min_step = settings.tangent.min_step * objective_scale;
     while (!result.interrupted &&
            static_cast<int>(result.steps.size()) < settings.max_steps) {
@@ -357,9 +358,12 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         const double slope = ProjectedGradientSquaredNorm(estimate);
         const double left =
             EstimatedDecreaseLeft(previous_hi - hi, previous_slope, slope);
-        if (left > 0) {
+        // The estimate assumes a quadratic about the minimum: used once a step has
+        // failed (measured on HL-20: far from it |d|^2 does not fall with the gap, and
+        // the estimate held every step to 1e-4 m/s).
+        if (failed && left > 0) {
           step = std::min(step, settings.tangent.gap_fraction * left);
-        } else if (previous_slope > 0) {
+        } else if (failed && previous_slope > 0) {
           step = std::min(step, taken);  // |d| grew (the active set changed): no growth
         }
         previous_slope = slope;
@@ -384,6 +388,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         step *= settings.step_growth;
       } else {
         lo = target;
+        failed = true;
         if (step <= min_step) {
           tangent_bracketed = true;
           break;
