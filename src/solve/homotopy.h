@@ -336,6 +336,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     double previous_slope = 0, previous_hi = hi;  // at the last accepted point
     double taken = step;                          // the last step tried
     bool failed = false;                          // a step has failed
+    double failed_step = 0;                       // the last that failed
     const double min_step = settings.tangent.min_step * objective_scale;
     while (!result.interrupted &&
            static_cast<int>(result.steps.size()) < settings.max_steps) {
@@ -369,6 +370,11 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         previous_slope = slope;
         previous_hi = hi;
       }
+      // A failed bound failed from another point: once within a tenth of the step that
+      // failed there, it says nothing more (measured on HL-20: held below it, hi crept
+      // up to it in ever smaller successful steps).
+      if (std::isfinite(lo) && hi - lo <= 0.1 * failed_step)
+        lo = -std::numeric_limits<double>::infinity();
       if (std::isfinite(lo) && lo < hi) step = std::min(step, 0.5 * (hi - lo));
       target = hi - step;
       taken = step;
@@ -389,6 +395,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       } else {
         lo = target;
         failed = true;
+        failed_step = step;
         if (step <= min_step) {
           tangent_bracketed = true;
           break;
