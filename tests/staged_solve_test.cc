@@ -197,5 +197,47 @@ TEST(BoundaryContinuation, AWarmStartAtOtherBoundaryValuesIsMovedToTheProblems) 
   EXPECT_EQ(FinalState(*s.layout)[1], 0.0);
 }
 
+TEST(BoundaryContinuation, AnUnreachableTargetIsDiagnosedFromWhereContinuationStopped) {
+  // 12 m in 10 s at speed 1 cannot be driven: no guess, and no continuation from the
+  // left weave, gets there. Continuation stops part of the way (a point that meets the
+  // dynamics at nearer boundary values), and the diagnosis starts from that point.
+  const Car too_far(12.0, 0.0, 0.0);
+  int calls = 0;
+  StagedProblem<Car> p{too_far, LinearGuess(too_far), kScheme};
+  p.neighbour = SolvedNeighbour(&calls);
+  const CarRun r = SolveFromGuess(p);
+  ASSERT_FALSE(r.solution.result.feasible);
+  EXPECT_EQ(calls, 1);
+  bool continued_part_way = false;
+  for (const std::string& stage : r.stages)
+    if (stage.rfind("bc continuation", 0) == 0 &&
+        stage.find(" feasible") != std::string::npos &&
+        stage.find("not feasible") == std::string::npos)
+      continued_part_way = true;
+  ASSERT_TRUE(continued_part_way) << "continuation never got part of the way: no test";
+  const InfeasibilityDiagnosis& d = r.solution.result.diagnosis;
+  ASSERT_TRUE(d.ran);
+  EXPECT_TRUE(d.dynamics_met) << d.Summary();
+  EXPECT_NE(r.solution.result.message.find("from the nearest point reached"),
+            std::string::npos)
+      << r.solution.result.message;
+  // The findings that matter: the car drives at most 10 m, so px(T) - px(0) must come
+  // down from 12 to 10 (the relaxed solve shares the 2 m between the two ends), and no
+  // further than that.
+  double px_start = 0, px_end = 12;
+  bool px_found = false;
+  for (const InfeasibilityFinding& f : d.findings) {
+    if (f.quantity == "px(0)") px_start = f.needed;
+    if (f.quantity == "px(T)") {
+      px_found = true;
+      px_end = f.needed;
+      EXPECT_EQ(f.limit, 12.0);
+    }
+  }
+  EXPECT_TRUE(px_found) << d.Summary();
+  EXPECT_LE(px_end - px_start, kT + 1e-3) << d.Summary();
+  EXPECT_GE(px_end - px_start, kT - 1e-2) << d.Summary();
+}
+
 }  // namespace
 }  // namespace ttc

@@ -11,6 +11,7 @@
 #include <exception>
 #include <functional>
 #include <limits>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -52,6 +53,11 @@ struct HomotopySettings {
     std::string from;           // what was tried ("" when nothing was)
     bool found = false;         // the layout now holds it
     int solver_iterations = 0;  // spent on it
+    // When not found: the point that came nearest (feasible at other boundary values,
+    // e.g. where boundary-condition continuation stopped), or null. The infeasibility
+    // diagnosis starts from it instead of the stalled guess: it meets the dynamics, so
+    // the relaxed solve need only move the boundary values.
+    std::shared_ptr<const VariableLayout> closest;
   };
   std::function<Start(VariableLayout*)> fallback_start;
   // Feasible means: max scaled defect and every violation (own units) at most these.
@@ -231,6 +237,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
 
   HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
   std::string started_from, tried_from;  // a fallback start that was used, or failed
+  std::shared_ptr<const VariableLayout> closest;  // a failed fallback's nearest point
   if (!first.feasible && !result.interrupted && settings.fallback_start) {
     const HomotopySettings::Start start = settings.fallback_start(layout);
     result.solver_iterations += start.solver_iterations;
@@ -238,6 +245,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       started_from = start.from;
     } else if (!start.from.empty()) {
       tried_from = start.from;
+      closest = start.closest;
     }
     if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
     if (!started_from.empty() && !result.interrupted) {
@@ -256,9 +264,14 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (settings.diagnose_infeasibility && !result.interrupted) {
       InfeasibilitySettings d = settings.diagnosis;
       d.stop_requested = settings.stop_requested;
-      result.diagnosis = DiagnoseInfeasibility(problem, map, *layout, settings.solver, d);
+      result.diagnosis = DiagnoseInfeasibility(problem, map, closest ? *closest : *layout,
+                                               settings.solver, d);
       result.solver_iterations += result.diagnosis.iterations;
-      result.message += "; " + result.diagnosis.Summary();
+      result.message += std::string("; ") +
+                        (closest ? "from the nearest point reached (feasible at other "
+                                   "boundary values): "
+                                 : "") +
+                        result.diagnosis.Summary();
     }
     return result;
   }

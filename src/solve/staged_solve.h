@@ -296,6 +296,7 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
                                            });
       int iterations = n.solver_iterations;
       std::string tried;
+      std::shared_ptr<const VariableLayout> closest;
       if (!n.feasible || n.layout == nullptr) {
         tried = "the " + name + " (no feasible point)";
       } else if (internal::BoundaryValueDistance(p.problem.spec(), *n.layout) == 0) {
@@ -311,14 +312,20 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
           return HomotopySettings::Start{what, true, iterations};
         }
         tried = what + " not reaching the problem's";
+        // Its last feasible point (at boundary values part of the way) starts the
+        // diagnosis if nothing else is found.
+        if (!c.fractions.empty()) closest = std::move(n.layout);
       }
       if (next) {
         HomotopySettings::Start s = next(to);
         s.solver_iterations += iterations;
-        if (!s.found) s.from = tried + (s.from.empty() ? "" : ", " + s.from);
+        if (!s.found) {
+          s.from = tried + (s.from.empty() ? "" : ", " + s.from);
+          if (!s.closest) s.closest = closest;
+        }
         return s;
       }
-      return HomotopySettings::Start{tried, false, iterations};
+      return HomotopySettings::Start{tried, false, iterations, closest};
     };
   }
 
