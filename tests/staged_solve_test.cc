@@ -101,9 +101,10 @@ struct CarRun {
   std::vector<std::string> stages;
 };
 
-CarRun SolveFromGuess(const StagedProblem<Car>& p) {
+CarRun SolveFromGuess(const StagedProblem<Car>& p,
+                      const HomotopySettings& settings = FirstStageSettings()) {
   CarRun r;
-  r.solution = SolveStaged(p, nullptr, FirstStageSettings(), [&r](const HomotopyStep& s) {
+  r.solution = SolveStaged(p, nullptr, settings, [&r](const HomotopyStep& s) {
     r.stages.push_back(s.stage + (s.feasible ? " feasible" : " not feasible"));
   });
   return r;
@@ -197,21 +198,54 @@ TEST(BoundaryContinuation, AWarmStartAtOtherBoundaryValuesIsMovedToTheProblems) 
   EXPECT_EQ(FinalState(*s.layout)[1], 0.0);
 }
 
-TEST(BoundaryContinuation, AnUnreachableTargetIsDiagnosedFromWhereContinuationStopped) {
-  // 12 m in 10 s at speed 1 cannot be driven: no guess, and no continuation from the
-  // left weave, gets there. Continuation stops part of the way (a point that meets the
-  // dynamics at nearer boundary values), and the diagnosis starts from that point.
-  const Car too_far(12.0, 0.0, 0.0);
+// 12 m in 10 s at speed 1 cannot be driven: no guess, and no continuation from the left
+// weave, gets there; continuation stops part of the way, at a point that meets the
+// dynamics at nearer boundary values.
+const Car kTooFar(12.0, 0.0, 0.0);
+
+// px(T) - px(0) as the diagnosis needs it (the fixed values where it names neither).
+double DrivenDistance(const InfeasibilityDiagnosis& d) {
+  double start = 0, end = 12;
+  for (const InfeasibilityFinding& f : d.findings) {
+    if (f.quantity == "px(0)") start = f.needed;
+    if (f.quantity == "px(T)") end = f.needed;
+  }
+  return end - start;
+}
+
+TEST(BoundaryContinuation, AnUnreachableTargetIsDiagnosedInTheCarsReach) {
   int calls = 0;
-  StagedProblem<Car> p{too_far, LinearGuess(too_far), kScheme};
+  StagedProblem<Car> p{kTooFar, LinearGuess(kTooFar), kScheme};
   p.neighbour = SolvedNeighbour(&calls);
   const CarRun r = SolveFromGuess(p);
   ASSERT_FALSE(r.solution.result.feasible);
   EXPECT_EQ(calls, 1);
+  const InfeasibilityDiagnosis& d = r.solution.result.diagnosis;
+  ASSERT_TRUE(d.ran);
+  EXPECT_TRUE(d.dynamics_met) << d.Summary();
+  // The car drives at most 10 m: px(T) - px(0) must come down from 12 to 10 (the relaxed
+  // solve shares the 2 m between the two ends), and no further.
+  EXPECT_LE(DrivenDistance(d), kT + 1e-3) << d.Summary();
+  EXPECT_GE(DrivenDistance(d), kT - 1e-2) << d.Summary();
+  // From the stalled guess it met the dynamics: no second start.
+  EXPECT_EQ(r.solution.result.message.find("from the nearest point reached"),
+            std::string::npos)
+      << r.solution.result.message;
+}
+
+TEST(BoundaryContinuation, AnInconclusiveDiagnosisIsRedoneFromWhereContinuationStopped) {
+  // One relaxed iteration does not bring the stalled linear guess (defects 0.1) to the
+  // dynamics; continuation's last point meets them already, so the second start does.
+  int calls = 0;
+  StagedProblem<Car> p{kTooFar, LinearGuess(kTooFar), kScheme};
+  p.neighbour = SolvedNeighbour(&calls);
+  HomotopySettings settings = FirstStageSettings();
+  settings.diagnosis.max_iterations = 1;
+  const CarRun r = SolveFromGuess(p, settings);
+  ASSERT_FALSE(r.solution.result.feasible);
   bool continued_part_way = false;
   for (const std::string& stage : r.stages)
     if (stage.rfind("bc continuation", 0) == 0 &&
-        stage.find(" feasible") != std::string::npos &&
         stage.find("not feasible") == std::string::npos)
       continued_part_way = true;
   ASSERT_TRUE(continued_part_way) << "continuation never got part of the way: no test";
@@ -221,22 +255,8 @@ TEST(BoundaryContinuation, AnUnreachableTargetIsDiagnosedFromWhereContinuationSt
   EXPECT_NE(r.solution.result.message.find("from the nearest point reached"),
             std::string::npos)
       << r.solution.result.message;
-  // The findings that matter: the car drives at most 10 m, so px(T) - px(0) must come
-  // down from 12 to 10 (the relaxed solve shares the 2 m between the two ends), and no
-  // further than that.
-  double px_start = 0, px_end = 12;
-  bool px_found = false;
-  for (const InfeasibilityFinding& f : d.findings) {
-    if (f.quantity == "px(0)") px_start = f.needed;
-    if (f.quantity == "px(T)") {
-      px_found = true;
-      px_end = f.needed;
-      EXPECT_EQ(f.limit, 12.0);
-    }
-  }
-  EXPECT_TRUE(px_found) << d.Summary();
-  EXPECT_LE(px_end - px_start, kT + 1e-3) << d.Summary();
-  EXPECT_GE(px_end - px_start, kT - 1e-2) << d.Summary();
+  // A local answer, about where continuation stopped: short of the target.
+  EXPECT_LT(DrivenDistance(d), 12.0) << d.Summary();
 }
 
 }  // namespace

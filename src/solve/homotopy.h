@@ -264,13 +264,27 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (settings.diagnose_infeasibility && !result.interrupted) {
       InfeasibilitySettings d = settings.diagnosis;
       d.stop_requested = settings.stop_requested;
-      result.diagnosis = DiagnoseInfeasibility(problem, map, closest ? *closest : *layout,
-                                               settings.solver, d);
+      result.diagnosis = DiagnoseInfeasibility(problem, map, *layout, settings.solver, d);
       result.solver_iterations += result.diagnosis.iterations;
+      // From the stalled point the relaxed solve may not meet the dynamics either; a
+      // fallback's nearest point (feasible at other boundary values) then starts it
+      // again. That answer is local: what it reports is about where that point stopped.
+      bool from_closest = false;
+      if (!result.diagnosis.dynamics_met && closest && !result.interrupted &&
+          !(settings.stop_requested && settings.stop_requested())) {
+        InfeasibilityDiagnosis again =
+            DiagnoseInfeasibility(problem, map, *closest, settings.solver, d);
+        result.solver_iterations += again.iterations;
+        if (again.dynamics_met) {
+          again.iterations += result.diagnosis.iterations;
+          result.diagnosis = std::move(again);
+          from_closest = true;
+        }
+      }
       result.message += std::string("; ") +
-                        (closest ? "from the nearest point reached (feasible at other "
-                                   "boundary values): "
-                                 : "") +
+                        (from_closest ? "from the nearest point reached (feasible at "
+                                        "other boundary values; a local answer): "
+                                      : "") +
                         result.diagnosis.Summary();
     }
     return result;
