@@ -210,13 +210,27 @@ EnergyRun SolveEnergy(const HomotopySettings& settings) {
   return run;
 }
 
+// The bisection run to a tight bracket (the reference optimum) and with the default
+// bracket 0.1: solved once, shared by the objective-step tests that compare with them.
+const EnergyRun& ReferenceRun() {
+  static const EnergyRun run = [] {
+    HomotopySettings settings;
+    settings.bracket = 1e-5;
+    settings.max_steps = 100;
+    settings.step_iterations = 2000;
+    return SolveEnergy(settings);
+  }();
+  return run;
+}
+
+const EnergyRun& DefaultBisectionRun() {
+  static const EnergyRun run = SolveEnergy(HomotopySettings{});
+  return run;
+}
+
 TEST(Homotopy, AugmentedLagrangianReachesTheOptimumTheBisectionStopsShortOf) {
-  HomotopySettings reference_settings;  // the bisection, run to a tight bracket
-  reference_settings.bracket = 1e-5;
-  reference_settings.max_steps = 100;
-  reference_settings.step_iterations = 2000;
-  const EnergyRun reference = SolveEnergy(reference_settings);
-  const EnergyRun bisection = SolveEnergy(HomotopySettings{});  // bracket 0.1
+  const EnergyRun& reference = ReferenceRun();
+  const EnergyRun& bisection = DefaultBisectionRun();
   HomotopySettings al_settings;
   al_settings.objective_step = ObjectiveStepKind::kAugmentedLagrangian;
   const EnergyRun al = SolveEnergy(al_settings);
@@ -256,12 +270,8 @@ void PrintSteps(const HomotopyResult& r) {
 }
 
 TEST(Homotopy, TangentPredictorReachesTheOptimumInFewerIterationsThanTheBisection) {
-  HomotopySettings reference_settings;  // the bisection, run to a tight bracket
-  reference_settings.bracket = 1e-5;
-  reference_settings.max_steps = 100;
-  reference_settings.step_iterations = 2000;
-  const EnergyRun reference = SolveEnergy(reference_settings);
-  const EnergyRun bisection = SolveEnergy(HomotopySettings{});  // bracket 0.1
+  const EnergyRun& reference = ReferenceRun();
+  const EnergyRun& bisection = DefaultBisectionRun();
   HomotopySettings tangent_settings;
   tangent_settings.objective_step = ObjectiveStepKind::kTangentPredictor;
   tangent_settings.max_steps = 100;  // as the reference: small steps near the optimum
