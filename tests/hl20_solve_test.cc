@@ -5,10 +5,16 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <iostream>
 #include <string>
 #include <vector>
 
 #include "problems/hl20/hl20_problem_file.h"
+#include "src/solve/feasibility.h"
+#include "src/transcription/cross_grid_map.h"
+#include "src/transcription/transcription.h"
 
 namespace ttc::hl20 {
 namespace {
@@ -50,6 +56,166 @@ TEST(MakeStagedProblem, TheNeighbourOfAVariantIsThePapersCase) {
   const StagedProblem<Hl20Problem> p = MakeStagedProblem(Variant(0, 180, 0, 0));
   ASSERT_TRUE(p.neighbour.solve);
   EXPECT_EQ(p.neighbour.name, "paper's case");
+}
+
+// The approach family on small fixed meshes: each variant behaves as it does on 6/24 in
+// docs/approach-family.md (the mesh of each measured there, section "In ctest"). Default
+// homotopy settings (as `ttc solve`), the mesh as given (no refinement, whatever the
+// problem file's `mesh` section says).
+struct FamilyRun {
+  Hl20Setup setup;
+  Hl20Solution solution;
+  std::vector<std::string> stages;  // "<stage> feasible" / "<stage> not feasible"
+};
+
+FamilyRun SolveFamilyVariant(Hl20Setup setup, int segments, int ratio) {
+  setup.scheme = TwoTimescaleScheme(2, segments, ratio);
+  setup.refine_mesh = false;
+  FamilyRun run;
+  run.solution = SolveHl20(setup, HomotopySettings{}, [&run](const HomotopyStep& step) {
+    run.stages.push_back(step.stage + (step.feasible ? " feasible" : " not feasible"));
+  });
+  run.setup = std::move(setup);
+  const HomotopyResult& r = run.solution.result;
+  std::cout << "V(tf) " << r.objective << ", " << r.solver_iterations
+            << " iterations: " << r.message << "\n";
+  return run;
+}
+
+bool HasStage(const FamilyRun& run, const std::string& stage) {
+  return std::find(run.stages.begin(), run.stages.end(), stage) != run.stages.end();
+}
+
+std::string Stages(const FamilyRun& run) {
+  std::string s;
+  for (const std::string& stage : run.stages) s += stage + "; ";
+  return s;
+}
+
+// A converged run's point is feasible by a transcription built afresh on a copy of it
+// (not only by the homotopy's own report), under the objective value it reports, and it
+// holds the variant's boundary values (not some neighbour's).
+void ExpectConvergedAndFeasibleAfresh(const FamilyRun& run) {
+  const HomotopyResult& r = run.solution.result;
+  ASSERT_TRUE(r.converged) << r.message;
+  ASSERT_TRUE(r.feasible) << r.message;
+  const HomotopySettings tolerances;
+  VariableLayout layout = *run.solution.layout;
+  const std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(layout);
+  double bound = r.objective + tolerances.violation_tolerance;
+  TranscriptionOptions options;
+  options.objective_upper_bound = &bound;
+  const Transcription t = BuildTranscription(run.setup.problem, *map, &layout, options);
+  const FeasibilityReport report = CheckFeasibility(t);
+  EXPECT_TRUE(report.feasible_under_bound(tolerances.defect_tolerance,
+                                          tolerances.violation_tolerance))
+      << "defect " << report.defect.value << " at " << report.defect.where << ", path "
+      << report.path.value << ", terminal " << report.terminal.value << ", bound "
+      << report.bound.value << " at " << report.bound.where;
+  const ProblemSpec& spec = run.setup.problem.spec();
+  for (const auto& [conditions, at_end] : {std::pair{&spec.initial_conditions, false},
+                                           std::pair{&spec.final_conditions, true}}) {
+    for (const FixedState& c : *conditions) {
+      const VariableLayout::StateLocation w = layout.LocateState(c.state);
+      const int node = at_end ? layout.grid(w.group).num_nodes() - 1 : 0;
+      EXPECT_NEAR(layout.state(w.group, node)[w.component], c.value, 1e-12)
+          << spec.state(c.state).name << (at_end ? "(T)" : "(0)");
+    }
+  }
+}
+
+// Final heading 0 deg (psif0), 3/12: as on 6/24 the first stage from the linear guess
+// stalls and the track guess's is feasible (on 4/16 it goes to boundary-condition
+// continuation instead, so 3/12 it is).
+TEST(Hl20Family, FinalHeading0StallsFromTheLinearGuessAndStartsFromTheTrackGuess) {
+  const FamilyRun run = SolveFamilyVariant(Variant(0, 0, 0, 0), 3, 4);
+  ASSERT_GE(run.stages.size(), 3u);
+  EXPECT_EQ(run.stages[0], "feasibility not feasible");
+  EXPECT_EQ(run.stages[1], "track guess feasibility feasible");
+  EXPECT_EQ(run.stages[2], "seeded feasible");
+  EXPECT_NE(run.solution.result.message.find(
+                "first stage stalled from the guess, restarted from the track guess"),
+            std::string::npos)
+      << run.solution.result.message;
+  ExpectConvergedAndFeasibleAfresh(run);
+}
+
+// The named cases: one call from the guess, whose first stage is feasible.
+TEST(Hl20Family, InitialHeading30ConvergesFromTheGuess) {
+  const FamilyRun run = SolveFamilyVariant(Variant(30, 90, 0, 0), 3, 4);
+  ASSERT_FALSE(run.stages.empty());
+  EXPECT_EQ(run.stages[0], "feasibility feasible");
+  ExpectConvergedAndFeasibleAfresh(run);
+}
+
+TEST(Hl20Family, FinalHeading30ConvergesFromTheGuess) {
+  const FamilyRun run = SolveFamilyVariant(Variant(0, 30, 0, 0), 3, 4);
+  ASSERT_FALSE(run.stages.empty());
+  EXPECT_EQ(run.stages[0], "feasibility feasible");
+  ExpectConvergedAndFeasibleAfresh(run);
+}
+
+// psi0_30_psif150, continuation's case on 6/24, converges from the guess on 3/12 and
+// 4/16; final heading 150 deg (psif150) is the small-mesh case for it: on 3/12 neither
+// guess gives a feasible first stage, the paper's case does, and its boundary values
+// are moved to the variant's (the whole way, one step, when measured).
+TEST(Hl20Family, FinalHeading150ConvergesThroughBoundaryConditionContinuation) {
+  const FamilyRun run = SolveFamilyVariant(Variant(0, 150, 0, 0), 3, 4);
+  ASSERT_GE(run.stages.size(), 4u);
+  EXPECT_EQ(run.stages[0], "feasibility not feasible");
+  EXPECT_EQ(run.stages[1], "track guess feasibility not feasible");
+  EXPECT_TRUE(HasStage(run, "paper's case feasibility feasible")) << Stages(run);
+  const auto reached = std::find_if(run.stages.begin(), run.stages.end(), [](auto& s) {
+    return s.rfind("bc continuation ", 0) == 0 &&
+           s.find(" (1) feasible") != std::string::npos;
+  });
+  EXPECT_NE(reached, run.stages.end())
+      << "no continuation step reached the variant: " << Stages(run);
+  EXPECT_TRUE(HasStage(run, "seeded feasible")) << Stages(run);
+  EXPECT_NE(run.solution.result.message.find(
+                "restarted from boundary-condition continuation from the paper's case"),
+            std::string::npos)
+      << run.solution.result.message;
+  ExpectConvergedAndFeasibleAfresh(run);
+}
+
+// The end point 0.05 deg west of the paper's (dlam-0.05), 4/16 (3/12 converges through
+// the track guess): no feasible point from any start, and the diagnosis, as on 6/24,
+// names the longitudes first: both ends must move apart (lambda(0) west, lambda(T)
+// east), shown in degrees. How far is the mesh's (about 0.0015 deg on 4/16, 0.0045 on
+// 6/24): checked only to be above the report threshold and below 0.05 deg, the offset
+// back to the paper's end point, which is reachable.
+TEST(Hl20Family, EndPointTooCloseIsDiagnosedByTheLongitudes) {
+  const FamilyRun run = SolveFamilyVariant(Variant(0, 90, 0, -0.05), 4, 4);
+  const HomotopyResult& r = run.solution.result;
+  EXPECT_FALSE(r.converged);
+  EXPECT_FALSE(r.feasible);
+  ASSERT_TRUE(r.diagnosis.ran) << r.message;
+  EXPECT_TRUE(r.diagnosis.dynamics_met) << r.diagnosis.max_scaled_defect;
+  ASSERT_GE(r.diagnosis.findings.size(), 2u) << r.message;
+  const InfeasibilityFinding* lambda0 = nullptr;
+  const InfeasibilityFinding* lambda_t = nullptr;
+  for (int i = 0; i < 2; ++i) {
+    const InfeasibilityFinding& f = r.diagnosis.findings[i];
+    if (f.kind == "initial condition" && f.quantity == "lambda(0)") lambda0 = &f;
+    if (f.kind == "final condition" && f.quantity == "lambda(T)") lambda_t = &f;
+  }
+  ASSERT_NE(lambda0, nullptr) << "largest two findings: " << r.diagnosis.Summary(2);
+  ASSERT_NE(lambda_t, nullptr) << "largest two findings: " << r.diagnosis.Summary(2);
+  const double west_deg = (lambda0->limit - lambda0->needed) * kDegPerRad;
+  const double east_deg = (lambda_t->needed - lambda_t->limit) * kDegPerRad;
+  EXPECT_GT(west_deg, 1e-4);
+  EXPECT_LT(west_deg, 0.05);
+  EXPECT_GT(east_deg, 1e-4);
+  EXPECT_LT(east_deg, 0.05);
+  EXPECT_NEAR(lambda_t->limit * kDegPerRad, 20.05, 1e-9);
+  EXPECT_EQ(lambda0->text.rfind("lambda(0) would need ", 0), 0u) << lambda0->text;
+  EXPECT_NE(lambda0->text.find(" deg; it is fixed at 20.00000 deg"), std::string::npos)
+      << lambda0->text;
+  EXPECT_NE(lambda_t->text.find(" deg; it is fixed at 20.05000 deg"), std::string::npos)
+      << lambda_t->text;
+  EXPECT_NE(r.message.find(lambda0->text), std::string::npos) << r.message;
+  EXPECT_TRUE(HasStage(run, "track guess feasibility not feasible")) << Stages(run);
 }
 
 }  // namespace
