@@ -82,8 +82,14 @@ FamilyRun SolveFamilyVariant(Hl20Setup setup, int segments, int ratio) {
   return run;
 }
 
+// Where `stage` first is in the progress table, or -1.
+int StageIndex(const FamilyRun& run, const std::string& stage) {
+  const auto it = std::find(run.stages.begin(), run.stages.end(), stage);
+  return it == run.stages.end() ? -1 : static_cast<int>(it - run.stages.begin());
+}
+
 bool HasStage(const FamilyRun& run, const std::string& stage) {
-  return std::find(run.stages.begin(), run.stages.end(), stage) != run.stages.end();
+  return StageIndex(run, stage) >= 0;
 }
 
 std::string Stages(const FamilyRun& run) {
@@ -131,8 +137,11 @@ TEST(Hl20Family, FinalHeading0StallsFromTheLinearGuessAndStartsFromTheTrackGuess
   const FamilyRun run = SolveFamilyVariant(Variant(0, 0, 0, 0), 3, 4);
   ASSERT_GE(run.stages.size(), 3u);
   EXPECT_EQ(run.stages[0], "feasibility not feasible");
-  EXPECT_EQ(run.stages[1], "track guess feasibility feasible");
-  EXPECT_EQ(run.stages[2], "seeded feasible");
+  const int track = StageIndex(run, "track guess feasibility feasible");
+  EXPECT_GT(track, 0) << Stages(run);
+  EXPECT_GT(StageIndex(run, "seeded feasible"), track) << Stages(run);
+  EXPECT_FALSE(HasStage(run, "paper's case feasibility feasible"))
+      << "the track guess should have sufficed: " << Stages(run);
   EXPECT_NE(run.solution.result.message.find(
                 "first stage stalled from the guess, restarted from the track guess"),
             std::string::npos)
@@ -163,15 +172,19 @@ TEST(Hl20Family, FinalHeading150ConvergesThroughBoundaryConditionContinuation) {
   const FamilyRun run = SolveFamilyVariant(Variant(0, 150, 0, 0), 3, 4);
   ASSERT_GE(run.stages.size(), 4u);
   EXPECT_EQ(run.stages[0], "feasibility not feasible");
-  EXPECT_EQ(run.stages[1], "track guess feasibility not feasible");
-  EXPECT_TRUE(HasStage(run, "paper's case feasibility feasible")) << Stages(run);
+  EXPECT_TRUE(HasStage(run, "track guess feasibility not feasible")) << Stages(run);
+  EXPECT_FALSE(HasStage(run, "track guess feasibility feasible")) << Stages(run);
+  const int paper = StageIndex(run, "paper's case feasibility feasible");
+  EXPECT_GT(paper, 0) << Stages(run);
   const auto reached = std::find_if(run.stages.begin(), run.stages.end(), [](auto& s) {
     return s.rfind("bc continuation ", 0) == 0 &&
            s.find(" (1) feasible") != std::string::npos;
   });
-  EXPECT_NE(reached, run.stages.end())
+  ASSERT_NE(reached, run.stages.end())
       << "no continuation step reached the variant: " << Stages(run);
-  EXPECT_TRUE(HasStage(run, "seeded feasible")) << Stages(run);
+  const int continued = static_cast<int>(reached - run.stages.begin());
+  EXPECT_GT(continued, paper) << Stages(run);
+  EXPECT_GT(StageIndex(run, "seeded feasible"), continued) << Stages(run);
   EXPECT_NE(run.solution.result.message.find(
                 "restarted from boundary-condition continuation from the paper's case"),
             std::string::npos)
@@ -182,9 +195,10 @@ TEST(Hl20Family, FinalHeading150ConvergesThroughBoundaryConditionContinuation) {
 // The end point 0.05 deg west of the paper's (dlam-0.05), 4/16 (3/12 converges through
 // the track guess): no feasible point from any start, and the diagnosis, as on 6/24,
 // names the longitudes first: both ends must move apart (lambda(0) west, lambda(T)
-// east), shown in degrees. How far is the mesh's (about 0.0015 deg on 4/16, 0.0045 on
-// 6/24): checked only to be above the report threshold and below 0.05 deg, the offset
-// back to the paper's end point, which is reachable.
+// east), shown in degrees. How far is the mesh's (0.0043 deg here, 0.0045 on 6/24, and
+// 0.0015 on 4/16 from the bench's file, whose 20.05 deg rounds differently): checked to
+// be above 1e-4 deg (the report threshold, 1e-3 of lambda's 1e-3 rad scale, is 5.7e-5
+// deg) and below 0.05 deg, the way back to the paper's end point, which is reachable.
 TEST(Hl20Family, EndPointTooCloseIsDiagnosedByTheLongitudes) {
   const FamilyRun run = SolveFamilyVariant(Variant(0, 90, 0, -0.05), 4, 4);
   const HomotopyResult& r = run.solution.result;
