@@ -235,7 +235,17 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     return solve_on(t, stage, max_iterations);
   };
 
-  HomotopyStep first = solve("feasibility", settings.feasibility_iterations);
+  // A first stage that stalls just short of the tolerances (cost below 1e-8) gets one
+  // polish from where it stopped, as a bound step does: a fresh solve there converges in
+  // a few iterations where the stalled one crept (measured on a resampled mesh:
+  // docs/mesh-refinement.md).
+  auto first_stage = [&](const std::string& stage) {
+    HomotopyStep s = solve(stage, settings.feasibility_iterations);
+    if (!s.feasible && !result.interrupted && s.cost < 1e-8)
+      s = solve("polish", settings.step_iterations);
+    return s;
+  };
+  HomotopyStep first = first_stage("feasibility");
   std::string started_from, tried_from;  // a fallback start that was used, or failed
   std::shared_ptr<const VariableLayout> closest;  // a failed fallback's nearest point
   if (!first.feasible && !result.interrupted && settings.fallback_start) {
@@ -249,7 +259,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     }
     if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
     if (!started_from.empty() && !result.interrupted) {
-      first = solve("seeded", settings.feasibility_iterations);
+      first = first_stage("seeded");
     }
   }
   if (!first.feasible) {
