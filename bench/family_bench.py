@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """The approach family of issue 19: variants of problems/hl20/hl20.json (final heading 0 to
 180 deg, initial heading 0 to 60 deg, end point up to 0.05 deg off the paper's in latitude
-and longitude), each solved from the guess with one `ttc solve` on a fixed mesh and, when
-it converged, checked by `ttc verify`. Prints one Markdown row per variant: success,
+and longitude), each solved from the guess with one `ttc solve` on a fixed mesh (or, with
+--mesh-tolerance, refined from it until every segment's local error is within the
+tolerance) and, when it converged, checked by `ttc verify`. Prints one Markdown row per variant: success,
 V(tf), solver iterations, wall time (of the solve, as `ttc solve` reports it).
 
-  bench/family_bench.py --ttc build/ttc --segments 6 --ratio 4 [--only N,M] [--out DIR]
+  bench/family_bench.py --ttc build/ttc --segments 6 --ratio 4 [--mesh-tolerance TOL]
+                        [--only N,M] [--out DIR]
 """
 import argparse
 import copy
@@ -101,6 +103,8 @@ def main():
     a.add_argument("--problem", default="problems/hl20/hl20.json")
     a.add_argument("--segments", type=int, default=6)
     a.add_argument("--ratio", type=int, default=4)
+    a.add_argument("--mesh-tolerance", type=float, default=0,
+                   help="refine from the mesh given to this local error (0: fixed mesh)")
     a.add_argument("--out", default="family_out")
     a.add_argument("--only", default="", help="comma-separated variant names")
     a.add_argument("--list", action="store_true", help="print the variants and stop")
@@ -120,8 +124,10 @@ def main():
         for v in chosen:
             print(*v)
         return 0
+    mesh = (["--mesh-tolerance", repr(args.mesh_tolerance)] if args.mesh_tolerance > 0
+            else ["--fixed-mesh"])
     print(f"ttc solve VARIANT --segments {args.segments} --ratio {args.ratio} "
-          f"(fixed mesh), {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+          f"{' '.join(mesh)}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
           f"load average {os.getloadavg()[0]:.1f} at start")
     print("| variant | psi(0) | psi(tf) | dphi | dlambda | result | V(tf) m/s | iterations "
           "| wall s | start |")
@@ -131,7 +137,7 @@ def main():
         problem = variant_file(base, v, args.out)
         out = os.path.join(args.out, v[0])
         log = subprocess.run([args.ttc, "solve", problem, "--segments", str(args.segments),
-                              "--ratio", str(args.ratio), "--out", out, "--quiet"],
+                              "--ratio", str(args.ratio), *mesh, "--out", out, "--quiet"],
                              capture_output=True, text=True)
         try:
             with open(os.path.join(out, "solution.json")) as f:

@@ -287,7 +287,8 @@ int main(int argc, char** argv) {
             "--out",
             s.dir,
             "--time-limit",
-            std::to_string(s.name == "ours" ? time_limit : ipopt_time_limit)};
+            std::to_string(s.name == "ours" ? time_limit : ipopt_time_limit),
+            "--fixed-mesh"};  // the race is on the mesh given, for both solvers
         args.insert(args.end(), mesh.args.begin(), mesh.args.end());
         args.insert(args.end(), s.extra.begin(), s.extra.end());
         Run r;

@@ -38,6 +38,7 @@ int main(int argc, char** argv) {
     for (int r = 0; r < repetitions; ++r) {
       ttc::hl20::Hl20Setup setup = base;
       setup.scheme = scheme;
+      setup.refine_mesh = false;  // the fixed mesh, as `ttc solve --fixed-mesh`
       const auto start = std::chrono::steady_clock::now();
       const ttc::HomotopyResult result =
           ttc::hl20::SolveHl20(setup, ttc::HomotopySettings{}, nullptr).result;

@@ -273,7 +273,11 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   EXPECT_DOUBLE_EQ(
       beta.bounds.upper,
       Hl20Problem{}.spec().path_constraints[Hl20Problem::kPathBeta].bounds.upper);
-  EXPECT_FALSE(s.refine_mesh);  // no mesh section: the scheme's mesh as it is
+  // The main command refines until every segment's local error is within 1e-4.
+  EXPECT_TRUE(s.refine_mesh);
+  EXPECT_DOUBLE_EQ(s.mesh.tolerance, 1e-4);
+  EXPECT_EQ(s.mesh.max_passes, 12);
+  EXPECT_EQ(s.mesh.max_segments, 2000);
   // The paper's size table counts its own three path constraints, not beta's.
   EXPECT_EQ(spec.path_constraints.size(), 4u);
   EXPECT_EQ(spec.paper_path_constraints, 3);
@@ -305,6 +309,9 @@ TEST(Hl20ProblemFile, AbsSmoothingIsOptionalAndNamesTheModel) {
 
 TEST(Hl20ProblemFile, MeshSectionAsksForRefinement) {
   json j = json::parse(RealFileText());
+  j.erase("mesh");
+  EXPECT_FALSE(ParseHl20Problem(j.dump()).refine_mesh)
+      << "no mesh section: the scheme's mesh as it is";
   j["mesh"] = {{"tolerance", 1e-5}, {"max_passes", 6}, {"max_segments", 2000}};
   const Hl20Setup s = ParseHl20Problem(j.dump());
   EXPECT_TRUE(s.refine_mesh);

@@ -165,7 +165,7 @@ TEST(Solve, SigtermDuringTheHomotopySavesTheLastFeasiblePointAndExits143) {
   // 3/6 is feasible after its first stage (step 0) and then takes several seconds of
   // homotopy steps: the signal lands in one of them.
   const nlohmann::json s = InterruptSolve({SIGTERM,
-                                           {"--segments", "3", "--ratio", "2"},
+                                           {"--segments", "3", "--ratio", "2", "--fixed-mesh"},
                                            "   0 feasibility",
                                            std::chrono::milliseconds(200)},
                                           143);
@@ -184,7 +184,7 @@ TEST(Solve, TwoRunsWriteIdenticalFilesApartFromTheWallTime) {
     const std::string out = dir + "/" + run;
     // 3/6 converges in 6 steps (feasible, infeasible and bisection steps), ~5 s.
     const pid_t pid = SpawnTtc({"solve", DefaultProblem(), "--segments", "3", "--ratio",
-                                "2", "--quiet", "--out", out});
+                                "2", "--fixed-mesh", "--quiet", "--out", out});
     ASSERT_GT(pid, 0);
     ASSERT_EQ(WaitForExit(pid), 0);
     std::string json = ReadText(out + "/solution.json");
@@ -203,7 +203,8 @@ TEST(Solve, ReducedMeshConvergesAndIsFeasibleFromTheFile) {
   const std::string out = std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24";
   ASSERT_EQ(
       RunTtc("solve " + std::string(TTC_SOURCE_DIR) +
-             "/problems/hl20/hl20.json --segments 6 --ratio 4 --quiet --out " + out),
+             "/problems/hl20/hl20.json --segments 6 --ratio 4 --fixed-mesh --quiet --out " +
+                 out),
       0);
   const nlohmann::json s = ReadJson(out + "/solution.json");
   ASSERT_TRUE(s["status"]["converged"].get<bool>());
@@ -342,8 +343,8 @@ void ExpectInsideTheAeroDatabase(const std::string& dir, const std::string& prob
 TEST(Solve, TurnTo45DegHoldsBetaAtTheDatabaseEdgeAtEveryPathPoint) {
   const std::string dir = FreshDir("heading_45_6_24");
   const std::string problem_file = Heading45Problem(dir);
-  ASSERT_EQ(RunTtc("solve " + problem_file + " --segments 6 --ratio 4 --quiet --out " +
-                   dir + "/out"),
+  ASSERT_EQ(RunTtc("solve " + problem_file +
+                   " --segments 6 --ratio 4 --fixed-mesh --quiet --out " + dir + "/out"),
             0);
   const std::vector<double> beta =
       BetaAtPathPointsDeg(hl20::Hl20Problem{}, dir + "/out/solution.json");
@@ -488,13 +489,13 @@ TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
 TEST(Solve, WarmStartFromAHandWrittenSolutionFileForEitherSolver) {
   const std::string dir = FreshDir("warm_start");
   ASSERT_EQ(RunTtc("solve " + DefaultProblem() +
-                   " --segments 3 --ratio 2 --quiet --out " + dir + "/cold"),
+                   " --segments 3 --ratio 2 --fixed-mesh --quiet --out " + dir + "/cold"),
             0);
   const nlohmann::json cold = ReadJson(dir + "/cold/solution.json");
   const std::string hand = dir + "/by_hand.json";
   std::ofstream(hand) << cold.dump(1, '\t');  // another text, the same document
 
-  ASSERT_EQ(RunTtc("solve " + DefaultProblem() + " --warm-start " + hand +
+  ASSERT_EQ(RunTtc("solve " + DefaultProblem() + " --fixed-mesh --warm-start " + hand +
                    " --quiet --out " + dir + "/warm"),
             0);
   const nlohmann::json warm = ReadJson(dir + "/warm/solution.json");
@@ -506,7 +507,7 @@ TEST(Solve, WarmStartFromAHandWrittenSolutionFileForEitherSolver) {
               cold["objective"]["value"].get<double>(), 0.1);  // the bracket
 
   const int exit_code =
-      RunTtc("solve " + DefaultProblem() + " --solver ipopt --warm-start " + hand +
+      RunTtc("solve " + DefaultProblem() + " --solver ipopt --fixed-mesh --warm-start " + hand +
              " --ipopt-max-iterations 20 --quiet --out " + dir + "/ipopt");
   EXPECT_TRUE(exit_code == 0 || exit_code == 3) << exit_code;
   const nlohmann::json ipopt = ReadJson(dir + "/ipopt/solution.json");
@@ -524,7 +525,7 @@ TEST(Solve, WarmStartFromAHandWrittenSolutionFileForEitherSolver) {
 TEST(Solve, BadWarmStartFilesExitWithTwoNameTheFieldAndWriteNothing) {
   const std::string dir = FreshDir("bad_warm_start");
   RunTtc("solve " + DefaultProblem() +
-         " --segments 3 --ratio 2 --max-steps 1 --quiet --out " + dir + "/start");
+         " --segments 3 --ratio 2 --fixed-mesh --max-steps 1 --quiet --out " + dir + "/start");
   nlohmann::json good = ReadJson(dir + "/start/solution.json");
   nlohmann::json bad = good;
   bad["nodes"]["rotational"]["x"][0][2] = "fast";
@@ -539,7 +540,8 @@ TEST(Solve, BadWarmStartFilesExitWithTwoNameTheFieldAndWriteNothing) {
       {"other_scheme",
        "--warm-start " + dir + "/start/solution.json --segments 6 --ratio 2", "scheme"},
       {"other_scheme_ipopt",
-       "--solver ipopt --warm-start " + dir + "/start/solution.json --scheme standard",
+       "--solver ipopt --fixed-mesh --warm-start " + dir +
+           "/start/solution.json --scheme standard",
        "scheme"},
   };
   for (const Case& c : cases) {
