@@ -228,6 +228,40 @@ const EnergyRun& DefaultBisectionRun() {
   return run;
 }
 
+// A first stage cut short just before feasibility (cost below 1e-8, tolerances not yet
+// met; here by an iteration budget of K) is polished once from where it stopped, and
+// the polish reaches feasibility; a first stage that stops far from it is not polished.
+TEST(Homotopy, FirstStageStoppedCloseToFeasibilityIsPolished) {
+  int polished = 0, far = 0;
+  for (int k = 1; k <= 12; ++k) {
+    HomotopySettings settings;
+    settings.feasibility_iterations = k;
+    settings.max_steps = 2;  // the first stage and its polish, no bound step
+    const MinimumEnergy problem;
+    auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+    auto map = MakeCrossGridMap(*layout);
+    FillEnergyGuess(problem, layout.get());
+    const HomotopyResult r = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+    ASSERT_FALSE(r.steps.empty());
+    const HomotopyStep& first = r.steps[0];
+    ASSERT_EQ(first.stage, "feasibility");
+    if (first.feasible) continue;
+    if (first.cost < 1e-8) {
+      ++polished;
+      ASSERT_GE(r.steps.size(), 2u) << "K = " << k;
+      EXPECT_EQ(r.steps[1].stage, "polish") << "K = " << k;
+      EXPECT_TRUE(r.steps[1].feasible) << "K = " << k << ", cost " << first.cost;
+      EXPECT_TRUE(r.feasible) << "K = " << k;
+    } else {
+      ++far;
+      EXPECT_EQ(r.steps.size(), 1u) << "K = " << k << ": polished from cost " << first.cost;
+      EXPECT_FALSE(r.feasible) << "K = " << k;
+    }
+  }
+  EXPECT_GT(polished, 0) << "no budget stopped the first stage just short of feasibility";
+  EXPECT_GT(far, 0) << "no budget stopped the first stage far from feasibility";
+}
+
 TEST(Homotopy, AugmentedLagrangianReachesTheOptimumTheBisectionStopsShortOf) {
   const EnergyRun& reference = ReferenceRun();
   const EnergyRun& bisection = DefaultBisectionRun();
