@@ -73,7 +73,8 @@ struct SmoothingRun {
   double worst_from_linear = 0;  // max |u - (6 - 12 t)| over the control points
 };
 
-SmoothingRun Solve(double smoothing_weight) {
+SmoothingRun Solve(double smoothing_weight,
+                   const NullSpaceSmoothingSettings& null_space = {}) {
   const DoubleIntegrator problem;
   auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
   auto map = MakeCrossGridMap(*layout);
@@ -81,6 +82,7 @@ SmoothingRun Solve(double smoothing_weight) {
   ApplyBoundaryConditions(problem.spec(), layout.get());
   HomotopySettings settings;
   settings.smoothing_weight = smoothing_weight;
+  settings.null_space_smoothing = null_space;
   SmoothingRun run;
   run.result = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
   for (const QuantityVariation& v : TotalVariations(problem.spec(), *layout)) {
@@ -101,6 +103,12 @@ SmoothingRun Solve(double smoothing_weight) {
   std::cout << "weight " << smoothing_weight << ": " << run.result.message << "\n  x(1) "
             << run.result.objective << ", total variation of u " << run.control_variation
             << ", largest |u - (6 - 12 t)| " << run.worst_from_linear << "\n";
+  for (const SmoothingStepRecord& r : run.result.null_space_smoothing.steps) {
+    std::cout << "  null-space step: mu " << r.damping << ", S " << r.before << " -> "
+              << r.predicted << " (linear) -> " << r.after << ", held to "
+              << r.linear_residual << ", " << r.active_rows << " active rows"
+              << (r.accepted ? ", accepted" : ", rejected") << "\n";
+  }
   return run;
 }
 
@@ -130,6 +138,50 @@ TEST(Homotopy, SmoothingPicksTheSmoothOptimumAndStaysFeasible) {
   EXPECT_GT(steps[steps.size() - 4].smoothing_cost, 0.0);
   EXPECT_EQ(steps.back().stage, "smooth-polish");
   EXPECT_EQ(steps.back().smoothing_cost, 0.0);
+}
+
+// The null-space stage (src/solve/smoothing_step.h) on the same family: it reaches the
+// smooth optimum by steps that keep the point feasible, the bound held.
+TEST(Homotopy, NullSpaceSmoothingReachesTheSmoothOptimumWithEveryStepFeasible) {
+  const SmoothingRun plain = Solve(0.0);
+  NullSpaceSmoothingSettings ns;
+  ns.max_steps = 6;
+  ns.quantities = {"u"};
+  // The toy's constraints are linear: no trust region is needed, and a small damping
+  // lets the smooth (long-wavelength) modes of u converge in a few steps.
+  ns.initial_damping = 1e-3;
+  const SmoothingRun smooth = Solve(0.0, ns);
+  ASSERT_TRUE(smooth.result.feasible) << smooth.result.message;
+  const NullSpaceSmoothingOutcome& o = smooth.result.null_space_smoothing;
+  ASSERT_EQ(o.steps.size(), 6u);
+  EXPECT_GE(o.accepted, 1);
+  EXPECT_NE(smooth.result.message.find("null-space smoothing"), std::string::npos);
+  EXPECT_LE(smooth.result.objective, plain.result.objective + 1e-6);
+  EXPECT_GT(plain.control_variation, 30.0);
+  EXPECT_LT(smooth.control_variation, 12.5);
+  EXPECT_LT(smooth.worst_from_linear, 0.05);
+  EXPECT_LT(o.final, 1e-6 * o.initial);
+  for (const SmoothingStepRecord& r : o.steps) {
+    // The linearized active rows (defects, x(1) >= 1, the bound on x(1)) are held.
+    EXPECT_LT(r.linear_residual, 1e-9);
+    EXPECT_LE(r.predicted, r.before);
+    // Linear constraints: the step lands feasible to the bound tolerance.
+    EXPECT_LT(r.max_defect, 1e-6);
+    if (r.accepted) {
+      EXPECT_TRUE(r.feasible);
+      EXPECT_LT(r.after, r.before);
+    }
+  }
+  // Each polish after a step: the dynamics and constraints are linear, so the step
+  // itself lands on a feasible point and the polish has nothing to do.
+  int polishes = 0;
+  for (const HomotopyStep& s : smooth.result.steps) {
+    if (s.stage != "smooth-polish") continue;
+    ++polishes;
+    EXPECT_TRUE(s.feasible);
+    EXPECT_LE(s.iterations, 1);
+  }
+  EXPECT_EQ(polishes, 6);
 }
 
 // Minimum energy, E' = u^2, of x'' = u on [0, 1] from rest to x(1) = 1 (a terminal

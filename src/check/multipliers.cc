@@ -272,6 +272,85 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
   return m;
 }
 
+ActiveConstraints ActiveConstraintsAt(const Transcription& t, const ProblemSpec& spec,
+                                      const VariableLayout& layout,
+                                      double active_tolerance) {
+  const std::vector<double*> variable_blocks = VariableBlocks(t);
+  const double* base = layout.state(0, 0);
+  const std::vector<double> parameter_scales = ParameterScales(spec, layout);
+  const std::vector<BlockRef> layout_blocks = internal::AllBlocks(layout);
+  if (layout_blocks.size() != t.parameter_blocks.size())
+    throw std::invalid_argument("active constraints: blocks do not match the layout");
+  const double* objective_block = nullptr;
+  int objective_component = -1;
+  if (spec.objective_state >= 0) {
+    const auto location = layout.LocateState(spec.objective_state);
+    objective_block =
+        layout.state(location.group, layout.grid(location.group).num_nodes() - 1);
+    objective_component = location.component;
+  }
+  ActiveConstraints a;
+  for (size_t b = 0; b < t.parameter_blocks.size(); ++b) {
+    double* block = t.parameter_blocks[b];
+    if (t.problem->IsParameterBlockConstant(block)) continue;
+    const std::vector<int>& constant = t.constant_components[b];
+    const std::vector<ScalarBounds> bounds =
+        internal::BlockBounds(spec, layout, layout_blocks[b]).bounds;
+    for (int k = 0; k < t.problem->ParameterBlockSize(block); ++k) {
+      if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
+      if (block == objective_block && k == objective_component)
+        a.objective_column = static_cast<int>(a.columns.size());
+      a.columns.push_back({block + k, parameter_scales[(block - base) + k],
+                           bounds[k].lower, bounds[k].upper});
+    }
+  }
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = variable_blocks;
+  for (const ResidualLabel& l : t.residuals)
+    if (IsConstraint(l.kind)) evaluate.residual_blocks.push_back(l.id);
+  std::vector<double> residuals;
+  ceres::CRSMatrix jacobian;
+  if (!t.problem->Evaluate(evaluate, nullptr, &residuals, nullptr, &jacobian))
+    throw std::runtime_error("active constraints: the Jacobian could not be evaluated");
+  if (jacobian.num_cols != static_cast<int>(a.columns.size()))
+    throw std::invalid_argument("active constraints: columns do not match the layout");
+  a.rows = jacobian.num_rows;
+  a.row_start = jacobian.rows;
+  a.column = jacobian.cols;
+  a.value.resize(jacobian.values.size());
+  for (size_t k = 0; k < jacobian.values.size(); ++k)
+    a.value[k] = jacobian.values[k] * a.columns[jacobian.cols[k]].scale;
+  a.residual = residuals;
+  int row = 0;
+  for (const std::vector<RowBounds>& block : RowBoundsOf(t, spec, layout)) {
+    for (const RowBounds& b : block) {
+      const double r = residuals[row];
+      int active = 0;
+      if (b.lower == b.upper) {
+        active = 2;
+      } else {
+        const double to_lower = r - b.lower, to_upper = b.upper - r;
+        if (to_upper <= active_tolerance && to_upper <= to_lower) {
+          active = 1;
+        } else if (to_lower <= active_tolerance) {
+          active = -1;
+        }
+      }
+      a.lower.push_back(b.lower);
+      a.upper.push_back(b.upper);
+      a.active.push_back(active);
+      ++row;
+    }
+  }
+  for (const ResidualLabel& l : t.residuals) {
+    if (!IsConstraint(l.kind)) continue;
+    for (const std::string& r : l.rows) a.names.push_back(l.Name() + ":" + r);
+  }
+  if (static_cast<int>(a.names.size()) != a.rows || row != a.rows)
+    throw std::invalid_argument("active constraints: rows do not match the labels");
+  return a;
+}
+
 std::vector<GroupCostates> CostatesFromMultipliers(const MultiplierEstimate& m,
                                                    const ProblemSpec& spec,
                                                    const VariableLayout& layout) {

@@ -126,6 +126,26 @@ MultiplierEstimate EstimateMultipliersAt(const Problem& problem, const CrossGrid
   return EstimateMultipliers(probe, problem.spec(), *layout, options);
 }
 
+// The constraint rows of the probe at the point, linearized in the scaled variables
+// y = x / s_x (the same columns, rows and active set as EstimateMultipliers before any
+// row is dropped for its multiplier's sign): the Jacobian J (CRS), each row's value and
+// bounds (scaled), and which rows are active (2 equality, +1 at upper, -1 at lower, 0
+// off; within `active_tolerance`). For steps that must keep the active set
+// (src/solve/smoothing_step.h).
+struct ActiveConstraints {
+  std::vector<MultiplierEstimate::Column> columns;  // free columns, layout order
+  int objective_column = -1;  // the objective state's final value, -1 when not free
+  int rows = 0;
+  std::vector<int> row_start, column;  // CRS: row r's entries are [row_start[r], +1)
+  std::vector<double> value;
+  std::vector<double> residual, lower, upper;
+  std::vector<int> active;
+  std::vector<std::string> names;  // block name and row, for messages
+};
+ActiveConstraints ActiveConstraintsAt(const Transcription& probe, const ProblemSpec& spec,
+                                      const VariableLayout& layout,
+                                      double active_tolerance);
+
 // Costate estimates of one state group at its collocation points (two per segment).
 struct GroupCostates {
   std::string group;

@@ -46,7 +46,11 @@ struct SolveOptions {
   double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
   bool fixed_mesh = false;         // solve exactly the mesh given
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
-  double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
+  double smooth = -1;    // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
+  int smooth_steps = 0;  // null-space smoothing steps (HomotopySettings), 0: none
+  std::vector<std::string> smooth_only;  // its quantities; empty: every state and control
+  double smooth_damping = 0;             // its first damping mu, 0: the library's
+  int smooth_polish_iterations = 0;      // each polish's limit, 0: the library's
 };
 
 // The smoothing stage's weight when --smooth is not given (docs/smoothing.md).
@@ -115,6 +119,20 @@ int Run(const SolveOptions& o) {
       throw std::invalid_argument("--mesh-max-lambda-h needs mesh refinement");
     setup.mesh.max_lambda_h = o.mesh_max_lambda_h;
   }
+  if (o.smooth_steps > 0 && o.solver == "ipopt")
+    throw std::invalid_argument(
+        "--smooth-steps is a stage of the ceres homotopy, not of ipopt");
+  if (!o.smooth_only.empty() && o.smooth_steps == 0)
+    throw std::invalid_argument("--smooth-only needs --smooth-steps");
+  for (const std::string& name : o.smooth_only) {
+    bool known = false;
+    for (const StateGroupDecl& g : setup.problem.spec().groups)
+      for (const NamedQuantity& q : g.states) known = known || q.name == name;
+    for (const NamedQuantity& q : setup.problem.spec().controls)
+      known = known || q.name == name;
+    if (!known)
+      throw std::invalid_argument("--smooth-only: no state or control named " + name);
+  }
   if (o.smooth > 0 && o.solver == "ipopt")
     throw std::invalid_argument(
         "--smooth is a stage of the ceres homotopy, not of ipopt");
@@ -145,6 +163,12 @@ int Run(const SolveOptions& o) {
   const double smoothing_weight =
       o.solver == "ipopt" ? 0 : (o.smooth >= 0 ? o.smooth : kDefaultSmoothingWeight);
   settings.smoothing_weight = smoothing_weight;
+  settings.null_space_smoothing.max_steps = o.solver == "ipopt" ? 0 : o.smooth_steps;
+  settings.null_space_smoothing.quantities = o.smooth_only;
+  if (o.smooth_damping > 0)
+    settings.null_space_smoothing.initial_damping = o.smooth_damping;
+  if (o.smooth_polish_iterations > 0)
+    settings.null_space_smoothing.polish_iterations = o.smooth_polish_iterations;
   // A time limit ends the solve like a signal does, the point reached saved, but exits 3.
   bool timed_out = false;
   settings.stop_requested = [&timed_out, &o, start] {
@@ -259,6 +283,43 @@ int Run(const SolveOptions& o) {
         {"weight", smoothing_weight},
         {"applied", result.smoothed}};
   }
+  if (!result.null_space_smoothing.steps.empty()) {
+    const NullSpaceSmoothingOutcome& ns = result.null_space_smoothing;
+    nlohmann::json steps = nlohmann::json::array();
+    for (const SmoothingStepRecord& r : ns.steps) {
+      steps.push_back({{"damping", r.damping},
+                       {"S_before", r.before},
+                       {"S_predicted", r.predicted},
+                       {"S_corrected", r.corrected},
+                       {"S_after", r.after},
+                       {"violation_after_step", r.max_defect},
+                       {"violation_after_step_at", r.violation_where},
+                       {"violation_after_corrections", r.corrected_defect},
+                       {"corrections", r.corrections},
+                       {"linear_residual", r.linear_residual},
+                       {"step_norm", r.step_norm},
+                       {"active_rows", r.active_rows},
+                       {"initially_active_inequalities", r.initially_active_inequalities},
+                       {"active_inequalities", r.active_inequalities},
+                       {"added", r.added},
+                       {"passes", r.passes},
+                       {"clipped", r.clipped},
+                       {"feasible", r.feasible},
+                       {"accepted", r.accepted},
+                       {"step_seconds", r.seconds}});
+    }
+    solution["null_space_smoothing"] = {
+        {"what",
+         "after the bracket, with the objective bound held: steps minimizing S, the "
+         "squared scaled second differences, subject to the linearized active "
+         "constraints, each polished to feasibility (src/solve/smoothing_step.h, "
+         "docs/smoothing.md)"},
+        {"quantities", o.smooth_only},
+        {"S_initial", ns.initial},
+        {"S_final", ns.final},
+        {"accepted", ns.accepted},
+        {"steps", steps}};
+  }
   if (result.diagnosis.ran) solution["diagnosis"] = ToJson(result.diagnosis);
   if (setup.refine_mesh && !mesh.history.empty()) {
     solution["mesh"] = MeshSectionJson(mesh);
@@ -369,6 +430,24 @@ void RegisterSolveCommand(CLI::App& app) {
                   "selects a smooth point among the feasible ones with V(tf) held; 0 "
                   "turns it off")
       ->check(CLI::Range(0.0, 1e3));
+  cmd->add_option("--smooth-steps", options->smooth_steps,
+                  "steps of the null-space smoothing stage after the homotopy "
+                  "(docs/smoothing.md): each minimizes the second differences subject "
+                  "to the linearized active constraints with V(tf) held, then polishes "
+                  "to feasibility; kept only if feasible and smoother; 0 (default): off")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--smooth-only", options->smooth_only,
+                  "with --smooth-steps: the states and controls whose second differences "
+                  "are smoothed (default: all)")
+      ->delimiter(',');
+  cmd->add_option(
+         "--smooth-damping", options->smooth_damping,
+         "with --smooth-steps: the first step's damping mu (a trust region in "
+         "the scaled variables; x10 on a rejected step, x0.3 on an accepted one)")
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--smooth-polish-iterations", options->smooth_polish_iterations,
+                  "with --smooth-steps: each polish's iteration limit")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--objective-step", options->objective_step,
                   "how the homotopy lowers V(tf) from the first feasible point: "
                   "bisection (of an upper bound, the default), tangent (the same "

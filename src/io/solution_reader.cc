@@ -358,7 +358,8 @@ SolutionData ParseSolution(const json& document) {
     }
     s.multipliers = root.Get("multipliers");
   }
-  for (const char* section : {"accuracy", "smoothing", "diagnosis"}) {
+  for (const char* section :
+       {"accuracy", "smoothing", "null_space_smoothing", "diagnosis"}) {
     if (root.Has(section)) root.Object(section);  // an object, not read further
   }
   root.Finish();

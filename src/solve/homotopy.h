@@ -18,6 +18,7 @@
 #include "src/solve/feasibility.h"
 #include "src/solve/infeasibility.h"
 #include "src/solve/objective_step.h"
+#include "src/solve/smoothing_step.h"
 #include "src/solve/solver_options.h"
 #include "src/solve/tangent_step.h"
 #include "src/transcription/transcription.h"
@@ -79,6 +80,9 @@ struct HomotopySettings {
   double smoothing_reduction = 0.1;
   int smoothing_iterations = 100;
   int smoothing_polish_iterations = 800;
+  // Smoothing by steps inside the feasible set (src/solve/smoothing_step.h), after the
+  // stage above if both are on, with the same bound held; max_steps 0: no stage.
+  NullSpaceSmoothingSettings null_space_smoothing;
   // Polled every solver iteration; true ends the solve there (the parameters hold its
   // best iterate) and the homotopy after it, which returns the last feasible point
   // (or, in the feasibility stage, that best iterate).
@@ -113,6 +117,9 @@ struct HomotopyResult {
   int solver_iterations = 0;
   // The smoothing stage ran, and its polished point was feasible and is the result.
   bool smoothed = false;
+  // The null-space smoothing stage's steps (empty when off); accepted > 0: its last
+  // accepted point is the result.
+  NullSpaceSmoothingOutcome null_space_smoothing;
   std::vector<HomotopyStep> steps;
   FeasibilityReport report;
   std::string message;
@@ -471,6 +478,41 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (result.interrupted)
       smoothing_note = "; smoothing interrupted, unsmoothed point kept";
     std::copy(best.begin(), best.end(), values);
+    target = hi + settings.violation_tolerance;
+  }
+  if (settings.null_space_smoothing.max_steps > 0 && !result.interrupted) {
+    // Each step's polish is recorded as "smooth-polish" (the linear steps are in the
+    // outcome).
+    const NullSpaceSmoothingSettings& ns = settings.null_space_smoothing;
+    auto polish = [&] {
+      const HomotopyStep s = solve("smooth-polish", ns.polish_iterations);
+      return s.feasible && !result.interrupted;
+    };
+    auto stop = [&] {
+      return result.interrupted || (settings.stop_requested && settings.stop_requested());
+    };
+    try {
+      result.null_space_smoothing =
+          RunNullSpaceSmoothing(problem, map, layout, ns, polish, stop);
+    } catch (const std::exception& e) {
+      std::copy(best.begin(), best.end(), values);
+      smoothing_note += std::string("; null-space smoothing failed: ") + e.what();
+    }
+    const NullSpaceSmoothingOutcome& o = result.null_space_smoothing;
+    if (o.accepted > 0) {
+      best.assign(values, values + n);
+      hi = std::min(hi, objective());
+    }
+    std::copy(best.begin(), best.end(), values);
+    if (!o.steps.empty()) {
+      char note[200];
+      std::snprintf(note, sizeof note,
+                    "; null-space smoothing: %d of %d steps accepted, S %.4g -> %.4g "
+                    "(-%.1f%%) with the bound held",
+                    o.accepted, static_cast<int>(o.steps.size()), o.initial, o.final,
+                    o.initial > 0 ? 100 * (1 - o.final / o.initial) : 0.0);
+      smoothing_note += note;
+    }
     target = hi + settings.violation_tolerance;
   }
   result.report = CheckFeasibility(t);

@@ -1,0 +1,193 @@
+#include "src/solve/smoothing_step.h"
+
+#include <Eigen/SPQRSupport>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <stdexcept>
+
+#include "src/check/jacobian_structure.h"
+#include "src/check/multipliers.h"
+
+namespace ttc {
+namespace {
+
+using QrMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
+
+bool Selected(const std::string& row, const std::vector<std::string>& quantities) {
+  if (quantities.empty()) return true;
+  // Smoothing rows are named after their quantity with a trailing "''".
+  const std::string name = row.size() > 2 ? row.substr(0, row.size() - 2) : row;
+  return std::find(quantities.begin(), quantities.end(), name) != quantities.end();
+}
+
+// The smoothing rows' values and Jacobian at the point, and which rows are chosen.
+struct SmoothingRows {
+  std::vector<double> residuals;
+  ceres::CRSMatrix jacobian;
+  std::vector<char> chosen;
+};
+
+SmoothingRows EvaluateSmoothing(const Transcription& probe,
+                                const std::vector<std::string>& quantities,
+                                bool with_jacobian) {
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = VariableBlocks(probe);
+  SmoothingRows s;
+  for (const ResidualLabel& l : probe.residuals) {
+    if (l.kind != "smoothing") continue;
+    evaluate.residual_blocks.push_back(l.id);
+    for (const std::string& row : l.rows) s.chosen.push_back(Selected(row, quantities));
+  }
+  if (evaluate.residual_blocks.empty())
+    throw std::invalid_argument("smoothing step: the probe has no smoothing rows");
+  if (!probe.problem->Evaluate(evaluate, nullptr, &s.residuals, nullptr,
+                               with_jacobian ? &s.jacobian : nullptr))
+    throw std::runtime_error("smoothing step: the smoothing rows could not be evaluated");
+  return s;
+}
+
+}  // namespace
+
+double SmoothingMeasure(const Transcription& probe,
+                        const std::vector<std::string>& quantities) {
+  const SmoothingRows s = EvaluateSmoothing(probe, quantities, false);
+  double sum = 0;
+  for (size_t r = 0; r < s.residuals.size(); ++r)
+    if (s.chosen[r]) sum += s.residuals[r] * s.residuals[r];
+  return sum;
+}
+
+double ActiveViolation(const Transcription& probe, const ProblemSpec& spec,
+                       const VariableLayout& layout, std::string* where) {
+  const ActiveConstraints a = ActiveConstraintsAt(probe, spec, layout, 0.0);
+  double worst = 0;
+  for (int r = 0; r < a.rows; ++r) {
+    const double v = std::max(a.residual[r] - a.upper[r], a.lower[r] - a.residual[r]);
+    if (v > worst) {
+      worst = v;
+      if (where != nullptr) *where = a.names[r];
+    }
+  }
+  return worst;
+}
+
+SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
+                                               const ProblemSpec& spec,
+                                               const VariableLayout& layout,
+                                               const NullSpaceSmoothingSettings& settings,
+                                               double damping, bool with_smoothing) {
+  const auto start = std::chrono::steady_clock::now();
+  SmoothingStepRecord record;
+  record.damping = damping;
+  const ActiveConstraints a =
+      ActiveConstraintsAt(probe, spec, layout, settings.active_tolerance);
+  const SmoothingRows s = EvaluateSmoothing(probe, settings.quantities, true);
+  const int columns = static_cast<int>(a.columns.size());
+  if (s.jacobian.num_cols != columns)
+    throw std::invalid_argument("smoothing step: columns do not match");
+  std::vector<int> active = a.active;
+  auto to_bound = [&](int r) {  // the change that puts row r on the bound it is held at
+    return (active[r] == 1 ? a.upper[r] : a.lower[r]) - a.residual[r];
+  };
+  for (int r = 0; r < a.rows; ++r)
+    if (active[r] == 1 || active[r] == -1) ++record.initially_active_inequalities;
+
+  // Stacked rows: [L; sqrt(rho) J_A; sqrt(rho) e_obj; sqrt(mu) I], right side
+  // [-r_S; sqrt(rho) b_A; 0; 0]. Inactive inequality rows that the linearized step
+  // takes past a bound join A at that bound, and the step is solved again.
+  const double root_rho = std::sqrt(settings.constraint_weight);
+  const double root_mu = std::sqrt(damping);
+  Eigen::VectorXd d;
+  for (record.passes = 1;; ++record.passes) {
+    std::vector<Eigen::Triplet<double, SuiteSparse_long>> entries;
+    std::vector<double> rhs;
+    std::vector<int> smoothing_rows, active_rows;  // the rows used, in order
+    for (int r = 0; r < s.jacobian.num_rows; ++r) {
+      if (!s.chosen[r] || !with_smoothing) continue;
+      const int row = static_cast<int>(rhs.size());
+      for (int k = s.jacobian.rows[r]; k < s.jacobian.rows[r + 1]; ++k) {
+        const double v = s.jacobian.values[k] * a.columns[s.jacobian.cols[k]].scale;
+        if (v != 0.0) entries.emplace_back(row, s.jacobian.cols[k], v);
+      }
+      rhs.push_back(-s.residuals[r]);
+      smoothing_rows.push_back(r);
+    }
+    const int first_active = static_cast<int>(rhs.size());
+    for (int r = 0; r < a.rows; ++r) {
+      if (active[r] == 0) continue;
+      const int row = static_cast<int>(rhs.size());
+      for (int k = a.row_start[r]; k < a.row_start[r + 1]; ++k)
+        if (a.value[k] != 0.0)
+          entries.emplace_back(row, a.column[k], root_rho * a.value[k]);
+      rhs.push_back(root_rho * to_bound(r));
+      active_rows.push_back(r);
+    }
+    if (a.objective_column >= 0) {
+      entries.emplace_back(static_cast<int>(rhs.size()), a.objective_column, root_rho);
+      rhs.push_back(0.0);
+    }
+    const int first_damping = static_cast<int>(rhs.size());
+    for (int c = 0; c < columns; ++c) {
+      entries.emplace_back(static_cast<int>(rhs.size()), c, root_mu);
+      rhs.push_back(0.0);
+    }
+    QrMatrix m(static_cast<SuiteSparse_long>(rhs.size()), columns);
+    m.setFromTriplets(entries.begin(), entries.end());
+    m.makeCompressed();
+    Eigen::SPQR<QrMatrix> qr;
+    qr.compute(m);
+    if (qr.info() != Eigen::Success)
+      throw std::runtime_error("smoothing step: SuiteSparseQR failed");
+    d = qr.solve(Eigen::Map<const Eigen::VectorXd>(rhs.data(), rhs.size()));
+    if (qr.info() != Eigen::Success || !d.allFinite())
+      throw std::runtime_error("smoothing step: the least squares solve failed");
+
+    // The linear model's S and how well it holds the active rows.
+    const Eigen::VectorXd md = m * d;
+    double predicted = 0, held = 0;
+    for (int i = 0; i < first_active; ++i) {
+      const double v = s.residuals[smoothing_rows[i]] + md[i];
+      predicted += v * v;
+    }
+    for (int i = first_active; i < first_damping; ++i)
+      held = std::max(held, std::abs(md[i] - rhs[i]) / root_rho);
+    record.predicted = predicted;
+    record.linear_residual = held;
+    record.active_rows = static_cast<int>(active_rows.size());
+
+    int added = 0;
+    for (int r = 0; r < a.rows; ++r) {
+      if (active[r] != 0) continue;
+      double moved = a.residual[r];
+      for (int k = a.row_start[r]; k < a.row_start[r + 1]; ++k)
+        moved += a.value[k] * d[a.column[k]];
+      if (moved > a.upper[r]) {
+        active[r] = 1;
+        ++added;
+      } else if (moved < a.lower[r]) {
+        active[r] = -1;
+        ++added;
+      }
+    }
+    record.added += added;
+    if (added == 0 || record.passes >= settings.max_passes) break;
+  }
+  record.active_inequalities = 0;
+  for (int r = 0; r < a.rows; ++r)
+    if (active[r] == 1 || active[r] == -1) ++record.active_inequalities;
+  record.step_norm = d.lpNorm<Eigen::Infinity>();
+  for (int c = 0; c < columns; ++c) {
+    const MultiplierEstimate::Column& column = a.columns[c];
+    const double moved = *column.value + d[c] * column.scale;
+    const double clipped = std::min(std::max(moved, column.lower), column.upper);
+    if (clipped != moved) ++record.clipped;
+    *column.value = clipped;
+  }
+  record.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return record;
+}
+
+}  // namespace ttc

@@ -1,0 +1,161 @@
+// Smoothing inside the feasible set (issue 14 item 3, docs/smoothing.md "Null-space
+// steps"): at a feasible point x with active set A (equalities, active inequalities and
+// variable bounds, the objective bound among them: src/check/multipliers.h), the step d
+// in the scaled variables y = x / s_x that solves the sparse linear least squares
+//   min_d || r_S + L d ||^2 + rho || J_A d - b_A ||^2 + rho d_obj^2 + mu || d ||^2
+// where r_S = L x are the chosen smoothing rows (scaled second differences,
+// SecondDifferenceCost, linear in x), b_A moves each active row onto its bound and d_obj
+// is the objective state's final value (held: the V(T) bound stays where the homotopy
+// left it). With rho >> |L|^2 this is the equality-constrained step "minimize S(x + d)
+// subject to J_A d = b_A" to O(|L|^2 / rho), and mu is a trust region. An inactive
+// inequality row that the linearized step takes past its bound joins A at that bound
+// and the step is solved again (a few passes, max_passes). One SuiteSparseQR
+// factorization of the stacked matrix per pass (no normal equations,
+// whose condition number would be squared: rho enters as sqrt(rho)). Then a short
+// Levenberg-Marquardt polish on the homotopy's own transcription, under the same bound,
+// restores feasibility against the constraints' curvature; the step is kept only if that
+// polish is feasible and S fell, else the point is restored and mu raised.
+#ifndef TTC_SRC_SOLVE_SMOOTHING_STEP_H_
+#define TTC_SRC_SOLVE_SMOOTHING_STEP_H_
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "src/transcription/transcription.h"
+
+namespace ttc {
+
+struct NullSpaceSmoothingSettings {
+  int max_steps = 0;  // step attempts, accepted or not; 0: no stage
+  // States and controls whose second differences make S (by name); empty: all of them.
+  std::vector<std::string> quantities;
+  double constraint_weight = 1e12;  // rho
+  // mu: S's rows are O(1) in the scaled variables; on HL-20 6/24 steps with mu < 10
+  // (|d|_inf > 0.13 of a scale) left points the polish did not restore
+  // (docs/smoothing.md).
+  double initial_damping = 10;
+  double damping_increase = 10;    // on a rejected step
+  double damping_decrease = 0.3;   // on an accepted one
+  double min_decrease = 1e-3;      // S must fall by this fraction to accept
+  double active_tolerance = 1e-6;  // scaled, as MultiplierOptions::active_tolerance
+  int polish_iterations = 200;     // each polish (the homotopy's step solver)
+  // Least-squares solves per step: inactive inequality rows (bounds of the variables
+  // among them) that the linearized step takes past a bound join A there each time.
+  int max_passes = 10;
+  // Before the polish: this many Gauss-Newton corrections onto the active constraints
+  // from the moved point, each the same least squares without the smoothing rows (the
+  // minimum-norm |d| with J_A d = b_A, mu = correction_damping), which pull the point
+  // back along the normal space and leave the smoothing mostly alone.
+  int corrections = 3;
+  double correction_damping = 1e-2;
+};
+
+struct SmoothingStepRecord {
+  double damping = 0;
+  double before = 0, predicted = 0, after = 0;  // S at x, of the linear model, after
+  double corrected = 0;   // S after the corrections (before the polish)
+  double max_defect = 0;  // the largest scaled constraint violation after the step...
+  double corrected_defect = 0;  // ... and after the corrections
+  std::string violation_where;  // the row of max_defect
+  int corrections = 0;          // kept
+  double linear_residual = 0;   // max |J_A d - b_A| and |d_obj| (scaled): how held A is
+  double step_norm = 0;         // |d|_inf, scaled
+  int active_rows = 0;  // rows held in the last pass (the objective's not counted)
+  int initially_active_inequalities = 0, active_inequalities = 0;  // first, last pass
+  int added = 0;          // inequality rows that joined A
+  int passes = 0;         // least-squares solves
+  int clipped = 0;        // components still clipped to a bound of their variable
+  bool feasible = false;  // after the polish
+  bool accepted = false;
+  double seconds = 0;  // the linear step (active set, factorization), not the polish
+};
+
+struct NullSpaceSmoothingOutcome {
+  std::vector<SmoothingStepRecord> steps;
+  double initial = 0, final = 0;  // S at the start and at the returned point
+  int accepted = 0;
+};
+
+// S: the sum of squares of the smoothing rows of `quantities` (all when empty), at the
+// point the probe's parameter blocks hold. The probe has its smoothing weight at 1.
+double SmoothingMeasure(const Transcription& probe,
+                        const std::vector<std::string>& quantities);
+
+// The largest violation of a constraint row of the probe (scaled): |r| of equalities,
+// the distance past its bound of an inequality.
+double ActiveViolation(const Transcription& probe, const ProblemSpec& spec,
+                       const VariableLayout& layout, std::string* where = nullptr);
+
+// Computes the step at the point `layout` holds and moves it there (each component
+// clipped to its bounds). `probe`: constraint_functions = true, smoothing weight 1.
+// Without `with_smoothing`, the step is a Gauss-Newton correction onto A.
+SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
+                                               const ProblemSpec& spec,
+                                               const VariableLayout& layout,
+                                               const NullSpaceSmoothingSettings& settings,
+                                               double damping,
+                                               bool with_smoothing = true);
+
+// The stage. `polish` runs the homotopy's Levenberg-Marquardt polish from the point the
+// layout holds and says whether it ended feasible; `stop` is polled between steps.
+// Returns with the layout at the last accepted point (the starting one if none was).
+template <class Problem>
+NullSpaceSmoothingOutcome RunNullSpaceSmoothing(
+    const Problem& problem, const CrossGridMap& map, VariableLayout* layout,
+    const NullSpaceSmoothingSettings& settings, const std::function<bool()>& polish,
+    const std::function<bool()>& stop) {
+  double one = 1;
+  TranscriptionOptions options;
+  options.constraint_functions = true;
+  options.smoothing_weight = &one;
+  const Transcription probe = BuildTranscription(problem, map, layout, options);
+  NullSpaceSmoothingOutcome out;
+  out.initial = out.final = SmoothingMeasure(probe, settings.quantities);
+  double* values = layout->state(0, 0);
+  const int n = layout->num_parameters();
+  std::vector<double> saved(values, values + n);
+  double damping = settings.initial_damping;
+  for (int k = 0; k < settings.max_steps && !(stop && stop()); ++k) {
+    saved.assign(values, values + n);
+    SmoothingStepRecord r =
+        TakeNullSpaceSmoothingStep(probe, problem.spec(), *layout, settings, damping);
+    r.before = out.final;
+    r.max_defect = ActiveViolation(probe, problem.spec(), *layout, &r.violation_where);
+    // A correction is kept only if it lowers the violation (measured: from the larger
+    // steps Gauss-Newton diverged, 19 -> 1.4e3 on HL-20 12/48).
+    r.corrected_defect = r.max_defect;
+    std::vector<double> before_correction;
+    for (int c = 0; c < settings.corrections; ++c) {
+      before_correction.assign(values, values + n);
+      TakeNullSpaceSmoothingStep(probe, problem.spec(), *layout, settings,
+                                 settings.correction_damping, false);
+      const double v = ActiveViolation(probe, problem.spec(), *layout);
+      if (!(v < r.corrected_defect)) {
+        std::copy(before_correction.begin(), before_correction.end(), values);
+        break;
+      }
+      r.corrected_defect = v;
+      ++r.corrections;
+    }
+    r.corrected = SmoothingMeasure(probe, settings.quantities);
+    r.feasible = polish();
+    r.after = SmoothingMeasure(probe, settings.quantities);
+    r.accepted = r.feasible && r.after < (1 - settings.min_decrease) * out.final &&
+                 !(stop && stop());
+    if (r.accepted) {
+      out.final = r.after;
+      ++out.accepted;
+      damping *= settings.damping_decrease;
+    } else {
+      std::copy(saved.begin(), saved.end(), values);
+      damping *= settings.damping_increase;
+    }
+    out.steps.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace ttc
+
+#endif  // TTC_SRC_SOLVE_SMOOTHING_STEP_H_
