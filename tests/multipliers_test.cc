@@ -215,6 +215,37 @@ TEST(EstimateMultipliers, ActiveBoundsGetMultipliersOfTheirSign) {
   EXPECT_GT(largest, 1e-3);
 }
 
+// The augmented LDL' solve (the default: it scales with the mesh) and SuiteSparseQR of
+// J_A^T solve the same least squares: the same active set, multipliers and figures, at
+// an optimum with active bounds and at a point that is not stationary.
+TEST(EstimateMultipliers, AugmentedSolveAgreesWithSparseQr) {
+  for (const double u_lower : {-0.5, -10.0}) {
+    Solved s(8, u_lower, true);
+    ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
+    if (u_lower < -1)  // not stationary: every control moved by 0.2
+      for (int p = 0; p < s.layout->num_control_points(); ++p)
+        s.layout->control(p)[0] += 0.2;
+    MultiplierOptions qr_options;
+    qr_options.solver = MultiplierSolver::kSparseQr;
+    const MultiplierEstimate qr =
+        EstimateMultipliersAt(s.problem, *s.map, s.layout.get(), qr_options);
+    const MultiplierEstimate ldlt = s.Estimate();
+    EXPECT_EQ(ldlt.active_rows, qr.active_rows) << u_lower;
+    EXPECT_EQ(ldlt.dropped_wrong_sign, qr.dropped_wrong_sign) << u_lower;
+    EXPECT_NEAR(ldlt.stationarity, qr.stationarity, 1e-9 * (1 + qr.stationarity));
+    double largest = 0, difference = 0;
+    for (size_t b = 0; b < qr.blocks.size(); ++b) {
+      for (size_t k = 0; k < qr.blocks[b].lambda.size(); ++k) {
+        largest = std::max(largest, std::abs(qr.blocks[b].lambda[k]));
+        difference = std::max(
+            difference, std::abs(ldlt.blocks[b].lambda[k] - qr.blocks[b].lambda[k]));
+      }
+    }
+    EXPECT_GT(largest, 1e-3) << u_lower;
+    EXPECT_LT(difference, 1e-8 * largest) << u_lower;
+  }
+}
+
 TEST(IpoptDualStart, IpoptConvergesFromTheEstimatedDualsAndTheirSignsAreIpopts) {
   // The bound-constrained problem (u >= -0.5 active at the start), solved cold; then
   // IPOPT started at that point with the estimated multipliers, with them negated, and

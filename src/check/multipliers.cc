@@ -1,5 +1,6 @@
 #include "src/check/multipliers.h"
 
+#include <Eigen/CholmodSupport>
 #include <Eigen/SPQRSupport>
 #include <Eigen/SparseCore>
 #include <algorithm>
@@ -70,6 +71,46 @@ std::vector<std::vector<RowBounds>> RowBoundsOf(const Transcription& t,
     out.push_back(rows);
   }
   return out;
+}
+
+// min_lambda || g + A lambda ||_2 for the tall sparse A (n x m, `entries`) through the
+// augmented system
+//   [ I   A      ] [ r      ]   [ -g ]
+//   [ A^T -delta I ] [ lambda ] = [  0 ],   r = -(g + A lambda),
+// i.e. (A^T A + delta I) lambda = -A^T g, factorized once by CHOLMOD's simplicial LDL'
+// (the matrix is quasi-definite, so every symmetric ordering has an LDL' factor). Why
+// not QR of A: the free final time's row of A = J_A^T is dense (every defect depends
+// on T), which makes A^T A, and so the QR's R, dense (minutes on a 51/205 mesh); here
+// it is one dense row of the augmented matrix, which the fill-reducing ordering puts
+// last. Two steps of iterative refinement against delta = 0 remove the regularization's
+// bias where A has full column rank.
+Eigen::VectorXd AugmentedLeastSquares(
+    int n, int m, const std::vector<Eigen::Triplet<double, SuiteSparse_long>>& entries,
+    const Eigen::VectorXd& g, double delta) {
+  using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  std::vector<Eigen::Triplet<double, int>> lower;  // lower triangle of K
+  lower.reserve(entries.size() + n + m);
+  for (int i = 0; i < n; ++i) lower.emplace_back(i, i, 1.0);
+  for (int j = 0; j < m; ++j) lower.emplace_back(n + j, n + j, -delta);
+  for (const auto& e : entries)  // A(row, col) sits at K(n + col, row)
+    lower.emplace_back(n + static_cast<int>(e.col()), static_cast<int>(e.row()),
+                       e.value());
+  Matrix k(n + m, n + m);
+  k.setFromTriplets(lower.begin(), lower.end());
+  Eigen::CholmodSimplicialLDLT<Matrix, Eigen::Lower> ldlt;
+  ldlt.compute(k);
+  if (ldlt.info() != Eigen::Success)
+    throw std::runtime_error("multipliers: CHOLMOD LDL' of the augmented system failed");
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m);
+  rhs.head(n) = -g;
+  Eigen::VectorXd x = ldlt.solve(rhs);
+  for (int pass = 0; pass < 2; ++pass) {
+    // The residual against delta = 0: K_0 x = K x + delta [0; lambda].
+    Eigen::VectorXd kx = k.selfadjointView<Eigen::Lower>() * x;
+    kx.tail(m) += delta * x.tail(m);
+    x += ldlt.solve(Eigen::VectorXd(rhs - kx));
+  }
+  return x.tail(m);
 }
 
 }  // namespace
@@ -197,15 +238,22 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
     ++m.passes;
     m.active_rows = static_cast<int>(rows.size());
     if (rows.empty()) break;
-    QrMatrix a(num_columns, static_cast<SuiteSparse_long>(rows.size()));
-    a.setFromTriplets(entries.begin(), entries.end());
-    a.makeCompressed();
-    Eigen::SPQR<QrMatrix> qr;
-    qr.compute(a);
-    if (qr.info() != Eigen::Success)
-      throw std::runtime_error("multipliers: SuiteSparseQR failed");
-    m.rank = static_cast<int>(qr.rank());
-    const Eigen::VectorXd solution = qr.solve(Eigen::VectorXd(-gradient));
+    Eigen::VectorXd solution;
+    if (options.solver == MultiplierSolver::kSparseQr) {
+      QrMatrix a(num_columns, static_cast<SuiteSparse_long>(rows.size()));
+      a.setFromTriplets(entries.begin(), entries.end());
+      a.makeCompressed();
+      Eigen::SPQR<QrMatrix> qr;
+      qr.compute(a);
+      if (qr.info() != Eigen::Success)
+        throw std::runtime_error("multipliers: SuiteSparseQR failed");
+      m.rank = static_cast<int>(qr.rank());
+      solution = qr.solve(Eigen::VectorXd(-gradient));
+    } else {
+      solution = AugmentedLeastSquares(num_columns, static_cast<int>(rows.size()),
+                                       entries, gradient, options.regularization);
+      m.rank = -1;
+    }
     int dropped = 0;
     for (int a = 0; a < static_cast<int>(rows.size()); ++a) {
       const int r = rows[a];
@@ -263,7 +311,12 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
     }
   }
   m.method =
-      "least squares min ||grad f + J_A^T lambda||_2 by SuiteSparseQR on the scaled NLP "
+      std::string("least squares min ||grad f + J_A^T lambda||_2 by ") +
+      (options.solver == MultiplierSolver::kSparseQr
+           ? "SuiteSparseQR of J_A^T"
+           : "CHOLMOD LDL' of the augmented system [I J_A^T; J_A -delta I] with two "
+             "refinement steps") +
+      " on the scaled NLP "
       "(variables / ParameterScales, objective / its state's scale); active: equalities "
       "and inequalities within the active tolerance of a bound; wrong-signed active "
       "inequalities dropped and the least squares solved again";
@@ -438,7 +491,10 @@ nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
           {"active_inequalities", m.active_inequalities},
           {"dropped_wrong_sign", m.dropped_wrong_sign},
           {"active_tolerance", options.active_tolerance},
-          {"rank", m.rank},
+          {"rank", m.rank},  // -1: not computed (the augmented solve)
+          {"regularization", options.solver == MultiplierSolver::kSparseQr
+                                 ? 0.0
+                                 : options.regularization},
           {"rows", m.rows},
           {"columns", m.columns},
           {"passes", m.passes},
@@ -479,11 +535,13 @@ std::string DescribeOptimality(const MultiplierEstimate& m) {
   std::snprintf(buffer, sizeof buffer,
                 "first order: stationarity %.3e (scaled; %.3e unscaled) at %s, "
                 "complementarity %.3e; %d active rows (%d inequalities, %d dropped for "
-                "their sign), rank %d, %d passes",
+                "their sign), %d passes, %.1f s",
                 m.stationarity, m.stationarity_unscaled, m.stationarity_where.c_str(),
                 m.complementarity, m.active_rows, m.active_inequalities,
-                m.dropped_wrong_sign, m.rank, m.passes);
-  return buffer;
+                m.dropped_wrong_sign, m.passes, m.seconds);
+  std::string text = buffer;
+  if (m.rank >= 0) text += ", rank " + std::to_string(m.rank);
+  return text;
 }
 
 }  // namespace ttc

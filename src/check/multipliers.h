@@ -13,8 +13,10 @@
 // Estimate: the active set A (equalities, and inequalities within `active_tolerance` of
 // a bound, scaled units) and the linear least squares
 //   min_lambda || grad_y f + J_A(y)^T lambda ||_2
-// solved by SuiteSparseQR (rank-revealing sparse QR of the tall matrix J_A^T; the
-// normal equations J J^T would square its condition number). Signs: every active
+// solved through the augmented system [I J_A^T; J_A -delta I] by CHOLMOD's LDL' (the
+// normal equations J_A J_A^T would square the condition number and are dense: every
+// defect depends on the free final time), or by SuiteSparseQR of J_A^T (rank-
+// revealing; dense R for the same reason, so only for small meshes). Signs: every active
 // inequality whose multiplier came out with the wrong sign is dropped from A and the
 // least squares solved again, until none is wrong-signed (A only shrinks, so this ends).
 //
@@ -57,6 +59,12 @@
 
 namespace ttc {
 
+enum class MultiplierSolver {
+  kAugmentedLdlt,  // CHOLMOD LDL' of [I A; A^T -delta I], A = J_A^T: scales with the mesh
+  kSparseQr,       // SuiteSparseQR of A, rank-revealing: the free time's dense row of A
+                   // makes R dense, minutes from ~50/200 segments on
+};
+
 struct MultiplierOptions {
   // An inequality row within this of a bound (scaled units; negative slack, i.e. a
   // violation, included) is active: the homotopy accepts 1e-6 violations in own units.
@@ -65,6 +73,9 @@ struct MultiplierOptions {
   // than dropped with its row.
   double sign_tolerance = 1e-12;
   int max_passes = 100;
+  MultiplierSolver solver = MultiplierSolver::kAugmentedLdlt;
+  // delta of the augmented system (scaled units), before the refinement steps.
+  double regularization = 1e-10;
 };
 
 // The multipliers of one residual block's rows.
@@ -90,7 +101,7 @@ struct MultiplierEstimate {
   int active_inequalities = 0;  // of those, inequalities
   int dropped_wrong_sign = 0;   // active inequalities dropped for their sign
   int passes = 0;               // least-squares solves
-  int rank = 0;                 // SuiteSparseQR's numerical rank of J_A^T
+  int rank = 0;  // SuiteSparseQR's numerical rank of J_A^T; -1 with the augmented solve
   double seconds = 0;
   std::string method;
   // Per free column of the Jacobian (layout order): where its value lives, its scale

@@ -1,7 +1,7 @@
 // The homotopy's tangent predictor (issue 15 item 2, docs/objective-step.md): at a
 // feasible point, a step along the objective gradient projected on the tangent space
 // of the active constraints, d = -(grad f + J_A^T lambda), from the least-squares
-// multipliers of src/check/multipliers.h (the same SuiteSparseQR solve; its residual is
+// multipliers of src/check/multipliers.h (the same least-squares solve; its residual is
 // that projection, so J_A d = 0 to first order). In the scaled variables y = x / s_x
 // and f = V(T) / s_V the linearized objective falls by alpha |d|^2 along alpha d;
 // alpha is chosen so that it falls by the homotopy's bound step. The Levenberg-Marquardt
