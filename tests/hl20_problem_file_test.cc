@@ -167,6 +167,20 @@ std::vector<BadFile> BadFiles() {
                       {"merge", true}};
        }),
        "mesh.merge", "unknown key"},
+      {"mesh smoothing steps negative", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 1e-4},
+                      {"max_passes", 4},
+                      {"max_segments", 500},
+                      {"smooth_steps", -1}};
+       }),
+       "mesh.smooth_steps", "must be from 0 to 1000"},
+      {"mesh smoothing steps not a count", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 1e-4},
+                      {"max_passes", 4},
+                      {"max_segments", 500},
+                      {"smooth_steps", 2.5}};
+       }),
+       "mesh.smooth_steps", "must be an integer"},
       {"mesh tolerance as a string", Mutated([](json& j) {
          j["mesh"] = {{"tolerance", "1e-4"}, {"max_passes", 4}, {"max_segments", 500}};
        }),
@@ -278,6 +292,9 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   EXPECT_DOUBLE_EQ(s.mesh.tolerance, 1e-4);
   EXPECT_EQ(s.mesh.max_passes, 12);
   EXPECT_EQ(s.mesh.max_segments, 2000);
+  // ... and smooths the mesh that meets it by 12 null-space steps.
+  EXPECT_EQ(s.mesh_smooth_steps, 12);
+  EXPECT_FALSE(s.mesh.smooth_every_pass);
   // The paper's size table counts its own three path constraints, not beta's.
   EXPECT_EQ(spec.path_constraints.size(), 4u);
   EXPECT_EQ(spec.paper_path_constraints, 3);

@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <iostream>
+#include <limits>
 
 #include "src/check/jacobian_structure.h"
 #include "src/check/multipliers.h"
@@ -312,6 +313,41 @@ TEST(Homotopy, FirstStageStoppedCloseToFeasibilityIsPolished) {
   }
   EXPECT_GT(polished, 0) << "no budget stopped the first stage just short of feasibility";
   EXPECT_GT(far, 0) << "no budget stopped the first stage far from feasibility";
+}
+
+// A re-solve from the homotopy's own point with the bound it did not reach carried
+// (what the mesh refinement's smoothing pass does) takes no bound step: the bracket is
+// already closed, so it is converged at the same V, and the null-space smoothing that
+// follows holds that bound.
+TEST(Homotopy, KnownUnreachedBoundClosesTheBracketWithoutBoundSteps) {
+  const DoubleIntegrator problem;
+  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  FillChatteringGuess(3.0, layout.get());
+  ApplyBoundaryConditions(problem.spec(), layout.get());
+  HomotopySettings settings;
+  const HomotopyResult first = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  ASSERT_TRUE(first.converged) << first.message;
+  ASSERT_TRUE(std::isfinite(first.lower_bracket));
+  ASSERT_GE(first.steps.size(), 2u);  // the first stage and a bound step
+
+  settings.known_unreached_bound = first.lower_bracket;
+  settings.null_space_smoothing.max_steps = 2;
+  settings.null_space_smoothing.quantities = {"u"};
+  const HomotopyResult again = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  EXPECT_TRUE(again.converged) << again.message;
+  EXPECT_TRUE(again.feasible);
+  EXPECT_EQ(again.lower_bracket, first.lower_bracket);
+  for (const HomotopyStep& s : again.steps) EXPECT_NE(s.stage, "bound");
+  EXPECT_EQ(again.null_space_smoothing.steps.size(), 2u);
+  EXPECT_LE(again.objective, first.objective + settings.violation_tolerance);
+
+  // Without it the same start brackets again, by bound steps.
+  settings.known_unreached_bound = -std::numeric_limits<double>::infinity();
+  const HomotopyResult fresh = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  int bound_steps = 0;
+  for (const HomotopyStep& s : fresh.steps) bound_steps += s.stage == "bound";
+  EXPECT_GT(bound_steps, 0);
 }
 
 TEST(Homotopy, AugmentedLagrangianReachesTheOptimumTheBisectionStopsShortOf) {

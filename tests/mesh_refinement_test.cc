@@ -121,6 +121,44 @@ TEST(MeshRefinement, ReachesTheToleranceWithFewerSegmentsThanEqualOnes) {
   }
 }
 
+// Null-space smoothing with the default smooth_every_pass = false: it runs only in one
+// extra solve of the mesh that met the tolerance, recorded as its own pass, and the
+// result is that pass's, estimated again. (The chirp's states are fixed by its dynamics,
+// so the steps can only be rejected: this checks where the stage runs, not what it
+// does; tests/homotopy_test.cc checks that.)
+TEST(MeshRefinement, SmoothsOnlyTheMeshThatMeetsTheTolerance) {
+  const Chirp chirp;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-4;
+  mesh.max_passes = 12;
+  const RefinedSolution plain = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
+                                             nullptr, FeasibilityOnly(), nullptr, mesh);
+  ASSERT_TRUE(plain.mesh_converged) << plain.message;
+  HomotopySettings settings = FeasibilityOnly();
+  settings.null_space_smoothing.max_steps = 2;
+  const RefinedSolution smoothed = SolveRefined(
+      Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr, settings, nullptr, mesh);
+  ASSERT_TRUE(smoothed.mesh_converged) << smoothed.message;
+  ASSERT_EQ(smoothed.history.size(), plain.history.size() + 1);
+  for (size_t k = 0; k + 1 < smoothed.history.size(); ++k) {
+    EXPECT_FALSE(smoothed.history[k].smoothed) << k;
+    EXPECT_EQ(smoothed.history[k].scheme.segments, plain.history[k].scheme.segments);
+  }
+  const MeshPass& last = smoothed.history.back();
+  EXPECT_TRUE(last.smoothed);
+  EXPECT_EQ(last.scheme.segments, plain.history.back().scheme.segments);
+  EXPECT_EQ(smoothed.solution.result.null_space_smoothing.steps.size(), 2u);
+  EXPECT_LE(smoothed.local_error.max_scaled, mesh.tolerance);
+
+  // smooth_every_pass: every pass runs it, and no extra pass is needed.
+  mesh.smooth_every_pass = true;
+  const RefinedSolution every = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
+                                             nullptr, settings, nullptr, mesh);
+  ASSERT_TRUE(every.mesh_converged) << every.message;
+  EXPECT_EQ(every.history.size(), plain.history.size());
+  for (const MeshPass& p : every.history) EXPECT_TRUE(p.smoothed);
+}
+
 // The chirp's fast block has lambda = +-i omega(t): SplitToStiffness bisects the fast
 // segments until omega h <= the limit, with omega the largest at the original
 // segment's nodes (its end), and splits the slow group only where nesting needs it.

@@ -407,6 +407,15 @@ TEST(Solve, MeshRefinementRecordsItsPassesAndSaysWhenItStoppedShort) {
             file["scheme"]["groups"][1]["segments"]);
   EXPECT_EQ(again["nodes"]["rotational"]["t"].size(),
             file["nodes"]["rotational"]["t"].size());
+  // Naming the file's own scheme keeps its unequal segments too (it used to be read as
+  // "the equal-segment scheme of that name" and refused).
+  EXPECT_EQ(RunTtc("solve " + problem +
+                   " --scheme two-timescale --fixed-mesh --max-steps 1 --quiet "
+                   "--warm-start " +
+                   dir + "/out/solution.json --out " + dir + "/named"),
+            3);
+  EXPECT_EQ(ReadJson(dir + "/named/solution.json")["nodes"]["rotational"]["t"].size(),
+            file["nodes"]["rotational"]["t"].size());
 }
 
 TEST(Solve, ContradictoryMeshOptionsExitWithTwo) {

@@ -347,6 +347,7 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
       throw ProblemFileError(m.Path("tolerance"), "must be positive");
     setup.mesh.max_passes = m.Integer("max_passes", 1, 100);
     setup.mesh.max_segments = m.Integer("max_segments", 1, kMaxSegments);
+    if (m.Has("smooth_steps")) setup.mesh_smooth_steps = m.Integer("smooth_steps", 0, 1000);
     if (setup.mesh.max_segments < setup.scheme.segments.back()) {
       throw ProblemFileError(m.Path("max_segments"),
                              "is below the scheme's own " +

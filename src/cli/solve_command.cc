@@ -47,7 +47,9 @@ struct SolveOptions {
   bool fixed_mesh = false;         // solve exactly the mesh given
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
   double smooth = -1;    // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
-  int smooth_steps = 0;  // null-space smoothing steps (HomotopySettings), 0: none
+  // Null-space smoothing steps (HomotopySettings), 0: none; -1: the problem file's
+  // mesh.smooth_steps when the mesh is refined, else none.
+  int smooth_steps = -1;
   std::vector<std::string> smooth_only;  // its quantities; empty: every state and control
   double smooth_damping = 0;             // its first damping mu, 0: the library's
   int smooth_polish_iterations = 0;      // each polish's limit, 0: the library's
@@ -59,8 +61,10 @@ constexpr double kDefaultSmoothingWeight = 0;
 // The scheme to solve: the problem file's (or the warm start's), with the command
 // line's overrides.
 Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
-  // A refined mesh (a warm start's) is kept as it is unless the command line names one.
-  if (from_file.refined() && o.segments == 0 && o.ratio == 0 && o.scheme.empty())
+  // A refined mesh (a warm start's) is kept as it is unless the command line names
+  // another (naming its own scheme keeps it).
+  if (from_file.refined() && o.segments == 0 && o.ratio == 0 &&
+      (o.scheme.empty() || o.scheme == from_file.name))
     return from_file;
   const int segments = o.segments > 0 ? o.segments : from_file.segments.front();
   const std::string name = o.scheme.empty() ? from_file.name : o.scheme;
@@ -119,10 +123,13 @@ int Run(const SolveOptions& o) {
       throw std::invalid_argument("--mesh-max-lambda-h needs mesh refinement");
     setup.mesh.max_lambda_h = o.mesh_max_lambda_h;
   }
+  const int smooth_steps =
+      o.smooth_steps >= 0 ? o.smooth_steps
+                          : (setup.refine_mesh ? setup.mesh_smooth_steps : 0);
   if (o.smooth_steps > 0 && o.solver == "ipopt")
     throw std::invalid_argument(
         "--smooth-steps is a stage of the ceres homotopy, not of ipopt");
-  if (!o.smooth_only.empty() && o.smooth_steps == 0)
+  if (!o.smooth_only.empty() && smooth_steps == 0)
     throw std::invalid_argument("--smooth-only needs --smooth-steps");
   for (const std::string& name : o.smooth_only) {
     bool known = false;
@@ -163,7 +170,7 @@ int Run(const SolveOptions& o) {
   const double smoothing_weight =
       o.solver == "ipopt" ? 0 : (o.smooth >= 0 ? o.smooth : kDefaultSmoothingWeight);
   settings.smoothing_weight = smoothing_weight;
-  settings.null_space_smoothing.max_steps = o.solver == "ipopt" ? 0 : o.smooth_steps;
+  settings.null_space_smoothing.max_steps = o.solver == "ipopt" ? 0 : smooth_steps;
   settings.null_space_smoothing.quantities = o.smooth_only;
   if (o.smooth_damping > 0)
     settings.null_space_smoothing.initial_damping = o.smooth_damping;
@@ -222,10 +229,10 @@ int Run(const SolveOptions& o) {
       }
       std::fprintf(stderr,
                    "mesh pass: segments %s, largest local error %.3g (per group %s), "
-                   "V(tf) %.4f, %s, %d iterations, %.1f s\n",
+                   "V(tf) %.4f, %s, %d iterations, %.1f s%s\n",
                    internal::SegmentsText(p.scheme).c_str(), p.max_error, groups.c_str(),
                    p.objective, p.feasible ? "feasible" : "NOT feasible", p.iterations,
-                   p.seconds);
+                   p.seconds, p.smoothed ? ", null-space smoothing" : "");
     };
     solved = hl20::SolveHl20(setup, settings, progress, from, &mesh, pass_done);
   }
@@ -434,7 +441,10 @@ void RegisterSolveCommand(CLI::App& app) {
                   "steps of the null-space smoothing stage after the homotopy "
                   "(docs/smoothing.md): each minimizes the second differences subject "
                   "to the linearized active constraints with V(tf) held, then polishes "
-                  "to feasibility; kept only if feasible and smoother; 0 (default): off")
+                  "to feasibility; kept only if feasible and smoother. With mesh "
+                  "refinement it runs on the mesh that meets the tolerance (which is "
+                  "then estimated again). 0: off; default: the problem file's "
+                  "mesh.smooth_steps when refining, else off")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--smooth-only", options->smooth_only,
                   "with --smooth-steps: the states and controls whose second differences "

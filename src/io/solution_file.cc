@@ -38,6 +38,7 @@ nlohmann::json MeshSectionJson(const MeshOutcome& mesh) {
                       {"objective", p.objective},
                       {"feasible", p.feasible},
                       {"solver_iterations", p.iterations},
+                      {"null_space_smoothing", p.smoothed},
                       {"wall_time_s", p.seconds}});
   }
   return {{"tolerance", mesh.tolerance},

@@ -43,6 +43,10 @@ struct HomotopySettings {
   double first_step = 0.1;   // decrease of the bound below the last feasible value
   double step_growth = 1.5;  // factor on that decrease after each success
   int max_steps = 40;
+  // A bound on the objective that an earlier homotopy on the same mesh did not reach,
+  // the start being that homotopy's point: the bisection starts with it as its lower
+  // end (-inf: none). The mesh refinement's smoothing pass re-solves a mesh this way.
+  double known_unreached_bound = -std::numeric_limits<double>::infinity();
   ObjectiveStepKind objective_step = ObjectiveStepKind::kBoundBisection;
   ObjectiveStepSettings augmented_lagrangian;  // for kAugmentedLagrangian
   TangentStepSettings tangent;                 // for kTangentPredictor
@@ -308,6 +312,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   }
   best.assign(values, values + n);
   double hi = first.objective, lo = -std::numeric_limits<double>::infinity();
+  if (settings.known_unreached_bound < hi) lo = settings.known_unreached_bound;
   double step = settings.first_step;
   const bool augmented_lagrangian =
       settings.objective_step == ObjectiveStepKind::kAugmentedLagrangian;

@@ -10,7 +10,9 @@
 
 #include <chrono>
 #include <cstdio>
+#include <algorithm>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -35,6 +37,14 @@ struct MeshRefinementSettings {
   // its length is at most this (the coarser groups follow only where nesting needs
   // it). 0: off, the error estimate alone decides.
   double max_lambda_h = 0;
+  // The homotopy's null-space smoothing (HomotopySettings::null_space_smoothing) runs
+  // on every pass when true. When false it runs only once a mesh is within the
+  // tolerance: that mesh is solved once more from its own solution with the smoothing on
+  // and its bracket kept (HomotopySettings::known_unreached_bound), and estimated again;
+  // if the smoothed point is no longer within the tolerance, refinement goes on with the
+  // smoothing on every later pass. Measured: every pass costs ~2.3x the iterations
+  // (docs/smoothing.md, "Inside the refinement").
+  bool smooth_every_pass = false;
 };
 
 // One solve of the refinement and what its estimate said.
@@ -46,6 +56,7 @@ struct MeshPass {
   bool feasible = false;
   int iterations = 0;
   double seconds = 0;  // the solve and the estimate
+  bool smoothed = false;  // null-space smoothing ran in this pass's solve
 };
 
 // How a refinement went: what the solution file's `mesh` and `accuracy` sections hold.
@@ -147,9 +158,12 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
   out.tolerance = mesh.tolerance;
   StagedProblem<Problem> current = p;
   int iterations = 0;
+  HomotopySettings pass_settings = settings;
+  const bool smooth_last = !mesh.smooth_every_pass && settings.null_space_smoothing.max_steps > 0;
+  if (smooth_last) pass_settings.null_space_smoothing.max_steps = 0;
   for (int pass = 0;; ++pass) {
     const auto began = Clock::now();
-    out.solution = SolveStaged(current, std::move(start), settings, progress);
+    out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
     iterations += out.solution.result.solver_iterations;
     out.local_error = EstimateLocalError(p.problem, *out.solution.map,
                                          *out.solution.layout, mesh.estimate);
@@ -157,6 +171,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     out.history.push_back(
         internal::DescribePass(SchemeOfLayout(p.scheme.name, *out.solution.layout),
                                out.local_error, out.solution.result, seconds));
+    out.history.back().smoothed = pass_settings.null_space_smoothing.max_steps > 0;
     if (pass_done) pass_done(out.history.back());
 
     char head[160];
@@ -172,7 +187,19 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       out.message += ", stopped: this mesh's solve found no feasible point";
       break;
     }
-    if (out.local_error.max_scaled <= mesh.tolerance) {
+    const bool within = out.local_error.max_scaled <= mesh.tolerance;
+    if (within && smooth_last && pass_settings.null_space_smoothing.max_steps == 0 &&
+        pass + 1 < mesh.max_passes) {
+      // Smooth this mesh's solution: the same mesh again from it, its bracket kept.
+      pass_settings.null_space_smoothing = settings.null_space_smoothing;
+      pass_settings.known_unreached_bound = out.solution.result.lower_bracket;
+      start = MakeLayout(p.problem.spec(), current.scheme);
+      const double* from = out.solution.layout->state(0, 0);
+      std::copy(from, from + out.solution.layout->num_parameters(), start->state(0, 0));
+      continue;
+    }
+    pass_settings.known_unreached_bound = -std::numeric_limits<double>::infinity();
+    if (within) {
       out.mesh_converged = true;
       out.message += ", within the tolerance";
       break;
