@@ -6,6 +6,12 @@
 #
 #   bench/mesh_tolerance_bench.sh [--ttc BUILD/ttc] [--tolerances "1e-3 1e-4"]
 #       [--schemes "two-timescale standard"] [--start "6 4"] [--time-limit S] [--out DIR]
+#       [--chain] [--extra "ARGS"]
+#
+# --chain: continuation in the tolerance. Each row after a scheme's first starts from the
+# previous row's solution (`--warm-start`, its refined mesh) instead of the start mesh,
+# so a tight tolerance does not repeat the passes of the looser one.
+# --extra: more `ttc solve` arguments for every refined row (e.g. "--smooth-steps 0").
 #
 # Prints a Markdown table: scheme, tolerance, segments per group, V(tf), largest local
 # error, converged, feasible, `ttc verify` exit code, iterations, wall time.
@@ -17,6 +23,8 @@ schemes="two-timescale standard"
 start="6 4"
 time_limit=""
 out=""
+chain=0
+extra=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --ttc) ttc="$2"; shift 2 ;;
@@ -25,6 +33,8 @@ while [ $# -gt 0 ]; do
     --start) start="$2"; shift 2 ;;
     --time-limit) time_limit="$2"; shift 2 ;;
     --out) out="$2"; shift 2 ;;
+    --chain) chain=1; shift ;;
+    --extra) extra="$2"; shift 2 ;;
     *) echo "unknown option $1" >&2; exit 2 ;;
   esac
 done
@@ -71,14 +81,20 @@ echo "ttc: $ttc ($(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo '?'
 echo "| scheme | tolerance | segments | V(tf) m/s | largest local error | mesh converged | feasible | verify exit | iterations | wall s | |"
 echo "| --- | --- | --- | ---: | ---: | --- | --- | --- | ---: | ---: | --- |"
 row fixed-12-48 two-timescale "fixed" --segments 12 --ratio 4 --fixed-mesh
+read -r -a extra_args <<<"$extra"
 for scheme in $schemes; do
+  previous=""
   for tol in $tolerances; do
-    if [ "$scheme" = standard ]; then
+    if [ "$chain" = 1 ] && [ -n "$previous" ] && [ -f "$out/$previous/solution.json" ]; then
+      mesh_args=(--warm-start "$out/$previous/solution.json")
+    elif [ "$scheme" = standard ]; then
       mesh_args=(--segments "$((segments * ratio))")
     else
       mesh_args=(--segments "$segments" --ratio "$ratio")
     fi
-    row "$scheme-$tol" "$scheme" "$tol" "${mesh_args[@]}" --mesh-tolerance "$tol"
+    row "$scheme-$tol" "$scheme" "$tol" "${mesh_args[@]}" --mesh-tolerance "$tol" \
+      "${extra_args[@]}"
+    previous="$scheme-$tol"
   done
 done
 echo "solutions and logs: $out"

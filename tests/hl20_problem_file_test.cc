@@ -294,7 +294,7 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   EXPECT_EQ(s.mesh.max_segments, 2000);
   // ... and smooths the mesh that meets it by 12 null-space steps.
   EXPECT_EQ(s.mesh_smooth_steps, 12);
-  EXPECT_FALSE(s.mesh.smooth_every_pass);
+  EXPECT_EQ(s.mesh.smoothing, MeshSmoothing::kLastMesh);
   // The paper's size table counts its own three path constraints, not beta's.
   EXPECT_EQ(spec.path_constraints.size(), 4u);
   EXPECT_EQ(spec.paper_path_constraints, 3);

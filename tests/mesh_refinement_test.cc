@@ -121,7 +121,7 @@ TEST(MeshRefinement, ReachesTheToleranceWithFewerSegmentsThanEqualOnes) {
   }
 }
 
-// Null-space smoothing with the default smooth_every_pass = false: it runs only in one
+// Null-space smoothing with the default MeshSmoothing::kLastMesh: it runs only in one
 // extra solve of the mesh that met the tolerance, recorded as its own pass, and the
 // result is that pass's, estimated again. (The chirp's states are fixed by its dynamics,
 // so the steps can only be rejected: this checks where the stage runs, not what it
@@ -150,13 +150,20 @@ TEST(MeshRefinement, SmoothsOnlyTheMeshThatMeetsTheTolerance) {
   EXPECT_EQ(smoothed.solution.result.null_space_smoothing.steps.size(), 2u);
   EXPECT_LE(smoothed.local_error.max_scaled, mesh.tolerance);
 
-  // smooth_every_pass: every pass runs it, and no extra pass is needed.
-  mesh.smooth_every_pass = true;
+  // kEveryPass: every pass runs it, and no extra pass is needed; kFirstMesh: the first.
+  mesh.smoothing = MeshSmoothing::kEveryPass;
   const RefinedSolution every = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
                                              nullptr, settings, nullptr, mesh);
   ASSERT_TRUE(every.mesh_converged) << every.message;
   EXPECT_EQ(every.history.size(), plain.history.size());
   for (const MeshPass& p : every.history) EXPECT_TRUE(p.smoothed);
+  mesh.smoothing = MeshSmoothing::kFirstMesh;
+  const RefinedSolution first = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
+                                             nullptr, settings, nullptr, mesh);
+  ASSERT_TRUE(first.mesh_converged) << first.message;
+  ASSERT_EQ(first.history.size(), plain.history.size());
+  for (size_t k = 0; k < first.history.size(); ++k)
+    EXPECT_EQ(first.history[k].smoothed, k == 0) << k;
 }
 
 // The chirp's fast block has lambda = +-i omega(t): SplitToStiffness bisects the fast

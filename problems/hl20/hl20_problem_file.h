@@ -35,8 +35,9 @@ struct Hl20Setup {
   // Absent: the scheme's mesh is solved as it is.
   bool refine_mesh = false;
   MeshRefinementSettings mesh;
-  // `mesh.smooth_steps` (optional, default 0): null-space smoothing steps on the mesh
-  // that meets the tolerance (MeshRefinementSettings::smooth_every_pass false).
+  // `mesh.smooth_steps` (optional, default 0): null-space smoothing steps, on the passes
+  // `mesh.smoothing` names (optional: "last" (default), "first" or "every";
+  // MeshRefinementSettings::smoothing).
   int mesh_smooth_steps = 0;
 };
 

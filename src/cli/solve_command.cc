@@ -44,6 +44,7 @@ struct SolveOptions {
   double time_limit = 0;           // s, 0: none
   double mesh_tolerance = 0;       // > 0: refine to it (overrides the file)
   double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
+  std::string mesh_smoothing;      // "", or last / first / every (MeshSmoothing)
   bool fixed_mesh = false;         // solve exactly the mesh given
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
   double smooth = -1;    // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
@@ -117,6 +118,13 @@ int Run(const SolveOptions& o) {
   if (o.mesh_tolerance > 0) {
     setup.refine_mesh = true;
     setup.mesh.tolerance = o.mesh_tolerance;
+  }
+  if (!o.mesh_smoothing.empty()) {
+    if (!setup.refine_mesh)
+      throw std::invalid_argument("--mesh-smoothing needs mesh refinement");
+    setup.mesh.smoothing = o.mesh_smoothing == "first"   ? MeshSmoothing::kFirstMesh
+                           : o.mesh_smoothing == "every" ? MeshSmoothing::kEveryPass
+                                                         : MeshSmoothing::kLastMesh;
   }
   if (o.mesh_max_lambda_h > 0) {
     if (!setup.refine_mesh)
@@ -427,6 +435,11 @@ void RegisterSolveCommand(CLI::App& app) {
                   "error is at most this fraction of each state's scale (overrides the "
                   "problem file's mesh.tolerance)")
       ->check(CLI::PositiveNumber);
+  cmd->add_option("--mesh-smoothing", options->mesh_smoothing,
+                  "with refinement and smoothing steps: the passes that smooth: last (the "
+                  "mesh that meets the tolerance, solved once more), first (the start "
+                  "mesh) or every (overrides the problem file's mesh.smoothing)")
+      ->check(CLI::IsMember({"last", "first", "every"}));
   cmd->add_option("--mesh-max-lambda-h", options->mesh_max_lambda_h,
                   "with refinement: also split every segment until its group's largest "
                   "Jacobian eigenvalue modulus times its length is at most this "

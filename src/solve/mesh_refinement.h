@@ -25,6 +25,18 @@
 
 namespace ttc {
 
+// Which passes of a refinement run the homotopy's null-space smoothing
+// (HomotopySettings::null_space_smoothing, when its max_steps > 0).
+enum class MeshSmoothing {
+  // Only once a mesh is within the tolerance: that mesh is solved once more from its own
+  // solution with the smoothing on and its bracket kept
+  // (HomotopySettings::known_unreached_bound), and estimated again; if the smoothed
+  // point is no longer within the tolerance, refinement goes on smoothing every pass.
+  kLastMesh,
+  kFirstMesh,  // only the first pass (the start mesh), where the chatter is largest
+  kEveryPass,  // measured: ~2.3x the iterations (docs/smoothing.md)
+};
+
 struct MeshRefinementSettings {
   double tolerance =
       1e-4;            // local error / the state's scale, every segment of every group
@@ -37,14 +49,7 @@ struct MeshRefinementSettings {
   // its length is at most this (the coarser groups follow only where nesting needs
   // it). 0: off, the error estimate alone decides.
   double max_lambda_h = 0;
-  // The homotopy's null-space smoothing (HomotopySettings::null_space_smoothing) runs
-  // on every pass when true. When false it runs only once a mesh is within the
-  // tolerance: that mesh is solved once more from its own solution with the smoothing on
-  // and its bracket kept (HomotopySettings::known_unreached_bound), and estimated again;
-  // if the smoothed point is no longer within the tolerance, refinement goes on with the
-  // smoothing on every later pass. Measured: every pass costs ~2.3x the iterations
-  // (docs/smoothing.md, "Inside the refinement").
-  bool smooth_every_pass = false;
+  MeshSmoothing smoothing = MeshSmoothing::kLastMesh;
 };
 
 // One solve of the refinement and what its estimate said.
@@ -159,10 +164,13 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
   StagedProblem<Problem> current = p;
   int iterations = 0;
   HomotopySettings pass_settings = settings;
-  const bool smooth_last = !mesh.smooth_every_pass && settings.null_space_smoothing.max_steps > 0;
+  const bool smooth_last = mesh.smoothing == MeshSmoothing::kLastMesh &&
+                           settings.null_space_smoothing.max_steps > 0;
   if (smooth_last) pass_settings.null_space_smoothing.max_steps = 0;
   for (int pass = 0;; ++pass) {
     const auto began = Clock::now();
+    if (mesh.smoothing == MeshSmoothing::kFirstMesh && pass > 0)
+      pass_settings.null_space_smoothing.max_steps = 0;
     out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
     iterations += out.solution.result.solver_iterations;
     out.local_error = EstimateLocalError(p.problem, *out.solution.map,
