@@ -181,6 +181,13 @@ std::vector<BadFile> BadFiles() {
                       {"smooth_steps", 2.5}};
        }),
        "mesh.smooth_steps", "must be an integer"},
+      {"mesh smoothing pass unknown", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 1e-4},
+                      {"max_passes", 4},
+                      {"max_segments", 500},
+                      {"smoothing", "middle"}};
+       }),
+       "mesh.smoothing", "must be \"first\", \"last\", \"every\""},
       {"mesh tolerance as a string", Mutated([](json& j) {
          j["mesh"] = {{"tolerance", "1e-4"}, {"max_passes", 4}, {"max_segments", 500}};
        }),
@@ -292,9 +299,9 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   EXPECT_DOUBLE_EQ(s.mesh.tolerance, 1e-4);
   EXPECT_EQ(s.mesh.max_passes, 12);
   EXPECT_EQ(s.mesh.max_segments, 2000);
-  // ... and smooths the mesh that meets it by 12 null-space steps.
-  EXPECT_EQ(s.mesh_smooth_steps, 12);
-  EXPECT_EQ(s.mesh.smoothing, MeshSmoothing::kLastMesh);
+  // ... after smoothing the start mesh by 24 null-space steps.
+  EXPECT_EQ(s.mesh_smooth_steps, 24);
+  EXPECT_EQ(s.mesh.smoothing, MeshSmoothing::kFirstMesh);
   // The paper's size table counts its own three path constraints, not beta's.
   EXPECT_EQ(spec.path_constraints.size(), 4u);
   EXPECT_EQ(spec.paper_path_constraints, 3);

@@ -121,12 +121,12 @@ TEST(MeshRefinement, ReachesTheToleranceWithFewerSegmentsThanEqualOnes) {
   }
 }
 
-// Null-space smoothing with the default MeshSmoothing::kLastMesh: it runs only in one
+// Null-space smoothing with MeshSmoothing::kLastMesh: it runs only in one
 // extra solve of the mesh that met the tolerance, recorded as its own pass, and the
 // result is that pass's, estimated again. (The chirp's states are fixed by its dynamics,
 // so the steps can only be rejected: this checks where the stage runs, not what it
 // does; tests/homotopy_test.cc checks that.)
-TEST(MeshRefinement, SmoothsOnlyTheMeshThatMeetsTheTolerance) {
+TEST(MeshRefinement, SmoothsTheFirstTheLastOrEveryMesh) {
   const Chirp chirp;
   MeshRefinementSettings mesh;
   mesh.tolerance = 1e-4;
@@ -136,6 +136,7 @@ TEST(MeshRefinement, SmoothsOnlyTheMeshThatMeetsTheTolerance) {
   ASSERT_TRUE(plain.mesh_converged) << plain.message;
   HomotopySettings settings = FeasibilityOnly();
   settings.null_space_smoothing.max_steps = 2;
+  mesh.smoothing = MeshSmoothing::kLastMesh;
   const RefinedSolution smoothed = SolveRefined(
       Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr, settings, nullptr, mesh);
   ASSERT_TRUE(smoothed.mesh_converged) << smoothed.message;

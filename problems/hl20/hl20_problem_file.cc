@@ -349,10 +349,10 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
     setup.mesh.max_segments = m.Integer("max_segments", 1, kMaxSegments);
     if (m.Has("smooth_steps")) setup.mesh_smooth_steps = m.Integer("smooth_steps", 0, 1000);
     if (m.Has("smoothing")) {
-      const std::string when = m.Choice("smoothing", {"last", "first", "every"});
-      setup.mesh.smoothing = when == "first"   ? MeshSmoothing::kFirstMesh
+      const std::string when = m.Choice("smoothing", {"first", "last", "every"});
+      setup.mesh.smoothing = when == "last"    ? MeshSmoothing::kLastMesh
                              : when == "every" ? MeshSmoothing::kEveryPass
-                                               : MeshSmoothing::kLastMesh;
+                                               : MeshSmoothing::kFirstMesh;
     }
     if (setup.mesh.max_segments < setup.scheme.segments.back()) {
       throw ProblemFileError(m.Path("max_segments"),

@@ -36,7 +36,7 @@ struct Hl20Setup {
   bool refine_mesh = false;
   MeshRefinementSettings mesh;
   // `mesh.smooth_steps` (optional, default 0): null-space smoothing steps, on the passes
-  // `mesh.smoothing` names (optional: "last" (default), "first" or "every";
+  // `mesh.smoothing` names (optional: "first" (default), "last" or "every";
   // MeshRefinementSettings::smoothing).
   int mesh_smooth_steps = 0;
 };

@@ -122,9 +122,9 @@ int Run(const SolveOptions& o) {
   if (!o.mesh_smoothing.empty()) {
     if (!setup.refine_mesh)
       throw std::invalid_argument("--mesh-smoothing needs mesh refinement");
-    setup.mesh.smoothing = o.mesh_smoothing == "first"   ? MeshSmoothing::kFirstMesh
+    setup.mesh.smoothing = o.mesh_smoothing == "last"    ? MeshSmoothing::kLastMesh
                            : o.mesh_smoothing == "every" ? MeshSmoothing::kEveryPass
-                                                         : MeshSmoothing::kLastMesh;
+                                                         : MeshSmoothing::kFirstMesh;
   }
   if (o.mesh_max_lambda_h > 0) {
     if (!setup.refine_mesh)
@@ -436,10 +436,10 @@ void RegisterSolveCommand(CLI::App& app) {
                   "problem file's mesh.tolerance)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--mesh-smoothing", options->mesh_smoothing,
-                  "with refinement and smoothing steps: the passes that smooth: last (the "
-                  "mesh that meets the tolerance, solved once more), first (the start "
-                  "mesh) or every (overrides the problem file's mesh.smoothing)")
-      ->check(CLI::IsMember({"last", "first", "every"}));
+                  "with refinement and smoothing steps: the passes that smooth: first (the "
+                  "start mesh), last (the mesh that meets the tolerance, solved once more) "
+                  "or every (overrides the problem file's mesh.smoothing, default first)")
+      ->check(CLI::IsMember({"first", "last", "every"}));
   cmd->add_option("--mesh-max-lambda-h", options->mesh_max_lambda_h,
                   "with refinement: also split every segment until its group's largest "
                   "Jacobian eigenvalue modulus times its length is at most this "
@@ -455,9 +455,8 @@ void RegisterSolveCommand(CLI::App& app) {
                   "(docs/smoothing.md): each minimizes the second differences subject "
                   "to the linearized active constraints with V(tf) held, then polishes "
                   "to feasibility; kept only if feasible and smoother. With mesh "
-                  "refinement it runs on the mesh that meets the tolerance (which is "
-                  "then estimated again). 0: off; default: the problem file's "
-                  "mesh.smooth_steps when refining, else off")
+                  "refinement it runs on the passes --mesh-smoothing names. 0: off; "
+                  "default: the problem file's mesh.smooth_steps when refining, else off")
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--smooth-only", options->smooth_only,
                   "with --smooth-steps: the states and controls whose second differences "

@@ -27,14 +27,19 @@ namespace ttc {
 
 // Which passes of a refinement run the homotopy's null-space smoothing
 // (HomotopySettings::null_space_smoothing, when its max_steps > 0).
+// Measured on the HL-20 main command (docs/smoothing.md, "Which passes smooth"): the
+// first mesh's chatter is what the refinement otherwise carries to the end; smoothed
+// there (24 steps), the refinement ends on a smaller, smoother mesh in less CPU. On the
+// last mesh the steps were all rejected (the |x| kinks of the aero model make them
+// nonlinear), and every pass costs ~2-3x.
 enum class MeshSmoothing {
+  kFirstMesh,  // only the first pass (the start mesh), where the chatter is largest
   // Only once a mesh is within the tolerance: that mesh is solved once more from its own
   // solution with the smoothing on and its bracket kept
   // (HomotopySettings::known_unreached_bound), and estimated again; if the smoothed
   // point is no longer within the tolerance, refinement goes on smoothing every pass.
   kLastMesh,
-  kFirstMesh,  // only the first pass (the start mesh), where the chatter is largest
-  kEveryPass,  // measured: ~2.3x the iterations (docs/smoothing.md)
+  kEveryPass,
 };
 
 struct MeshRefinementSettings {
@@ -49,7 +54,7 @@ struct MeshRefinementSettings {
   // its length is at most this (the coarser groups follow only where nesting needs
   // it). 0: off, the error estimate alone decides.
   double max_lambda_h = 0;
-  MeshSmoothing smoothing = MeshSmoothing::kLastMesh;
+  MeshSmoothing smoothing = MeshSmoothing::kFirstMesh;
 };
 
 // One solve of the refinement and what its estimate said.
