@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 
 #include "src/transcription/scheme.h"
 
@@ -165,6 +166,31 @@ TEST(MeshRefinement, SmoothsTheFirstTheLastOrEveryMesh) {
   ASSERT_EQ(first.history.size(), plain.history.size());
   for (size_t k = 0; k < first.history.size(); ++k)
     EXPECT_EQ(first.history[k].smoothed, k == 0) << k;
+}
+
+// A first mesh started from an alternative guess (the first stage from the guess cannot
+// even be evaluated: NaN) is said so in the refinement's message, which otherwise ends
+// with the last pass's homotopy (a resampled start, no fallback).
+TEST(MeshRefinement, MessageSaysHowTheFirstMeshWasStarted) {
+  const Chirp chirp;
+  StagedProblem<Chirp> staged = Staged(chirp, TwoTimescaleScheme(2, 2, 4));
+  const GuessFiller good = staged.guess;
+  staged.guess = [good](VariableLayout* layout) {
+    good(layout);
+    layout->state(1, 1)[0] = std::numeric_limits<double>::quiet_NaN();
+  };
+  staged.alternatives = {{"test start", good}};
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-4;
+  mesh.max_passes = 12;
+  const RefinedSolution r = SolveRefined(staged, nullptr, FeasibilityOnly(), nullptr, mesh);
+  ASSERT_TRUE(r.mesh_converged) << r.message;
+  ASSERT_GT(r.history.size(), 1u);
+  EXPECT_EQ(r.solution.result.started_from, "");  // the last pass: resampled
+  EXPECT_NE(r.message.find("first mesh: first stage stalled from the guess, restarted "
+                           "from the test start"),
+            std::string::npos)
+      << r.message;
 }
 
 // The chirp's fast block has lambda = +-i omega(t): SplitToStiffness bisects the fast

@@ -81,6 +81,27 @@ Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
   return TwoTimescaleScheme(2, segments, ratio);
 }
 
+// The pass line's account of its null-space smoothing: steps accepted, S and the total
+// variation of the body rates (or of the first states) before and after.
+std::string SmoothingText(const MeshPass& p) {
+  if (!p.smoothed) return "";
+  const NullSpaceSmoothingOutcome& o = p.smoothing;
+  char buffer[300];
+  std::snprintf(buffer, sizeof buffer,
+                ", null-space smoothing: %d of %d steps accepted, S %.4g -> %.4g", o.accepted,
+                static_cast<int>(o.steps.size()), o.initial, o.final);
+  std::string text = buffer;
+  for (size_t k = 0; k < o.variation_before.size() && k < o.variation_after.size(); ++k) {
+    const std::string& name = o.variation_before[k].name;
+    if (name != "wx" && name != "wy" && name != "wz") continue;
+    std::snprintf(buffer, sizeof buffer, ", TV(%s) %.3g -> %.3g", name.c_str(),
+                  o.variation_before[k].total, o.variation_after[k].total);
+    text += buffer;
+  }
+  if (!o.stopped_by.empty()) text += " (stopped at " + o.stopped_by + ")";
+  return text;
+}
+
 // What an interrupted solve left in the layout, for the solution file's message.
 std::string InterruptedMessage(int signal, const HomotopyResult& result) {
   const HomotopyStep& last = result.steps.back();
@@ -240,7 +261,7 @@ int Run(const SolveOptions& o) {
                    "V(tf) %.4f, %s, %d iterations, %.1f s%s\n",
                    internal::SegmentsText(p.scheme).c_str(), p.max_error, groups.c_str(),
                    p.objective, p.feasible ? "feasible" : "NOT feasible", p.iterations,
-                   p.seconds, p.smoothed ? ", null-space smoothing" : "");
+                   p.seconds, SmoothingText(p).c_str());
     };
     solved = hl20::SolveHl20(setup, settings, progress, from, &mesh, pass_done);
   }

@@ -32,13 +32,28 @@ double ForPeople(const std::string& name, double v) {
 nlohmann::json MeshSectionJson(const MeshOutcome& mesh) {
   nlohmann::json passes = nlohmann::json::array();
   for (const MeshPass& p : mesh.history) {
+    nlohmann::json smoothing = p.smoothed;
+    if (p.smoothed && !p.smoothing.steps.empty()) {
+      nlohmann::json before = nlohmann::json::object(), after = nlohmann::json::object();
+      for (const QuantityVariation& v : p.smoothing.variation_before)
+        before[v.name] = v.total;
+      for (const QuantityVariation& v : p.smoothing.variation_after)
+        after[v.name] = v.total;
+      smoothing = {{"steps", p.smoothing.steps.size()},
+                   {"accepted", p.smoothing.accepted},
+                   {"S_initial", p.smoothing.initial},
+                   {"S_final", p.smoothing.final},
+                   {"total_variation_before", before},
+                   {"total_variation_after", after},
+                   {"stopped_by", p.smoothing.stopped_by}};
+    }
     passes.push_back({{"segments", p.scheme.segments},
                       {"max_local_error", p.max_error},
                       {"group_max_local_error", p.group_max_error},
                       {"objective", p.objective},
                       {"feasible", p.feasible},
                       {"solver_iterations", p.iterations},
-                      {"null_space_smoothing", p.smoothed},
+                      {"null_space_smoothing", smoothing},
                       {"wall_time_s", p.seconds}});
   }
   return {{"tolerance", mesh.tolerance},

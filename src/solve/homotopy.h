@@ -119,6 +119,8 @@ struct HomotopyResult {
   double objective = 0;
   double lower_bracket = -std::numeric_limits<double>::infinity();
   int solver_iterations = 0;
+  // The fallback start the first stage was restarted from (Start::from), "" if none.
+  std::string started_from;
   // The smoothing stage ran, and its polished point was feasible and is the result.
   bool smoothed = false;
   // The null-space smoothing stage's steps (empty when off); accepted > 0: its last
@@ -527,6 +529,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                     o.accepted, static_cast<int>(o.steps.size()), o.initial, o.final,
                     o.initial > 0 ? 100 * (1 - o.final / o.initial) : 0.0);
       smoothing_note += note;
+      if (!o.stopped_by.empty())
+        smoothing_note += " (stopped at " + o.stopped_by + ", last accepted point kept)";
     }
     target = hi + settings.violation_tolerance;
   }
@@ -601,6 +605,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     result.message +=
         "; first stage stalled from the guess, restarted from " + started_from;
   }
+  result.started_from = started_from;
   return result;
 }
 

@@ -66,7 +66,8 @@ struct MeshPass {
   bool feasible = false;
   int iterations = 0;
   double seconds = 0;  // the solve and the estimate
-  bool smoothed = false;  // null-space smoothing ran in this pass's solve
+  bool smoothed = false;  // null-space smoothing ran in this pass's solve...
+  NullSpaceSmoothingOutcome smoothing;  // ... and what it did (empty steps if not)
 };
 
 // How a refinement went: what the solution file's `mesh` and `accuracy` sections hold.
@@ -169,6 +170,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
   StagedProblem<Problem> current = p;
   int iterations = 0;
   HomotopySettings pass_settings = settings;
+  std::string first_start;
   const bool smooth_last = mesh.smoothing == MeshSmoothing::kLastMesh &&
                            settings.null_space_smoothing.max_steps > 0;
   if (smooth_last) pass_settings.null_space_smoothing.max_steps = 0;
@@ -178,6 +180,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       pass_settings.null_space_smoothing.max_steps = 0;
     out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
     iterations += out.solution.result.solver_iterations;
+    if (pass == 0) first_start = out.solution.result.started_from;
     out.local_error = EstimateLocalError(p.problem, *out.solution.map,
                                          *out.solution.layout, mesh.estimate);
     const double seconds = std::chrono::duration<double>(Clock::now() - began).count();
@@ -185,6 +188,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
         internal::DescribePass(SchemeOfLayout(p.scheme.name, *out.solution.layout),
                                out.local_error, out.solution.result, seconds));
     out.history.back().smoothed = pass_settings.null_space_smoothing.max_steps > 0;
+    out.history.back().smoothing = out.solution.result.null_space_smoothing;
     if (pass_done) pass_done(out.history.back());
 
     char head[160];
@@ -264,6 +268,10 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     ApplyBoundaryConditions(p.problem.spec(), start.get());
   }
   out.solution.result.solver_iterations = iterations;
+  // How the first mesh was started, which the last pass's message no longer says.
+  if (out.history.size() > 1 && !first_start.empty())
+    out.message += "; first mesh: first stage stalled from the guess, restarted from " +
+                   first_start;
   std::string meshes;
   for (const MeshPass& pass : out.history) {
     meshes += (meshes.empty() ? "" : " -> ") + internal::SegmentsText(pass.scheme);

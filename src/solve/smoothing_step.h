@@ -18,10 +18,13 @@
 #ifndef TTC_SRC_SOLVE_SMOOTHING_STEP_H_
 #define TTC_SRC_SOLVE_SMOOTHING_STEP_H_
 
+#include <algorithm>
+#include <exception>
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "src/check/smoothness.h"
 #include "src/transcription/transcription.h"
 
 namespace ttc {
@@ -75,6 +78,12 @@ struct NullSpaceSmoothingOutcome {
   std::vector<SmoothingStepRecord> steps;
   double initial = 0, final = 0;  // S at the start and at the returned point
   int accepted = 0;
+  // The chatter (issue 14 item 3): every state's and control's total variation at the
+  // start and at the returned point.
+  std::vector<QuantityVariation> variation_before, variation_after;
+  // A step that could not be computed (its linear algebra threw) ends the stage at the
+  // last accepted point; this says why ("" when none did).
+  std::string stopped_by;
 };
 
 // S: the sum of squares of the smoothing rows of `quantities` (all when empty), at the
@@ -112,14 +121,21 @@ NullSpaceSmoothingOutcome RunNullSpaceSmoothing(
   const Transcription probe = BuildTranscription(problem, map, layout, options);
   NullSpaceSmoothingOutcome out;
   out.initial = out.final = SmoothingMeasure(probe, settings.quantities);
+  out.variation_before = TotalVariations(problem.spec(), *layout);
   double* values = layout->state(0, 0);
   const int n = layout->num_parameters();
   std::vector<double> saved(values, values + n);
   double damping = settings.initial_damping;
   for (int k = 0; k < settings.max_steps && !(stop && stop()); ++k) {
     saved.assign(values, values + n);
-    SmoothingStepRecord r =
-        TakeNullSpaceSmoothingStep(probe, problem.spec(), *layout, settings, damping);
+    SmoothingStepRecord r;
+    try {
+      r = TakeNullSpaceSmoothingStep(probe, problem.spec(), *layout, settings, damping);
+    } catch (const std::exception& e) {
+      std::copy(saved.begin(), saved.end(), values);
+      out.stopped_by = "step " + std::to_string(k + 1) + ": " + e.what();
+      break;
+    }
     r.before = out.final;
     r.max_defect = ActiveViolation(probe, problem.spec(), *layout, &r.violation_where);
     // A correction is kept only if it lowers the violation (measured: from the larger
@@ -153,6 +169,7 @@ NullSpaceSmoothingOutcome RunNullSpaceSmoothing(
     }
     out.steps.push_back(r);
   }
+  out.variation_after = TotalVariations(problem.spec(), *layout);
   return out;
 }
 
