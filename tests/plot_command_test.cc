@@ -73,6 +73,21 @@ TEST(PlotCommand, WritesEveryFigureAsAValidPng) {
             static_cast<long>(figures.size() + 3));
 }
 
+// --out relative to the working folder (gnuplot runs in the output's temporary folder,
+// so a path relative to where ttc was started must not be prefixed to its script).
+TEST(PlotCommand, RelativeOutputFolderWorks) {
+  const std::string parent = std::string(TTC_TEST_OUTPUT_DIR) + "/plot_relative";
+  fs::remove_all(parent);
+  fs::create_directories(parent);
+  const std::string command = "cd " + parent + " && " + std::string(TTC_BINARY) +
+                              " plot " + kSolution + " --out figures > /dev/null";
+  const int status = std::system(command.c_str());
+  ASSERT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
+  const auto [w, h] = ttc::PngSize(parent + "/figures/fig06_altitude.png");
+  EXPECT_EQ(w, 800u);
+  EXPECT_EQ(h, 560u);
+}
+
 TEST(PlotCommand, BadInputExitsTwoAndWritesNothing) {
   const std::string dir = std::string(TTC_TEST_OUTPUT_DIR) + "/plot_bad";
   fs::remove_all(dir);

@@ -182,9 +182,11 @@ void RunGnuplot(const std::string& folder, const std::string& script) {
   posix_spawn_file_actions_addopen(&actions, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC,
                                    0644);
   posix_spawn_file_actions_adddup2(&actions, 1, 2);
-  // Data and picture names in the scripts are relative to the folder.
+  // Data and picture names in the scripts are relative to the folder, and so is the
+  // script's own name: gnuplot loads it after the -e command has changed folder (a
+  // relative `folder` prefixed again would not be found: `ttc plot --out DIR`).
   std::string change_folder = "cd " + Quoted(folder), option = "-e";
-  std::string script_path = folder + "/" + script;
+  std::string script_path = script;
   char* argv[] = {const_cast<char*>(gnuplot.c_str()), option.data(), change_folder.data(),
                   script_path.data(), nullptr};
   pid_t pid = 0;
