@@ -66,7 +66,7 @@ target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
 # The 6/24 solve writes solve_6_24/solution.json, which the verify and plot command
 # tests read (a ctest fixture, so the ~40 s solve runs once).
 ttc_add_test(solve_test SLOW
-             "Solve.ReducedMesh*:Solve.TwoRuns*:Solve.WarmStart*:Solve.TurnTo45Deg*:Solve.MeshRefinement*"
+             "Solve.ReducedMesh*:Solve.TwoRuns*:Solve.WarmStart*:Solve.TurnTo45Deg*:Solve.MeshRefinement*:Solve.RefinementSplits*"
              PROPERTIES FIXTURES_SETUP hl20_solution_6_24)
 ttc_binary_test_definitions(solve_test)
 ttc_add_test(solution_reader_test)

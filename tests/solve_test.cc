@@ -418,6 +418,37 @@ TEST(Solve, MeshRefinementRecordsItsPassesAndSaysWhenItStoppedShort) {
             file["nodes"]["rotational"]["t"].size());
 }
 
+// A refined HL-20 variant (final heading 30 deg, bench/family_bench.py, 63/225) whose
+// every segment is within the local-error tolerance, but whose gamma_rate leaves its
+// bound between the points of the last segment (1.06e-2 of its scale, verify's dense
+// path tolerance 1e-2): verify rejects it; refinement from it bisects where the path is
+// worst (MeshRefinementSettings::dense_path_tolerance), and verify passes the result.
+TEST(Solve, RefinementSplitsWhereThePathIsViolatedBetweenThePoints) {
+  const std::string dir = FreshDir("dense_path");
+  const std::string data = std::string(TTC_SOURCE_DIR) + "/tests/data/hl20_psif30_refined";
+  EXPECT_EQ(RunTtc("verify " + data + "/solution.json --problem " + data +
+                   "/problem.json > " + dir + "/before.txt"),
+            3);
+  std::ifstream before_text(dir + "/before.txt");
+  const std::string before((std::istreambuf_iterator<char>(before_text)), {});
+  EXPECT_NE(before.find("NOT within tolerances: dense path constraints"), std::string::npos)
+      << before;
+  ASSERT_EQ(RunTtc("solve " + data + "/problem.json --warm-start " + data +
+                   "/solution.json --mesh-tolerance 1e-4 --smooth-steps 0 --quiet --out " +
+                   dir + "/out"),
+            0);
+  const nlohmann::json file = ReadJson(dir + "/out/solution.json");
+  const nlohmann::json& passes = file["mesh"]["passes"];
+  ASSERT_GE(passes.size(), 2u);
+  // The first pass is the file's own mesh, within the local error: only the dense path
+  // asked for the next.
+  EXPECT_LE(passes[0]["max_local_error"].get<double>(), 1e-4);
+  EXPECT_GT(passes[1]["segments"][1].get<int>(), passes[0]["segments"][1].get<int>());
+  EXPECT_EQ(RunTtc("verify " + dir + "/out/solution.json --problem " + data +
+                   "/problem.json > " + dir + "/after.txt"),
+            0);
+}
+
 TEST(Solve, ContradictoryMeshOptionsExitWithTwo) {
   const std::string dir = FreshDir("mesh_options");
   EXPECT_EQ(RunTtc("solve " + DefaultProblem() + " --fixed-mesh --mesh-tolerance 1e-4 " +

@@ -55,6 +55,14 @@ struct MeshRefinementSettings {
   // it). 0: off, the error estimate alone decides.
   double max_lambda_h = 0;
   MeshSmoothing smoothing = MeshSmoothing::kFirstMesh;
+  // Once a mesh is within the local-error tolerance, the path constraints are checked
+  // between its points too (CheckDensePath, estimate.points_per_segment per finest
+  // segment, as `ttc verify` does), and the finest segment where each constraint is
+  // worst is bisected while that worst exceeds this fraction of the constraint's scale
+  // (VerifyTolerances::dense_path). 0: not checked. The local error alone does not bound
+  // it: measured on an HL-20 variant within 1e-4, gamma_rate 1.06e-2 between the points
+  // of its last segment (docs/approach-family.md).
+  double dense_path_tolerance = 1e-2;
 };
 
 // One solve of the refinement and what its estimate said.
@@ -216,7 +224,25 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       continue;
     }
     pass_settings.known_unreached_bound = -std::numeric_limits<double>::infinity();
-    if (within) {
+    // The finest segments where a path constraint is worst between the points, when it
+    // is above the dense-path tolerance (checked on a mesh within the local error).
+    std::vector<int> dense_splits;
+    if (within && mesh.dense_path_tolerance > 0) {
+      const DensePathReport dense =
+          CheckDensePath(p.problem, *out.solution.map, *out.solution.layout,
+                         mesh.estimate.points_per_segment);
+      for (const PathPointViolation& v : dense.per_constraint)
+        if (v.scaled > mesh.dense_path_tolerance) dense_splits.push_back(v.segment);
+      if (!dense_splits.empty()) {
+        char dense_text[200];
+        std::snprintf(dense_text, sizeof dense_text,
+                      ", the path between the points %.3g above %.3g (%s)",
+                      dense.worst.scaled, mesh.dense_path_tolerance,
+                      dense.worst.constraint.c_str());
+        out.message += dense_text;
+      }
+    }
+    if (within && dense_splits.empty()) {
       out.mesh_converged = true;
       out.message += ", within the tolerance";
       break;
@@ -235,6 +261,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       for (const SegmentLocalError& s : out.local_error.groups[g].segments)
         split.back().push_back(!(s.max_scaled <= mesh.tolerance));
     }
+    for (int segment : dense_splits) split.back()[segment] = true;
     // The standard scheme has one grid for every group: a segment splits when any
     // group's error there is above the tolerance, and every group gets the same edges.
     if (p.scheme.name == "standard") {
