@@ -8,6 +8,7 @@
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <memory>
 
 #include "src/check/jacobian_structure.h"
 #include "src/check/multipliers.h"
@@ -68,6 +69,17 @@ void FillChatteringGuess(double amplitude, VariableLayout* layout) {
   }
 }
 
+// The double integrator on 8 segments from the chattering guess (amplitude 3).
+struct ChatteringStart {
+  DoubleIntegrator problem;
+  std::unique_ptr<VariableLayout> layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(*layout);
+  ChatteringStart() {
+    FillChatteringGuess(3.0, layout.get());
+    ApplyBoundaryConditions(problem.spec(), layout.get());
+  }
+};
+
 struct SmoothingRun {
   HomotopyResult result;
   double control_variation = 0;
@@ -76,16 +88,15 @@ struct SmoothingRun {
 
 SmoothingRun Solve(double smoothing_weight,
                    const NullSpaceSmoothingSettings& null_space = {}) {
-  const DoubleIntegrator problem;
-  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
-  auto map = MakeCrossGridMap(*layout);
-  FillChatteringGuess(3.0, layout.get());
-  ApplyBoundaryConditions(problem.spec(), layout.get());
+  ChatteringStart start;
+  const DoubleIntegrator& problem = start.problem;
+  VariableLayout* const layout = start.layout.get();
+  const CrossGridMap* const map = start.map.get();
   HomotopySettings settings;
   settings.smoothing_weight = smoothing_weight;
   settings.null_space_smoothing = null_space;
   SmoothingRun run;
-  run.result = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  run.result = RunHomotopy(problem, *map, layout, settings, nullptr);
   for (const QuantityVariation& v : TotalVariations(problem.spec(), *layout)) {
     if (v.name == "u") run.control_variation = v.total;
   }
@@ -98,7 +109,7 @@ SmoothingRun Solve(double smoothing_weight,
   double bound = run.result.objective + settings.violation_tolerance;
   TranscriptionOptions options;
   options.objective_upper_bound = &bound;
-  const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
+  const Transcription t = BuildTranscription(problem, *map, layout, options);
   EXPECT_TRUE(CheckFeasibility(t).feasible_under_bound(settings.defect_tolerance,
                                                        settings.violation_tolerance));
   std::cout << "weight " << smoothing_weight << ": " << run.result.message << "\n  x(1) "
@@ -320,13 +331,12 @@ TEST(Homotopy, FirstStageStoppedCloseToFeasibilityIsPolished) {
 // already closed, so it is converged at the same V, and the null-space smoothing that
 // follows holds that bound.
 TEST(Homotopy, KnownUnreachedBoundClosesTheBracketWithoutBoundSteps) {
-  const DoubleIntegrator problem;
-  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
-  auto map = MakeCrossGridMap(*layout);
-  FillChatteringGuess(3.0, layout.get());
-  ApplyBoundaryConditions(problem.spec(), layout.get());
+  ChatteringStart start;
+  const DoubleIntegrator& problem = start.problem;
+  VariableLayout* const layout = start.layout.get();
+  const CrossGridMap* const map = start.map.get();
   HomotopySettings settings;
-  const HomotopyResult first = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  const HomotopyResult first = RunHomotopy(problem, *map, layout, settings, nullptr);
   ASSERT_TRUE(first.converged) << first.message;
   ASSERT_TRUE(std::isfinite(first.lower_bracket));
   ASSERT_GE(first.steps.size(), 2u);  // the first stage and a bound step
@@ -334,7 +344,7 @@ TEST(Homotopy, KnownUnreachedBoundClosesTheBracketWithoutBoundSteps) {
   settings.known_unreached_bound = first.lower_bracket;
   settings.null_space_smoothing.max_steps = 2;
   settings.null_space_smoothing.quantities = {"u"};
-  const HomotopyResult again = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  const HomotopyResult again = RunHomotopy(problem, *map, layout, settings, nullptr);
   EXPECT_TRUE(again.converged) << again.message;
   EXPECT_TRUE(again.feasible);
   EXPECT_EQ(again.lower_bracket, first.lower_bracket);
@@ -344,7 +354,7 @@ TEST(Homotopy, KnownUnreachedBoundClosesTheBracketWithoutBoundSteps) {
 
   // Without it the same start brackets again, by bound steps.
   settings.known_unreached_bound = -std::numeric_limits<double>::infinity();
-  const HomotopyResult fresh = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  const HomotopyResult fresh = RunHomotopy(problem, *map, layout, settings, nullptr);
   int bound_steps = 0;
   for (const HomotopyStep& s : fresh.steps) bound_steps += s.stage == "bound";
   EXPECT_GT(bound_steps, 0);

@@ -61,6 +61,13 @@ StagedProblem<Chirp> Staged(const Chirp& chirp, const Scheme& scheme) {
           scheme};
 }
 
+// Refines the chirp from 2/8 (every test here starts there).
+RefinedSolution RefineChirp(const Chirp& chirp, const HomotopySettings& settings,
+                            const MeshRefinementSettings& mesh) {
+  return SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr, settings,
+                      nullptr, mesh);
+}
+
 HomotopySettings FeasibilityOnly() {
   HomotopySettings s;
   s.max_steps = 1;  // the objective is fixed by the dynamics: only feasibility matters
@@ -84,8 +91,7 @@ TEST(MeshRefinement, ReachesTheToleranceWithFewerSegmentsThanEqualOnes) {
   MeshRefinementSettings mesh;
   mesh.tolerance = 1e-6;
   mesh.max_passes = 12;
-  const RefinedSolution refined = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
-                                               nullptr, FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution refined = RefineChirp(chirp, FeasibilityOnly(), mesh);
   ASSERT_TRUE(refined.mesh_converged) << refined.message;
   EXPECT_LE(refined.local_error.max_scaled, mesh.tolerance);
   const int refined_fast = refined.solution.layout->grid(1).segments;
@@ -132,8 +138,7 @@ TEST(MeshRefinement, SmoothsTheFirstTheLastOrEveryMesh) {
   MeshRefinementSettings mesh;
   mesh.tolerance = 1e-4;
   mesh.max_passes = 12;
-  const RefinedSolution plain = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
-                                             nullptr, FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution plain = RefineChirp(chirp, FeasibilityOnly(), mesh);
   ASSERT_TRUE(plain.mesh_converged) << plain.message;
   HomotopySettings settings = FeasibilityOnly();
   settings.null_space_smoothing.max_steps = 2;
@@ -154,14 +159,12 @@ TEST(MeshRefinement, SmoothsTheFirstTheLastOrEveryMesh) {
 
   // kEveryPass: every pass runs it, and no extra pass is needed; kFirstMesh: the first.
   mesh.smoothing = MeshSmoothing::kEveryPass;
-  const RefinedSolution every = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
-                                             nullptr, settings, nullptr, mesh);
+  const RefinedSolution every = RefineChirp(chirp, settings, mesh);
   ASSERT_TRUE(every.mesh_converged) << every.message;
   EXPECT_EQ(every.history.size(), plain.history.size());
   for (const MeshPass& p : every.history) EXPECT_TRUE(p.smoothed);
   mesh.smoothing = MeshSmoothing::kFirstMesh;
-  const RefinedSolution first = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
-                                             nullptr, settings, nullptr, mesh);
+  const RefinedSolution first = RefineChirp(chirp, settings, mesh);
   ASSERT_TRUE(first.mesh_converged) << first.message;
   ASSERT_EQ(first.history.size(), plain.history.size());
   for (size_t k = 0; k < first.history.size(); ++k)
@@ -234,8 +237,7 @@ TEST(MeshRefinement, AprioriMeshSizeStillReachesTheTolerance) {
   mesh.tolerance = 1e-6;
   mesh.max_passes = 12;
   mesh.max_lambda_h = 1.0;
-  const RefinedSolution refined = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
-                                               nullptr, FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution refined = RefineChirp(chirp, FeasibilityOnly(), mesh);
   ASSERT_TRUE(refined.mesh_converged) << refined.message;
   std::cout << refined.message << "\n";
   const GroupGrid& fast = refined.solution.layout->grid(1);
@@ -251,15 +253,13 @@ TEST(MeshRefinement, StopsAtItsBudgetAndSaysSo) {
   MeshRefinementSettings mesh;
   mesh.tolerance = 1e-9;
   mesh.max_passes = 2;
-  const RefinedSolution r = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
-                                         nullptr, FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution r = RefineChirp(chirp, FeasibilityOnly(), mesh);
   EXPECT_FALSE(r.mesh_converged);
   EXPECT_EQ(r.history.size(), 2u);
   EXPECT_NE(r.message.find("NOT within the tolerance"), std::string::npos) << r.message;
   mesh.max_passes = 10;
   mesh.max_segments = 20;
-  const RefinedSolution s = SolveRefined(Staged(chirp, TwoTimescaleScheme(2, 2, 4)),
-                                         nullptr, FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution s = RefineChirp(chirp, FeasibilityOnly(), mesh);
   EXPECT_FALSE(s.mesh_converged);
   EXPECT_NE(s.message.find("over the budget of 20"), std::string::npos) << s.message;
 }
