@@ -7,9 +7,14 @@ tolerance) and, when it converged, checked by `ttc verify`. Prints one Markdown 
 V(tf), solver iterations, wall time (of the solve, as `ttc solve` reports it).
 
   bench/family_bench.py --ttc build/ttc --segments 6 --ratio 4 [--mesh-tolerance TOL]
-                        [--only N,M] [--out DIR]
+                        [--only N,M] [--out DIR] [--jobs J]
+
+With --jobs 2 two variants run at a time (each `ttc solve` is one thread); rows are still
+printed in the variants' order. CPU s is the solve's own user + system time, which a
+loaded machine changes far less than the wall time.
 """
 import argparse
+import concurrent.futures
 import copy
 import json
 import os
@@ -96,6 +101,77 @@ def variant_file(base, v, directory):
     return path
 
 
+def run_variant(args, base, mesh, v):
+    """Solves and verifies one variant; returns (row, outcome) with outcome one of
+    "verified", "unverified", "diagnosed", "other"."""
+    problem = variant_file(base, v, args.out)
+    out = os.path.join(args.out, v[0])
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "solve.log"), "w") as log_file:
+        proc = subprocess.Popen([args.ttc, "solve", problem, "--segments",
+                                 str(args.segments), "--ratio", str(args.ratio), *mesh,
+                                 "--out", out], stdout=log_file, stderr=subprocess.STDOUT)
+        _, wait_status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(wait_status)
+    cpu = usage.ru_utime + usage.ru_stime
+    try:
+        with open(os.path.join(out, "solution.json")) as f:
+            solution_json = json.load(f)
+        status = solution_json["status"]
+        v_tf = solution_json["objective"]
+    except (OSError, KeyError, ValueError):
+        status, v_tf = None, None
+    outcome = "other"
+    if status is None:
+        result, v_str, iters, wall, start = (f"error (exit {proc.returncode})", "", "", "",
+                                             "")
+        segments = ""
+    else:
+        verified = False
+        if status["converged"] and status["feasible"]:
+            check = subprocess.run([args.ttc, "verify", os.path.join(out, "solution.json"),
+                                    "--problem", problem], capture_output=True, text=True)
+            with open(os.path.join(out, "verify.txt"), "w") as f:
+                f.write(check.stdout)
+            verified = check.returncode == 0
+            failed = [l for l in check.stdout.splitlines()
+                      if l.startswith("NOT within tolerances")]
+        if verified:
+            result = "solved, verified"
+            outcome = "verified"
+        elif status["converged"] and status["feasible"]:
+            # On 6/24 and 12/48 verify's dense-path and local-error checks fail for
+            # the paper's case too (the mesh-accuracy issue): named, not hidden.
+            result = "solved; verify " + (
+                verify_text(failed[0]) if failed else f"exit {check.returncode}")
+            outcome = "unverified"
+        elif status["feasible"]:
+            result = "feasible, not converged"
+        else:
+            result = "no feasible point"
+            diagnosis = solution_json.get("diagnosis")
+            if isinstance(diagnosis, dict):
+                result += "; diagnosis: " + diagnosis.get("summary", "").replace("|", "/")
+                outcome = "diagnosed"
+        mesh_section = solution_json.get("mesh")
+        if isinstance(mesh_section, dict) and mesh_section.get("passes"):
+            segments = "/".join(str(n) for n in mesh_section["passes"][-1]["segments"])
+            if not mesh_section.get("converged"):
+                result += " (mesh: " + mesh_section.get("message", "").split(" (segments")[
+                    0].replace("|", "/") + ")"
+        else:
+            segments = "/".join(str(n) for n in solution_json.get("scheme", {}).get(
+                "segments", []))
+        value = v_tf.get("value") if isinstance(v_tf, dict) else v_tf
+        v_str = f"{value:.4f}" if isinstance(value, (int, float)) else str(value)
+        iters = str(status["solver_iterations"])
+        wall = f"{status['wall_time_s']:.0f}"
+        start = start_text(status["message"])
+    row = (f"| {v[0]} | {v[1]} | {v[2]} | {v[3]} | {v[4]} | {result} | {segments} | "
+           f"{v_str} | {iters} | {wall} | {cpu:.0f} | {start} |")
+    return row, outcome
+
+
 def main():
     a = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -108,6 +184,7 @@ def main():
     a.add_argument("--out", default="family_out")
     a.add_argument("--only", default="", help="comma-separated variant names")
     a.add_argument("--list", action="store_true", help="print the variants and stop")
+    a.add_argument("--jobs", type=int, default=1, help="variants solved at a time")
     args = a.parse_args()
     with open(args.problem) as f:
         base = json.load(f)
@@ -128,59 +205,19 @@ def main():
             else ["--fixed-mesh"])
     print(f"ttc solve VARIANT --segments {args.segments} --ratio {args.ratio} "
           f"{' '.join(mesh)}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
-          f"load average {os.getloadavg()[0]:.1f} at start")
-    print("| variant | psi(0) | psi(tf) | dphi | dlambda | result | V(tf) m/s | iterations "
-          "| wall s | start |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
-    solved = solved_unverified = diagnosed = 0
-    for v in chosen:
-        problem = variant_file(base, v, args.out)
-        out = os.path.join(args.out, v[0])
-        log = subprocess.run([args.ttc, "solve", problem, "--segments", str(args.segments),
-                              "--ratio", str(args.ratio), *mesh, "--out", out, "--quiet"],
-                             capture_output=True, text=True)
-        try:
-            with open(os.path.join(out, "solution.json")) as f:
-                solution_json = json.load(f)
-            status = solution_json["status"]
-            v_tf = solution_json["objective"]
-        except (OSError, KeyError, ValueError):
-            status, v_tf = None, None
-        if status is None:
-            result, v_str, iters, wall, start = f"error (exit {log.returncode})", "", "", "", ""
-        else:
-            verified = False
-            if status["converged"] and status["feasible"]:
-                check = subprocess.run([args.ttc, "verify", os.path.join(out, "solution.json"),
-                                        "--problem", problem], capture_output=True, text=True)
-                verified = check.returncode == 0
-                failed = [l for l in check.stdout.splitlines()
-                          if l.startswith("NOT within tolerances")]
-            if verified:
-                result = "solved, verified"
-                solved += 1
-            elif status["converged"] and status["feasible"]:
-                # On 6/24 and 12/48 verify's dense-path and local-error checks fail for
-                # the paper's case too (the mesh-accuracy issue): named, not hidden.
-                result = "solved; verify " + (
-                    verify_text(failed[0]) if failed else f"exit {check.returncode}")
-                solved_unverified += 1
-            elif status["feasible"]:
-                result = "feasible, not converged"
-            else:
-                result = "no feasible point"
-                diagnosis = solution_json.get("diagnosis")
-                if isinstance(diagnosis, dict):
-                    result += "; diagnosis: " + diagnosis.get("summary", "").replace(
-                        "|", "/")
-                    diagnosed += 1
-            value = v_tf.get("value") if isinstance(v_tf, dict) else v_tf
-            v_str = f"{value:.4f}" if isinstance(value, (int, float)) else str(value)
-            iters = str(status["solver_iterations"])
-            wall = f"{status['wall_time_s']:.0f}"
-            start = start_text(status["message"])
-        print(f"| {v[0]} | {v[1]} | {v[2]} | {v[3]} | {v[4]} | {result} | {v_str} | {iters} "
-              f"| {wall} | {start} |", flush=True)
+          f"load average {os.getloadavg()[0]:.1f} at start, {args.jobs} at a time")
+    print("| variant | psi(0) | psi(tf) | dphi | dlambda | result | segments | V(tf) m/s "
+          "| iterations | wall s | CPU s | start |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    counts = {"verified": 0, "unverified": 0, "diagnosed": 0, "other": 0}
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        futures = [pool.submit(run_variant, args, base, mesh, v) for v in chosen]
+        for future in futures:  # in the variants' order
+            row, outcome = future.result()
+            counts[outcome] += 1
+            print(row, flush=True)
+    solved, solved_unverified, diagnosed = (counts["verified"], counts["unverified"],
+                                            counts["diagnosed"])
     print(f"\n{solved} of {len(chosen)} solved and verified; {solved_unverified} more "
           f"converged and feasible but not passed by verify; {diagnosed} with no feasible "
           "point, diagnosed")

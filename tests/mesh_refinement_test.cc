@@ -20,6 +20,9 @@ namespace {
 class Chirp {
  public:
   double omega0 = 5.0, omega1 = 40.0, eps = 0.5, final_time = 2.0;
+  // When >= 0: the rates cannot be evaluated (NaN) within 1e-9 of this time, so a mesh
+  // with a node there finds no feasible point.
+  double nan_at = -1;
 
   Chirp() {
     spec_.name = "chirp";
@@ -33,8 +36,12 @@ class Chirp {
   const ProblemSpec& spec() const { return spec_; }
   template <typename T>
   void Rates(const T* x, const T* u, const T& t, T* xdot) const {
-    const T omega = omega0 + omega1 * t;
-    xdot[0] = u[0] + eps * x[1];
+    using std::abs;
+    const T nan = nan_at >= 0 && abs(t - T(nan_at)) < T(1e-9)
+                      ? T(std::numeric_limits<double>::quiet_NaN())
+                      : T(0);
+    const T omega = omega0 + omega1 * t + nan;
+    xdot[0] = u[0] + eps * x[1] + nan;
     xdot[1] = omega * x[2];
     xdot[2] = -omega * x[1];
   }
@@ -194,6 +201,85 @@ TEST(MeshRefinement, MessageSaysHowTheFirstMeshWasStarted) {
                            "from the test start"),
             std::string::npos)
       << r.message;
+}
+
+// A pass whose solve finds no feasible point is tried again from the last feasible pass
+// with half as many segments bisected (the worst). The chirp is made unevaluable at one
+// time that is a node of the second mesh (every flagged segment of the first bisected)
+// and of no mesh that bisects only the worst half.
+TEST(MeshRefinement, AFailedPassIsTriedAgainWithHalfTheBisections) {
+  Chirp chirp;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-4;
+  mesh.max_passes = 12;
+  const Scheme first = TwoTimescaleScheme(2, 2, 4);
+  // The first pass as the refinement solves and estimates it, and its two bisections.
+  const StagedSolution s = SolveStaged(Staged(chirp, first), nullptr, FeasibilityOnly(),
+                                       nullptr);
+  const LocalErrorReport e = EstimateLocalError(chirp, *s.map, *s.layout, mesh.estimate);
+  std::vector<SegmentEdges> edges;
+  std::vector<std::vector<bool>> flagged;
+  for (int g = 0; g < 2; ++g) {
+    edges.push_back(s.layout->grid(g).edges);
+    flagged.emplace_back();
+    for (const SegmentLocalError& segment : e.groups[g].segments)
+      flagged.back().push_back(segment.max_scaled > mesh.tolerance);
+  }
+  auto nodes_of = [&](const std::vector<SegmentEdges>& refined) {
+    Scheme scheme = first;
+    scheme.edges = refined;
+    scheme.segments = {refined[0].segments(), refined[1].segments()};
+    const std::unique_ptr<VariableLayout> layout = MakeLayout(chirp.spec(), scheme);
+    std::vector<double> t;
+    // Where the rates are evaluated: nodes and collocation points, every group.
+    for (int g = 0; g < 2; ++g) {
+      for (double tau : layout->grid(g).node_tau) t.push_back(tau * chirp.final_time);
+      for (double tau : layout->grid(g).collocation_tau)
+        t.push_back(tau * chirp.final_time);
+    }
+    return t;
+  };
+  const std::vector<double> full = nodes_of(BisectSegments(edges, flagged));
+  const std::vector<double> half =
+      nodes_of(BisectSegments(edges, internal::WorstOfFlagged(flagged, e, {}, 0.5)));
+  ASSERT_LT(half.size(), full.size());
+  for (double t : full) {
+    // Not an edge of any bisection (edges are dyadic fractions of the horizon): the
+    // local error estimate compares at points evenly spaced over each segment, so an
+    // edge of the second mesh is a comparison point of the first.
+    const double dyadic = t / chirp.final_time * 1024;
+    bool shared = std::abs(dyadic - std::round(dyadic)) < 1e-9;
+    for (double h : half) shared = shared || std::abs(t - h) < 1e-6;
+    if (!shared) {
+      chirp.nan_at = t;
+      break;
+    }
+  }
+  ASSERT_GE(chirp.nan_at, 0);
+
+  const RefinedSolution r = RefineChirp(chirp, FeasibilityOnly(), mesh);
+  ASSERT_GE(r.history.size(), 3u) << r.message;
+  EXPECT_TRUE(r.history[0].feasible);
+  EXPECT_FALSE(r.history[1].feasible) << r.message;  // the full bisection
+  EXPECT_EQ(r.history[1].split_fraction, 1);
+  EXPECT_TRUE(r.history[2].feasible) << r.message;
+  EXPECT_EQ(r.history[2].split_fraction, 0.5);
+  EXPECT_LT(r.history[2].scheme.segments[1], r.history[1].scheme.segments[1]);
+  EXPECT_NE(r.message.find("found no feasible point, tried"), std::string::npos)
+      << r.message;
+  // Whatever came after, the answer is feasible: either the refinement met the
+  // tolerance, or it ended on the last feasible pass's point and says so.
+  EXPECT_TRUE(r.solution.result.feasible) << r.message;
+  if (!r.mesh_converged)
+    EXPECT_NE(r.message.find("the result is"), std::string::npos) << r.message;
+  std::cout << r.message << "\n";
+
+  // Without the retries, the refinement stops at the failed pass.
+  mesh.halvings_after_failed_pass = 0;
+  const RefinedSolution plain = RefineChirp(chirp, FeasibilityOnly(), mesh);
+  ASSERT_EQ(plain.history.size(), 2u) << plain.message;
+  EXPECT_FALSE(plain.solution.result.feasible);
+  EXPECT_FALSE(plain.mesh_converged);
 }
 
 // The chirp's fast block has lambda = +-i omega(t): SplitToStiffness bisects the fast

@@ -83,6 +83,11 @@ Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
 
 // The pass line's account of its null-space smoothing: steps accepted, S and the total
 // variation of the body rates (or of the first states) before and after.
+// 0.25 -> "1/4" (the fractions of a refinement's retries are powers of 1/2).
+std::string FractionText(double fraction) {
+  return "1/" + std::to_string(static_cast<long>(std::lround(1 / fraction)));
+}
+
 std::string SmoothingText(const MeshPass& p) {
   if (!p.smoothed) return "";
   const NullSpaceSmoothingOutcome& o = p.smoothing;
@@ -258,10 +263,15 @@ int Run(const SolveOptions& o) {
       }
       std::fprintf(stderr,
                    "mesh pass: segments %s, largest local error %.3g (per group %s), "
-                   "V(tf) %.4f, %s, %d iterations, %.1f s%s\n",
+                   "V(tf) %.4f, %s, %d iterations, %.1f s%s%s\n",
                    internal::SegmentsText(p.scheme).c_str(), p.max_error, groups.c_str(),
                    p.objective, p.feasible ? "feasible" : "NOT feasible", p.iterations,
-                   p.seconds, SmoothingText(p).c_str());
+                   p.seconds, SmoothingText(p).c_str(),
+                   p.split_fraction < 1
+                       ? (", made by bisecting " + FractionText(p.split_fraction) +
+                          " of the previous feasible mesh's flagged segments")
+                             .c_str()
+                       : "");
     };
     solved = hl20::SolveHl20(setup, settings, progress, from, &mesh, pass_done);
   }

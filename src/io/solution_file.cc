@@ -52,6 +52,7 @@ nlohmann::json MeshSectionJson(const MeshOutcome& mesh) {
                       {"group_max_local_error", p.group_max_error},
                       {"objective", p.objective},
                       {"feasible", p.feasible},
+                      {"split_fraction", p.split_fraction},
                       {"solver_iterations", p.iterations},
                       {"null_space_smoothing", smoothing},
                       {"wall_time_s", p.seconds}});

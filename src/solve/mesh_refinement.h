@@ -9,6 +9,7 @@
 #define TTC_SRC_SOLVE_MESH_REFINEMENT_H_
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <algorithm>
 #include <functional>
@@ -63,6 +64,14 @@ struct MeshRefinementSettings {
   // it: measured on an HL-20 variant within 1e-4, gamma_rate 1.06e-2 between the points
   // of its last segment (docs/approach-family.md).
   double dense_path_tolerance = 1e-2;
+  // A pass after the first whose solve finds no feasible point from the resampled start
+  // is tried again from the last feasible pass with half as many segments bisected (the
+  // worst of those above the tolerance, in each group), up to this many times; each try
+  // is a pass of the budget. If none is feasible the refinement ends with the last
+  // feasible pass's point (not within the tolerance). Measured on an HL-20 variant whose
+  // third pass stalled just short of feasibility: docs/approach-family.md. 0: stop at
+  // the first such pass, with its point.
+  int halvings_after_failed_pass = 2;
 };
 
 // One solve of the refinement and what its estimate said.
@@ -74,6 +83,9 @@ struct MeshPass {
   bool feasible = false;
   int iterations = 0;
   double seconds = 0;  // the solve and the estimate
+  // The fraction of the flagged segments of the previous pass bisected to make this
+  // mesh: 1, or less on a try after a pass that found no feasible point.
+  double split_fraction = 1;
   bool smoothed = false;  // null-space smoothing ran in this pass's solve...
   NullSpaceSmoothingOutcome smoothing;  // ... and what it did (empty steps if not)
 };
@@ -151,6 +163,34 @@ inline std::vector<SegmentEdges> SplitToStiffness(const std::vector<SegmentEdges
   throw std::logic_error("SplitToStiffness: no mesh within 64 rounds");
 }
 
+// Keeps, in each group, the ceil(fraction x count) flagged segments with the largest
+// local error (segments flagged for the path between the points count as the largest).
+inline std::vector<std::vector<bool>> WorstOfFlagged(
+    const std::vector<std::vector<bool>>& flagged, const LocalErrorReport& estimate,
+    const std::vector<int>& dense_splits, double fraction) {
+  if (fraction >= 1) return flagged;
+  std::vector<std::vector<bool>> kept(flagged.size());
+  for (size_t g = 0; g < flagged.size(); ++g) {
+    std::vector<std::pair<double, int>> ranked;  // (error, segment)
+    for (size_t i = 0; i < flagged[g].size(); ++i) {
+      if (!flagged[g][i]) continue;
+      double error = estimate.groups[g].segments[i].max_scaled;
+      const bool dense = g + 1 == flagged.size() &&
+                         std::find(dense_splits.begin(), dense_splits.end(),
+                                   static_cast<int>(i)) != dense_splits.end();
+      if (dense || !(error == error)) error = std::numeric_limits<double>::infinity();
+      ranked.emplace_back(error, static_cast<int>(i));
+    }
+    std::stable_sort(ranked.begin(), ranked.end(),
+                     [](const auto& a, const auto& b) { return a.first > b.first; });
+    const size_t count =
+        static_cast<size_t>(std::ceil(fraction * static_cast<double>(ranked.size())));
+    kept[g].assign(flagged[g].size(), false);
+    for (size_t k = 0; k < count && k < ranked.size(); ++k) kept[g][ranked[k].second] = true;
+  }
+  return kept;
+}
+
 inline std::string SegmentsText(const Scheme& scheme) {
   std::string s;
   for (size_t g = 0; g < scheme.segments.size(); ++g)
@@ -182,6 +222,71 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
   const bool smooth_last = mesh.smoothing == MeshSmoothing::kLastMesh &&
                            settings.null_space_smoothing.max_steps > 0;
   if (smooth_last) pass_settings.null_space_smoothing.max_steps = 0;
+
+  // The last feasible pass the next mesh was made from, and what it flagged: a pass
+  // that finds no feasible point is tried again from it with fewer bisections.
+  struct Parent {
+    StagedSolution solution;
+    LocalErrorReport local_error;
+    std::vector<std::vector<bool>> flagged;  // each group's segments to bisect
+    std::vector<int> dense_splits;
+    size_t history_index = 0;
+  };
+  std::unique_ptr<Parent> parent;
+  double fraction = 1;   // of the parent's flagged segments bisected for this pass
+  int halvings = 0;      // tries after a failed pass since the last feasible one
+  std::string retries;   // what the tries were, for the message
+
+  // Makes the next mesh from `from`, bisecting `fraction` of `flagged` (the worst), and
+  // its start resampled from `from`; false (and the message says why) if over budget.
+  auto next_mesh = [&](const StagedSolution& from, const LocalErrorReport& estimate,
+                       const std::vector<std::vector<bool>>& flagged,
+                       const std::vector<int>& dense_splits, double fraction) {
+    std::vector<SegmentEdges> edges;
+    for (int g = 0; g < from.layout->num_groups(); ++g)
+      edges.push_back(from.layout->grid(g).edges);
+    std::vector<std::vector<bool>> split =
+        internal::WorstOfFlagged(flagged, estimate, dense_splits, fraction);
+    // The standard scheme has one grid for every group: a segment splits when any
+    // group's error there is above the tolerance, and every group gets the same edges.
+    if (p.scheme.name == "standard") {
+      for (size_t g = 1; g < split.size(); ++g) {
+        if (!(edges[g] == edges[0]) || split[g].size() != split[0].size())
+          throw std::logic_error("SolveRefined: a standard scheme's groups differ");
+        for (size_t i = 0; i < split[0].size(); ++i)
+          split[0][i] = split[0][i] || split[g][i];
+      }
+      for (size_t g = 1; g < split.size(); ++g) split[g] = split[0];
+    }
+    std::vector<SegmentEdges> refined = BisectSegments(edges, split);
+    if (mesh.max_lambda_h > 0) {
+      const StiffnessReport stiffness = EstimateStiffness(p.problem, *from.map, *from.layout);
+      refined = internal::SplitToStiffness(edges, stiffness, mesh.max_lambda_h,
+                                           p.scheme.name == "standard", refined);
+    }
+    if (refined.back().segments() > mesh.max_segments) {
+      out.message += ", NOT within the tolerance: the next mesh would have " +
+                     std::to_string(refined.back().segments()) +
+                     " finest segments, over the budget of " +
+                     std::to_string(mesh.max_segments);
+      return false;
+    }
+    current.scheme.edges = refined;
+    current.scheme.segments.clear();
+    for (const SegmentEdges& e : refined) current.scheme.segments.push_back(e.segments());
+    start = MakeLayout(p.problem.spec(), current.scheme);
+    ResampleLayout(p.problem, *from.layout, *from.map, start.get());
+    ApplyBoundaryConditions(p.problem.spec(), start.get());
+    return true;
+  };
+  auto head = [&](int passes, double largest) {
+    char text[160];
+    std::snprintf(text, sizeof text,
+                  "mesh: %d pass%s, largest local error %.3g (tolerance %.3g)", passes,
+                  passes == 1 ? "" : "es", largest, mesh.tolerance);
+    return std::string(text);
+  };
+
   for (int pass = 0;; ++pass) {
     const auto began = Clock::now();
     if (mesh.smoothing == MeshSmoothing::kFirstMesh && pass > 0)
@@ -195,23 +300,57 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     out.history.push_back(
         internal::DescribePass(SchemeOfLayout(p.scheme.name, *out.solution.layout),
                                out.local_error, out.solution.result, seconds));
+    out.history.back().split_fraction = fraction;
     out.history.back().smoothed = pass_settings.null_space_smoothing.max_steps > 0;
     out.history.back().smoothing = out.solution.result.null_space_smoothing;
     if (pass_done) pass_done(out.history.back());
 
-    char head[160];
-    std::snprintf(head, sizeof head,
-                  "mesh: %d pass%s, largest local error %.3g (tolerance %.3g)", pass + 1,
-                  pass == 0 ? "" : "es", out.local_error.max_scaled, mesh.tolerance);
-    out.message = head;
+    out.message = head(pass + 1, out.local_error.max_scaled);
     if (out.solution.result.interrupted) {
       out.message += ", stopped: interrupted";
       break;
     }
     if (!out.solution.result.feasible) {
-      out.message += ", stopped: this mesh's solve found no feasible point";
+      const std::string failed = internal::SegmentsText(out.history.back().scheme);
+      if (parent && pass + 1 < mesh.max_passes) {
+        // Again from the last feasible pass, with half as many segments bisected (a
+        // mesh that the halving leaves unchanged is not tried twice).
+        bool made = false;
+        while (!made && halvings < mesh.halvings_after_failed_pass) {
+          ++halvings;
+          fraction *= 0.5;
+          std::vector<SegmentEdges> failed_edges = current.scheme.edges;
+          if (!next_mesh(parent->solution, parent->local_error, parent->flagged,
+                         parent->dense_splits, fraction))
+            break;
+          made = !(current.scheme.edges == failed_edges);
+        }
+        if (made) {
+          char text[200];
+          std::snprintf(text, sizeof text,
+                        "; %s found no feasible point, tried %s with %g of the bisections",
+                        failed.c_str(), internal::SegmentsText(current.scheme).c_str(),
+                        fraction);
+          retries += text;
+          continue;
+        }
+      }
+      if (parent) {
+        // The refinement's answer is the last feasible pass's point, not this one.
+        out.solution = std::move(parent->solution);
+        out.local_error = parent->local_error;
+        out.message = head(pass + 1, out.local_error.max_scaled) + ", stopped: " + failed +
+                      "'s solve found no feasible point; the result is " +
+                      internal::SegmentsText(out.history[parent->history_index].scheme) +
+                      "'s feasible point, pass " +
+                      std::to_string(parent->history_index + 1);
+      } else {
+        out.message += ", stopped: this mesh's solve found no feasible point";
+      }
       break;
     }
+    fraction = 1;
+    halvings = 0;
     const bool within = out.local_error.max_scaled <= mesh.tolerance;
     if (within && smooth_last && pass_settings.null_space_smoothing.max_steps == 0 &&
         pass + 1 < mesh.max_passes) {
@@ -221,6 +360,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       start = MakeLayout(p.problem.spec(), current.scheme);
       const double* from = out.solution.layout->state(0, 0);
       std::copy(from, from + out.solution.layout->num_parameters(), start->state(0, 0));
+      parent.reset();  // a failed smoothing pass has no smaller bisection to try
       continue;
     }
     pass_settings.known_unreached_bound = -std::numeric_limits<double>::infinity();
@@ -253,48 +393,25 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       break;
     }
     // Bisect every segment above the tolerance, each group on its own.
-    std::vector<SegmentEdges> edges;
-    std::vector<std::vector<bool>> split;
-    for (int g = 0; g < out.solution.layout->num_groups(); ++g) {
-      edges.push_back(out.solution.layout->grid(g).edges);
-      split.emplace_back();
-      for (const SegmentLocalError& s : out.local_error.groups[g].segments)
-        split.back().push_back(!(s.max_scaled <= mesh.tolerance));
+    std::vector<std::vector<bool>> flagged;
+    for (const GroupLocalError& group : out.local_error.groups) {
+      flagged.emplace_back();
+      for (const SegmentLocalError& s : group.segments)
+        flagged.back().push_back(!(s.max_scaled <= mesh.tolerance));
     }
-    for (int segment : dense_splits) split.back()[segment] = true;
-    // The standard scheme has one grid for every group: a segment splits when any
-    // group's error there is above the tolerance, and every group gets the same edges.
-    if (p.scheme.name == "standard") {
-      for (size_t g = 1; g < split.size(); ++g) {
-        if (!(edges[g] == edges[0]) || split[g].size() != split[0].size())
-          throw std::logic_error("SolveRefined: a standard scheme's groups differ");
-        for (size_t i = 0; i < split[0].size(); ++i)
-          split[0][i] = split[0][i] || split[g][i];
-      }
-      for (size_t g = 1; g < split.size(); ++g) split[g] = split[0];
+    for (int segment : dense_splits) flagged.back()[segment] = true;
+    if (!next_mesh(out.solution, out.local_error, flagged, dense_splits, 1)) break;
+    if (mesh.halvings_after_failed_pass > 0) {
+      parent = std::make_unique<Parent>();
+      parent->solution = std::move(out.solution);
+      parent->local_error = out.local_error;
+      parent->flagged = std::move(flagged);
+      parent->dense_splits = std::move(dense_splits);
+      parent->history_index = out.history.size() - 1;
     }
-    std::vector<SegmentEdges> refined = BisectSegments(edges, split);
-    if (mesh.max_lambda_h > 0) {
-      const StiffnessReport stiffness =
-          EstimateStiffness(p.problem, *out.solution.map, *out.solution.layout);
-      refined = internal::SplitToStiffness(edges, stiffness, mesh.max_lambda_h,
-                                           p.scheme.name == "standard", refined);
-    }
-    if (refined.back().segments() > mesh.max_segments) {
-      out.message += ", NOT within the tolerance: the next mesh would have " +
-                     std::to_string(refined.back().segments()) +
-                     " finest segments, over the budget of " +
-                     std::to_string(mesh.max_segments);
-      break;
-    }
-    current.scheme.edges = refined;
-    current.scheme.segments.clear();
-    for (const SegmentEdges& e : refined) current.scheme.segments.push_back(e.segments());
-    start = MakeLayout(p.problem.spec(), current.scheme);
-    ResampleLayout(p.problem, *out.solution.layout, *out.solution.map, start.get());
-    ApplyBoundaryConditions(p.problem.spec(), start.get());
   }
   out.solution.result.solver_iterations = iterations;
+  out.message += retries;
   // How the first mesh was started, which the last pass's message no longer says.
   if (out.history.size() > 1 && !first_start.empty())
     out.message += "; first mesh: first stage stalled from the guess, restarted from " +
