@@ -36,6 +36,25 @@ if(TTC_SANITIZE)
   add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 
+# The BLAS and LAPACK under SuiteSparse and MUMPS: Debian's alternatives pick ATLAS when
+# it is installed, and its kernels' summation order follows the arrays' alignment, so one
+# input gave different trajectories across builds and output paths (docs/determinism.md).
+# Every executable here looks in the reference implementations' folders first: DT_RPATH
+# (--disable-new-dtags), which, unlike RUNPATH, also holds for the libraries it loads.
+option(TTC_REFERENCE_BLAS "Run on Debian's reference BLAS and LAPACK (libblas3, liblapack3)" ON)
+if(TTC_REFERENCE_BLAS)
+  set(TTC_BLAS_DIRS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/blas
+                    /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack)
+  foreach(dir IN LISTS TTC_BLAS_DIRS)
+    if(NOT EXISTS ${dir})
+      message(FATAL_ERROR "TTC_REFERENCE_BLAS: ${dir} is missing (install libblas3 and "
+                          "liblapack3, or configure with -DTTC_REFERENCE_BLAS=OFF)")
+    endif()
+  endforeach()
+  string(REPLACE ";" ":" ttc_blas_rpath "${TTC_BLAS_DIRS}")
+  add_link_options("LINKER:--disable-new-dtags" "LINKER:-rpath,${ttc_blas_rpath}")
+endif()
+
 # aero/: TM-4302 model and atmosphere, header-only templates with no Ceres dependency.
 add_library(ttc_aero INTERFACE)
 target_include_directories(ttc_aero INTERFACE

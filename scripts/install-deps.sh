@@ -7,6 +7,7 @@ packages=(
   build-essential cmake pkg-config
   ninja-build  # .ci/run's sanitizer build
   libceres-dev libeigen3-dev libsuitesparse-dev
+  libblas3 liblapack3  # the reference BLAS/LAPACK every binary runs on (CMakeLists.txt)
   libgoogle-glog-dev libgflags-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcli11-dev nlohmann-json3-dev
