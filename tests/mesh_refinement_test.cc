@@ -193,7 +193,8 @@ TEST(MeshRefinement, MessageSaysHowTheFirstMeshWasStarted) {
   MeshRefinementSettings mesh;
   mesh.tolerance = 1e-4;
   mesh.max_passes = 12;
-  const RefinedSolution r = SolveRefined(staged, nullptr, FeasibilityOnly(), nullptr, mesh);
+  const RefinedSolution r =
+      SolveRefined(staged, nullptr, FeasibilityOnly(), nullptr, mesh);
   ASSERT_TRUE(r.mesh_converged) << r.message;
   ASSERT_GT(r.history.size(), 1u);
   EXPECT_EQ(r.solution.result.started_from, "");  // the last pass: resampled
@@ -214,8 +215,8 @@ TEST(MeshRefinement, AFailedPassIsTriedAgainWithHalfTheBisections) {
   mesh.max_passes = 12;
   const Scheme first = TwoTimescaleScheme(2, 2, 4);
   // The first pass as the refinement solves and estimates it, and its two bisections.
-  const StagedSolution s = SolveStaged(Staged(chirp, first), nullptr, FeasibilityOnly(),
-                                       nullptr);
+  const StagedSolution s =
+      SolveStaged(Staged(chirp, first), nullptr, FeasibilityOnly(), nullptr);
   const LocalErrorReport e = EstimateLocalError(chirp, *s.map, *s.layout, mesh.estimate);
   std::vector<SegmentEdges> edges;
   std::vector<std::vector<bool>> flagged;

@@ -134,6 +134,10 @@ struct HomotopyResult {
 
 namespace internal {
 
+// A stage that stalls with its cost below this is just short of the tolerances: a fresh
+// solve from there (a polish) converges in a few iterations where the stalled one crept.
+constexpr double kNearlyFeasibleCost = 1e-8;
+
 // Stops when the point is feasible at the given tolerances, or when the cost has not
 // improved by 1% in `patience` iterations (a step that will not become feasible).
 class StopRule : public ceres::IterationCallback {
@@ -248,13 +252,13 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     return solve_on(t, stage, max_iterations);
   };
 
-  // A first stage that stalls just short of the tolerances (cost below 1e-8) gets one
+  // A first stage that stalls just short of the tolerances (kNearlyFeasibleCost) gets one
   // polish from where it stopped, as a bound step does: a fresh solve there converges in
   // a few iterations where the stalled one crept (measured on a resampled mesh:
   // docs/mesh-refinement.md).
   auto first_stage = [&](const std::string& stage) {
     HomotopyStep s = solve(stage, settings.feasibility_iterations);
-    if (!s.feasible && !result.interrupted && s.cost < 1e-8)
+    if (!s.feasible && !result.interrupted && s.cost < internal::kNearlyFeasibleCost)
       s = solve("polish", settings.step_iterations);
     return s;
   };
@@ -354,7 +358,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     std::copy(best.begin(), best.end(), values);
     HomotopyStep s = solve("bound", settings.step_iterations);
     if (result.interrupted) break;  // a step cut short says nothing about its bound
-    if (!s.feasible && s.objective < hi - 0.1 * settings.bracket && s.cost < 1e-8) {
+    if (!s.feasible && s.objective < hi - 0.1 * settings.bracket &&
+        s.cost < internal::kNearlyFeasibleCost) {
       // A step that moved V(tf) down but stalled short of the tolerances: hold the bound
       // where it got to and polish; the tail converges fast once the bound is inactive.
       target = s.objective + settings.violation_tolerance;
@@ -432,7 +437,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       MoveAlongProjectedGradient(estimate, objective_scale, step);
       HomotopyStep s = solve("tangent", settings.step_iterations);
       if (result.interrupted) break;
-      if (!s.feasible && s.objective < hi - 0.1 * settings.bracket && s.cost < 1e-8) {
+      if (!s.feasible && s.objective < hi - 0.1 * settings.bracket &&
+          s.cost < internal::kNearlyFeasibleCost) {
         target = s.objective + settings.violation_tolerance;  // as in the bisection
         s = solve("polish", settings.step_iterations);
         if (result.interrupted) break;

@@ -8,10 +8,10 @@
 #ifndef TTC_SRC_SOLVE_MESH_REFINEMENT_H_
 #define TTC_SRC_SOLVE_MESH_REFINEMENT_H_
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <algorithm>
 #include <functional>
 #include <limits>
 #include <memory>
@@ -175,9 +175,9 @@ inline std::vector<std::vector<bool>> WorstOfFlagged(
     for (size_t i = 0; i < flagged[g].size(); ++i) {
       if (!flagged[g][i]) continue;
       double error = estimate.groups[g].segments[i].max_scaled;
-      const bool dense = g + 1 == flagged.size() &&
-                         std::find(dense_splits.begin(), dense_splits.end(),
-                                   static_cast<int>(i)) != dense_splits.end();
+      const bool dense =
+          g + 1 == flagged.size() && std::find(dense_splits.begin(), dense_splits.end(),
+                                               static_cast<int>(i)) != dense_splits.end();
       if (dense || !(error == error)) error = std::numeric_limits<double>::infinity();
       ranked.emplace_back(error, static_cast<int>(i));
     }
@@ -186,7 +186,8 @@ inline std::vector<std::vector<bool>> WorstOfFlagged(
     const size_t count =
         static_cast<size_t>(std::ceil(fraction * static_cast<double>(ranked.size())));
     kept[g].assign(flagged[g].size(), false);
-    for (size_t k = 0; k < count && k < ranked.size(); ++k) kept[g][ranked[k].second] = true;
+    for (size_t k = 0; k < count && k < ranked.size(); ++k)
+      kept[g][ranked[k].second] = true;
   }
   return kept;
 }
@@ -233,9 +234,9 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     size_t history_index = 0;
   };
   std::unique_ptr<Parent> parent;
-  double fraction = 1;   // of the parent's flagged segments bisected for this pass
-  int halvings = 0;      // tries after a failed pass since the last feasible one
-  std::string retries;   // what the tries were, for the message
+  double fraction = 1;  // of the parent's flagged segments bisected for this pass
+  int halvings = 0;     // tries after a failed pass since the last feasible one
+  std::string retries;  // what the tries were, for the message
 
   // Makes the next mesh from `from`, bisecting `fraction` of `flagged` (the worst), and
   // its start resampled from `from`; false (and the message says why) if over budget.
@@ -260,7 +261,8 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     }
     std::vector<SegmentEdges> refined = BisectSegments(edges, split);
     if (mesh.max_lambda_h > 0) {
-      const StiffnessReport stiffness = EstimateStiffness(p.problem, *from.map, *from.layout);
+      const StiffnessReport stiffness =
+          EstimateStiffness(p.problem, *from.map, *from.layout);
       refined = internal::SplitToStiffness(edges, stiffness, mesh.max_lambda_h,
                                            p.scheme.name == "standard", refined);
     }
@@ -327,10 +329,10 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
         }
         if (made) {
           char text[200];
-          std::snprintf(text, sizeof text,
-                        "; %s found no feasible point, tried %s with %g of the bisections",
-                        failed.c_str(), internal::SegmentsText(current.scheme).c_str(),
-                        fraction);
+          std::snprintf(
+              text, sizeof text,
+              "; %s found no feasible point, tried %s with %g of the bisections",
+              failed.c_str(), internal::SegmentsText(current.scheme).c_str(), fraction);
           retries += text;
           continue;
         }
@@ -339,11 +341,11 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
         // The refinement's answer is the last feasible pass's point, not this one.
         out.solution = std::move(parent->solution);
         out.local_error = parent->local_error;
-        out.message = head(pass + 1, out.local_error.max_scaled) + ", stopped: " + failed +
-                      "'s solve found no feasible point; the result is " +
-                      internal::SegmentsText(out.history[parent->history_index].scheme) +
-                      "'s feasible point, pass " +
-                      std::to_string(parent->history_index + 1);
+        out.message =
+            head(pass + 1, out.local_error.max_scaled) + ", stopped: " + failed +
+            "'s solve found no feasible point; the result is " +
+            internal::SegmentsText(out.history[parent->history_index].scheme) +
+            "'s feasible point, pass " + std::to_string(parent->history_index + 1);
       } else {
         out.message += ", stopped: this mesh's solve found no feasible point";
       }
@@ -414,8 +416,8 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
   out.message += retries;
   // How the first mesh was started, which the last pass's message no longer says.
   if (out.history.size() > 1 && !first_start.empty())
-    out.message += "; first mesh: first stage stalled from the guess, restarted from " +
-                   first_start;
+    out.message +=
+        "; first mesh: first stage stalled from the guess, restarted from " + first_start;
   std::string meshes;
   for (const MeshPass& pass : out.history) {
     meshes += (meshes.empty() ? "" : " -> ") + internal::SegmentsText(pass.scheme);
