@@ -297,7 +297,7 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   // The main command refines until every segment's local error is within 1e-4.
   EXPECT_TRUE(s.refine_mesh);
   EXPECT_DOUBLE_EQ(s.mesh.tolerance, 1e-4);
-  EXPECT_EQ(s.mesh.max_passes, 12);
+  EXPECT_EQ(s.mesh.max_passes, 16);
   EXPECT_EQ(s.mesh.max_segments, 2000);
   // ... after smoothing the start mesh by 24 null-space steps.
   EXPECT_EQ(s.mesh_smooth_steps, 24);
