@@ -353,10 +353,27 @@ TEST(Solve, TurnTo45DegHoldsBetaAtTheDatabaseEdgeAtEveryPathPoint) {
   for (size_t k = 0; k < beta.size(); ++k) {
     EXPECT_LE(std::abs(beta[k]), 9.9 + tolerance_deg) << "path point " << k;
   }
-  // The constraint is pressed against (without it beta reaches 10.13 deg here,
-  // docs/aero-range.md; measured with it: 9.8984): the test exercises it.
-  EXPECT_GT(*std::max_element(beta.begin(), beta.end()), 9.9 - 1e-2);
   ExpectInsideTheAeroDatabase(dir, problem_file, 24);
+
+  // The constraint is what holds beta: the same solve with it at TM-4302's own edge,
+  // [-10, 10] deg (the widest the reader accepts), leaves [-9.9, 9.9] at some path
+  // point (10.0000 deg at the nodes measured, docs/aero-range.md). With [-9.9, 9.9],
+  // beta ends near its limit but not on it, since the homotopy stops within its
+  // bracket: 9.8984 deg with ATLAS, 9.887 on the reference BLAS, so "near" is not
+  // asserted.
+  nlohmann::json wide = ReadJson(problem_file);
+  wide["path_constraints"]["beta_deg"]["lower"] = -10.0;
+  wide["path_constraints"]["beta_deg"]["upper"] = 10.0;
+  const std::string wide_file = dir + "/hl20_heading_45_beta_free.json";
+  std::ofstream(wide_file) << wide.dump(1);
+  ASSERT_EQ(RunTtc("solve " + wide_file +
+                   " --segments 6 --ratio 4 --fixed-mesh --quiet --out " + dir + "/free"),
+            0);
+  const std::vector<double> free_beta =
+      BetaAtPathPointsDeg(hl20::Hl20Problem{}, dir + "/free/solution.json");
+  double largest = 0;
+  for (double b : free_beta) largest = std::max(largest, std::abs(b));
+  EXPECT_GT(largest, 9.9);
 }
 
 // Refinement from the problem file's mesh section, with a budget of two passes that a
