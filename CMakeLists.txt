@@ -39,9 +39,12 @@ endif()
 # The BLAS and LAPACK under SuiteSparse and MUMPS: Debian's alternatives pick ATLAS when
 # it is installed, and its kernels' summation order follows the arrays' alignment, so one
 # input gave different trajectories across builds and output paths (docs/determinism.md).
-# Every executable here looks in the reference implementations' folders first: DT_RPATH
-# (--disable-new-dtags), which, unlike RUNPATH, also holds for the libraries it loads.
-option(TTC_REFERENCE_BLAS "Run on Debian's reference BLAS and LAPACK (libblas3, liblapack3)" ON)
+# With TTC_REFERENCE_BLAS every executable here looks in the reference implementations'
+# folders first: DT_RPATH (--disable-new-dtags), which, unlike RUNPATH, also holds for the
+# libraries it loads. Off by default: on it, MUMPS's numerics move IPOPT's bang-bang
+# control 1.04e-6 off its bound in the sanitizer build, past a test's 1e-6, and the suite
+# has not been re-checked on it (docs/determinism.md).
+option(TTC_REFERENCE_BLAS "Run on Debian's reference BLAS and LAPACK (libblas3, liblapack3)" OFF)
 if(TTC_REFERENCE_BLAS)
   set(TTC_BLAS_DIRS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/blas
                     /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack)

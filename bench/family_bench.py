@@ -74,7 +74,7 @@ def verify_text(failed_line):
 def start_text(msg):
     if "restarted from boundary-condition continuation" in msg:
         i = msg.find("boundary-condition continuation from the")
-        tail = msg[i:].split(";")[0]
+        tail = msg[i:].split(";")[0].split(" (segments")[0]
         steps = tail[tail.find(", ") + 2:] if ", " in tail else ""
         return "bc continuation from the paper's case: " + steps
     if "restarted from the track guess" in msg:
