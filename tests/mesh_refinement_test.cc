@@ -316,6 +316,20 @@ TEST(MeshRefinement, SplitToStiffnessBoundsLambdaHOnTheFinestGroup) {
   EXPECT_GT(after[1].segments(), 8);
 }
 
+// The standard scheme's groups share one grid: a segment flagged in any group is split
+// in all of them, and groups whose grids differ are refused.
+TEST(MeshRefinement, UniteSplitsAcrossGroupsKeepsOneGrid) {
+  const std::vector<SegmentEdges> edges = {UniformEdges(3), UniformEdges(3)};
+  std::vector<std::vector<bool>> split = {{true, false, false}, {false, false, true}};
+  internal::UniteSplitsAcrossGroups(edges, &split);
+  const std::vector<bool> both = {true, false, true};
+  EXPECT_EQ(split[0], both);
+  EXPECT_EQ(split[1], both);
+  std::vector<std::vector<bool>> uneven = {{true, false, false}, {false, false, true, false}};
+  const std::vector<SegmentEdges> differ = {UniformEdges(3), UniformEdges(4)};
+  EXPECT_THROW(internal::UniteSplitsAcrossGroups(differ, &uneven), std::logic_error);
+}
+
 // With the a-priori size the refinement still ends within the tolerance, and its
 // finest mesh has omega h within the limit everywhere.
 TEST(MeshRefinement, AprioriMeshSizeStillReachesTheTolerance) {

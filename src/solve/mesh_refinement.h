@@ -119,6 +119,19 @@ inline MeshPass DescribePass(const Scheme& scheme, const LocalErrorReport& estim
   return pass;
 }
 
+// The standard scheme has one grid for every group: a segment splits in every group
+// when it must in any, so that the groups keep the same edges.
+inline void UniteSplitsAcrossGroups(const std::vector<SegmentEdges>& edges,
+                                    std::vector<std::vector<bool>>* split) {
+  std::vector<std::vector<bool>>& s = *split;
+  for (size_t g = 1; g < s.size(); ++g) {
+    if (!(edges[g] == edges[0]) || s[g].size() != s[0].size())
+      throw std::logic_error("UniteSplitsAcrossGroups: a standard scheme's groups differ");
+    for (size_t i = 0; i < s[0].size(); ++i) s[0][i] = s[0][i] || s[g][i];
+  }
+  for (size_t g = 1; g < s.size(); ++g) s[g] = s[0];
+}
+
 // Bisects, each round, every segment of the finest group whose length times the
 // largest |lambda| of the original segment holding its midpoint exceeds `limit` (the
 // original segments' stiffness from `stiffness`, `before` their edges), until none does.
@@ -151,13 +164,7 @@ inline std::vector<SegmentEdges> SplitToStiffness(const std::vector<SegmentEdges
       }
     }
     if (!any) return edges;
-    if (one_grid) {
-      for (size_t g = 1; g < split.size(); ++g) {
-        for (size_t i = 0; i < split[0].size(); ++i)
-          split[0][i] = split[0][i] || split[g][i];
-      }
-      for (size_t g = 1; g < split.size(); ++g) split[g] = split[0];
-    }
+    if (one_grid) UniteSplitsAcrossGroups(edges, &split);
     edges = BisectSegments(edges, split);
   }
   throw std::logic_error("SplitToStiffness: no mesh within 64 rounds");
@@ -239,7 +246,8 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
   std::string retries;  // what the tries were, for the message
 
   // Makes the next mesh from `from`, bisecting `fraction` of `flagged` (the worst), and
-  // its start resampled from `from`; false (and the message says why) if over budget.
+  // its start resampled from `from`; false (and `over_budget` says why) if over budget.
+  std::string over_budget;
   auto next_mesh = [&](const StagedSolution& from, const LocalErrorReport& estimate,
                        const std::vector<std::vector<bool>>& flagged,
                        const std::vector<int>& dense_splits, double fraction) {
@@ -248,17 +256,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       edges.push_back(from.layout->grid(g).edges);
     std::vector<std::vector<bool>> split =
         internal::WorstOfFlagged(flagged, estimate, dense_splits, fraction);
-    // The standard scheme has one grid for every group: a segment splits when any
-    // group's error there is above the tolerance, and every group gets the same edges.
-    if (p.scheme.name == "standard") {
-      for (size_t g = 1; g < split.size(); ++g) {
-        if (!(edges[g] == edges[0]) || split[g].size() != split[0].size())
-          throw std::logic_error("SolveRefined: a standard scheme's groups differ");
-        for (size_t i = 0; i < split[0].size(); ++i)
-          split[0][i] = split[0][i] || split[g][i];
-      }
-      for (size_t g = 1; g < split.size(); ++g) split[g] = split[0];
-    }
+    if (p.scheme.name == "standard") internal::UniteSplitsAcrossGroups(edges, &split);
     std::vector<SegmentEdges> refined = BisectSegments(edges, split);
     if (mesh.max_lambda_h > 0) {
       const StiffnessReport stiffness =
@@ -267,10 +265,10 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
                                            p.scheme.name == "standard", refined);
     }
     if (refined.back().segments() > mesh.max_segments) {
-      out.message += ", NOT within the tolerance: the next mesh would have " +
-                     std::to_string(refined.back().segments()) +
-                     " finest segments, over the budget of " +
-                     std::to_string(mesh.max_segments);
+      over_budget = "the next mesh would have " +
+                    std::to_string(refined.back().segments()) +
+                    " finest segments, over the budget of " +
+                    std::to_string(mesh.max_segments);
       return false;
     }
     current.scheme.edges = refined;
@@ -294,6 +292,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     if (mesh.smoothing == MeshSmoothing::kFirstMesh && pass > 0)
       pass_settings.null_space_smoothing.max_steps = 0;
     out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
+    current.easier_models.clear();  // model continuation starts the first mesh only
     iterations += out.solution.result.solver_iterations;
     if (pass == 0) first_start = out.solution.result.started_from;
     out.local_error = EstimateLocalError(p.problem, *out.solution.map,
@@ -346,6 +345,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
             "'s solve found no feasible point; the result is " +
             internal::SegmentsText(out.history[parent->history_index].scheme) +
             "'s feasible point, pass " + std::to_string(parent->history_index + 1);
+        if (!over_budget.empty()) out.message += " (a smaller retry: " + over_budget + ")";
       } else {
         out.message += ", stopped: this mesh's solve found no feasible point";
       }
@@ -402,7 +402,10 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
         flagged.back().push_back(!(s.max_scaled <= mesh.tolerance));
     }
     for (int segment : dense_splits) flagged.back()[segment] = true;
-    if (!next_mesh(out.solution, out.local_error, flagged, dense_splits, 1)) break;
+    if (!next_mesh(out.solution, out.local_error, flagged, dense_splits, 1)) {
+      out.message += ", NOT within the tolerance: " + over_budget;
+      break;
+    }
     if (mesh.halvings_after_failed_pass > 0) {
       parent = std::make_unique<Parent>();
       parent->solution = std::move(out.solution);
