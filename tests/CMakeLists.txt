@@ -55,7 +55,7 @@ ttc_add_test(trajectory_evaluator_test)
 ttc_add_test(hl20_point_mass_test)
 ttc_add_test(hl20_guess_test)
 target_compile_definitions(hl20_guess_test PRIVATE TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-ttc_add_test(hl20_solve_test SLOW "Hl20Family*")
+ttc_add_test(hl20_solve_test SLOW "Hl20Family*:Hl20ModelContinuation*")
 target_compile_definitions(hl20_solve_test PRIVATE TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ttc_add_test(hl20_problem_file_test)
 target_compile_definitions(hl20_problem_file_test PRIVATE

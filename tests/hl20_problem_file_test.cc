@@ -93,6 +93,22 @@ std::vector<BadFile> BadFiles() {
       {"negative smoothing width",
        Mutated([](json& j) { j["vehicle"]["abs_smoothing_deg"] = -1.0; }),
        "vehicle.abs_smoothing_deg", "must be in [0, 10] deg"},
+      {"model continuation not a list",
+       Mutated([](json& j) { j["homotopy"]["abs_smoothing_continuation_deg"] = 1.0; }),
+       "homotopy.abs_smoothing_continuation_deg", "must be an array of numbers (deg)"},
+      {"model continuation e out of range", Mutated([](json& j) {
+         j["homotopy"]["abs_smoothing_continuation_deg"] = {4.0, 0.0};
+       }),
+       "homotopy.abs_smoothing_continuation_deg[1]", "must be in (0, 10] deg"},
+      {"model continuation e not decreasing", Mutated([](json& j) {
+         j["homotopy"]["abs_smoothing_continuation_deg"] = {1.0, 2.0};
+       }),
+       "homotopy.abs_smoothing_continuation_deg[1]",
+       "must be below the one before (decreasing)"},
+      {"model continuation e a string", Mutated([](json& j) {
+         j["homotopy"]["abs_smoothing_continuation_deg"] = {"1"};
+       }),
+       "homotopy.abs_smoothing_continuation_deg[0]", "must be a number (deg)"},
       {"array for an object", Mutated([](json& j) {
          j["state_bounds"]["h"] = {0.0, 10000.0};
        }),
@@ -329,6 +345,19 @@ TEST(Hl20ProblemFile, AbsSmoothingIsOptionalAndNamesTheModel) {
   EXPECT_EQ(v.abs_smoothing_deg, 1.0);
   EXPECT_EQ(v.AeroModelName(),
             "NASA TM-4302 with |x| smoothed to sqrt(x^2 + e^2) - e, e = 1 deg");
+}
+
+TEST(Hl20ProblemFile, ModelContinuationIsOptionalAndSmoothsOnlyTheEasierModels) {
+  json j = json::parse(RealFileText());
+  EXPECT_TRUE(ParseHl20Problem(j.dump()).abs_continuation_deg.empty());
+  j["homotopy"]["abs_smoothing_continuation_deg"] = {8.0, 1.0, 0.25};
+  const Hl20Setup s = ParseHl20Problem(j.dump());
+  EXPECT_EQ(s.abs_continuation_deg, (std::vector<double>{8.0, 1.0, 0.25}));
+  EXPECT_EQ(s.problem.vehicle().abs_smoothing_deg, 0.0);  // the problem stays exact
+  const Hl20Problem easier = s.problem.WithAbsSmoothing(1.0);
+  EXPECT_EQ(easier.vehicle().abs_smoothing_deg, 1.0);
+  EXPECT_EQ(easier.spec().initial_conditions.size(),
+            s.problem.spec().initial_conditions.size());
 }
 
 TEST(Hl20ProblemFile, MeshSectionAsksForRefinement) {

@@ -130,6 +130,26 @@ void ExpectConvergedAndFeasibleAfresh(const FamilyRun& run) {
   }
 }
 
+// Model continuation through the model with |x| smoothed to e = 1 deg (docs/kinks.md),
+// the paper's case on the fixed 6/24 mesh: the exact model's point is reached from the
+// smoothed model's, is feasible for the exact model (afresh), and is well below the
+// exact model's own homotopy from the guess (measured 97.87 against 98.95 m/s, f316600;
+// the margin asserted is half that gap).
+TEST(Hl20ModelContinuation, ThroughE1LowersVtfOfThePapersCaseOn6x24) {
+  const FamilyRun alone = SolveFamilyVariant(PaperSetup(), 6, 4);
+  ExpectConvergedAndFeasibleAfresh(alone);
+  Hl20Setup setup = PaperSetup();
+  setup.abs_continuation_deg = {1.0};
+  const FamilyRun through = SolveFamilyVariant(setup, 6, 4);
+  ExpectConvergedAndFeasibleAfresh(through);
+  EXPECT_EQ(through.setup.problem.vehicle().abs_smoothing_deg, 0.0);
+  ASSERT_FALSE(through.stages.empty());
+  EXPECT_EQ(through.stages.front(), "e=1 feasibility feasible") << Stages(through);
+  EXPECT_EQ(through.solution.result.message.rfind("model continuation (e=1 V(T) ", 0), 0u)
+      << through.solution.result.message;
+  EXPECT_LT(through.solution.result.objective, alone.solution.result.objective - 0.5);
+}
+
 // Final heading 0 deg (psif0), 3/12: as on 6/24 the first stage from the linear guess
 // stalls and the track guess's is feasible (on 4/16 it goes to boundary-condition
 // continuation instead, so 3/12 it is).

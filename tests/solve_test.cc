@@ -479,6 +479,24 @@ TEST(Solve, ContradictoryMeshOptionsExitWithTwo) {
   EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
 }
 
+TEST(Solve, BadModelContinuationOptionsExitWithTwoAndNameTheOption) {
+  const std::string dir = FreshDir("abs_continuation");
+  for (const std::string bad : {"1,2", "0", "11", "1,x", "1,,0.5"}) {
+    EXPECT_EQ(RunTtc("solve " + DefaultProblem() + " --fixed-mesh --abs-continuation " +
+                     bad + " --quiet --out " + dir + "/out 2> " + dir + "/err"),
+              2)
+        << bad;
+    EXPECT_NE(ReadText(dir + "/err").find("--abs-continuation"), std::string::npos) << bad;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/out")) << bad;
+  }
+  EXPECT_EQ(RunTtc("solve " + DefaultProblem() +
+                   " --fixed-mesh --solver ipopt --abs-continuation 1 --quiet --out " + dir +
+                   "/out 2> " + dir + "/err"),
+            2);
+  EXPECT_NE(ReadText(dir + "/err").find("not of ipopt"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
+}
+
 TEST(Solve, BadProblemFilesExitWithTwoAndWriteNothing) {
   const std::string dir = std::string(TTC_TEST_OUTPUT_DIR) + "/bad_problem";
   std::system(("rm -rf " + dir + " && mkdir -p " + dir).c_str());

@@ -11,6 +11,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -21,7 +22,10 @@ constexpr double kT = 10.0;
 
 class Car {
  public:
-  Car(double px_final, double py_final, double theta_final) {
+  // `slip` > 0: px' = cos(theta) - slip theta, an easier model for model continuation
+  // (its px defects depend on theta at theta = 0, so the linear guess is not stationary).
+  Car(double px_final, double py_final, double theta_final, double slip = 0)
+      : slip_(slip) {
     spec_.name = "car";
     spec_.groups = {{"motion",
                      {{"px", {-100, 100}, 1.0},
@@ -38,7 +42,7 @@ class Car {
   void Rates(const T* x, const T* u, const T&, T* xdot) const {
     using std::cos;
     using std::sin;
-    xdot[0] = cos(x[2]);
+    xdot[0] = cos(x[2]) - slip_ * x[2];
     xdot[1] = sin(x[2]);
     xdot[2] = u[0];
   }
@@ -49,6 +53,7 @@ class Car {
 
  private:
   ProblemSpec spec_;
+  double slip_;
 };
 
 // Every state linear in time between the boundary values, w constant.
@@ -257,6 +262,55 @@ TEST(BoundaryContinuation, AnInconclusiveDiagnosisIsRedoneFromWhereContinuationS
       << r.solution.result.message;
   // A local answer, about where continuation stopped: short of the target.
   EXPECT_LT(DrivenDistance(d), 12.0) << d.Summary();
+}
+
+// Model continuation (StagedProblem::easier_models): the weave the guess alone does not
+// solve is solved from the slipping car's point; each model is named in the progress
+// table and the message, the iterations add up, and the point is the problem's.
+TEST(ModelContinuation, SolvesFromTheEasierModelsPoint) {
+  const StagedProblem<Car> alone{kWeave, LinearGuess(kWeave), kScheme};
+  const CarRun without = SolveFromGuess(alone);
+  ASSERT_FALSE(without.solution.result.feasible)
+      << "the guess alone solves it: no test of the continuation";
+
+  StagedProblem<Car> p = alone;
+  p.easier_models = {{"slip=0.5", std::make_shared<Car>(4.0, 0.0, 0.0, 0.5)},
+                     {"slip=0.1", std::make_shared<Car>(4.0, 0.0, 0.0, 0.1)}};
+  const CarRun with = SolveFromGuess(p);
+  ASSERT_TRUE(with.solution.result.feasible) << with.solution.result.message;
+  ASSERT_EQ(with.stages.size(), 3u);
+  EXPECT_EQ(with.stages[0], "slip=0.5 feasibility feasible");
+  EXPECT_EQ(with.stages[1], "slip=0.1 feasibility feasible");
+  EXPECT_EQ(with.stages[2], "feasibility feasible");
+  EXPECT_EQ(with.solution.result.message.rfind("model continuation (slip=0.5 px(T) 4.0000, "
+                                                "slip=0.1 px(T) 4.0000, ",
+                                                0),
+            0u)
+      << with.solution.result.message;
+  int iterations = 0;
+  for (const HomotopyStep& s : with.solution.result.steps) iterations += s.iterations;
+  EXPECT_GT(with.solution.result.solver_iterations, iterations);  // the easier models'
+  // Feasible for the problem itself, checked on a transcription built afresh.
+  VariableLayout l = *with.solution.layout;
+  const std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(l);
+  const Transcription t = BuildTranscription(kWeave, *map, &l, TranscriptionOptions{});
+  EXPECT_TRUE(CheckFeasibility(t).feasible(1e-6, 1e-6));
+}
+
+// An easier model that finds no feasible point ends the continuation: the problem is
+// solved from the last feasible point, here the guess (and so stalls, as alone).
+TEST(ModelContinuation, AnEasierModelWithoutAFeasiblePointEndsIt) {
+  StagedProblem<Car> p{kWeave, LinearGuess(kWeave), kScheme};
+  p.easier_models = {{"stuck", std::make_shared<Car>(4.0, 0.0, 0.0, 0.0)},
+                     {"slip=0.5", std::make_shared<Car>(4.0, 0.0, 0.0, 0.5)}};
+  const CarRun r = SolveFromGuess(p);
+  EXPECT_FALSE(r.solution.result.feasible);
+  ASSERT_GE(r.stages.size(), 2u);
+  EXPECT_EQ(r.stages[0], "stuck feasibility not feasible");
+  for (const std::string& s : r.stages) EXPECT_EQ(s.find("slip"), std::string::npos) << s;
+  EXPECT_EQ(r.solution.result.message.rfind("model continuation (stuck no feasible point, ", 0),
+            0u)
+      << r.solution.result.message;
 }
 
 }  // namespace

@@ -96,6 +96,13 @@ class Hl20Problem {
   const ProblemSpec& spec() const { return spec_; }
   ProblemSpec& mutable_spec() { return spec_; }
   const Vehicle& vehicle() const { return vehicle_; }
+  // The same problem (spec as it stands) with |x| smoothed to e deg (Vehicle::
+  // abs_smoothing_deg): an easier model for model continuation.
+  Hl20Problem WithAbsSmoothing(double e_deg) const {
+    Hl20Problem smoothed = *this;
+    smoothed.vehicle_.abs_smoothing_deg = e_deg;
+    return smoothed;
+  }
 
   template <typename T>
   void Rates(const T* x, const T* u, const T& /*t*/, T* xdot) const {

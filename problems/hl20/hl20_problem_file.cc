@@ -338,6 +338,21 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
       throw ProblemFileError("homotopy.bracket", "must be positive");
     if (setup.first_step <= 0)
       throw ProblemFileError("homotopy.first_step", "must be positive");
+    if (h.Has("abs_smoothing_continuation_deg")) {
+      const std::string path = h.Path("abs_smoothing_continuation_deg");
+      const json& list = h.Get("abs_smoothing_continuation_deg");
+      if (!list.is_array())
+        throw ProblemFileError(path, "must be an array of numbers (deg)");
+      for (size_t i = 0; i < list.size(); ++i) {
+        const std::string at = path + "[" + std::to_string(i) + "]";
+        if (!list[i].is_number()) throw ProblemFileError(at, "must be a number (deg)");
+        const double e = list[i].get<double>();
+        if (!(e > 0 && e <= 10)) throw ProblemFileError(at, "must be in (0, 10] deg");
+        if (!setup.abs_continuation_deg.empty() && !(e < setup.abs_continuation_deg.back()))
+          throw ProblemFileError(at, "must be below the one before (decreasing)");
+        setup.abs_continuation_deg.push_back(e);
+      }
+    }
   }
   if (root.Has("mesh")) {  // optional: absent, the scheme's mesh is solved as it is
     Reader m = root.Object("mesh");

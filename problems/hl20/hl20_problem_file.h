@@ -6,6 +6,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
@@ -39,6 +40,11 @@ struct Hl20Setup {
   // `mesh.smoothing` names (optional: "first" (default), "last" or "every";
   // MeshRefinementSettings::smoothing).
   int mesh_smooth_steps = 0;
+  // `homotopy.abs_smoothing_continuation_deg` (optional, default none): model
+  // continuation through the model with |x| smoothed to each e (deg, decreasing, in
+  // (0, 10]) before the problem's own model (StagedProblem::easier_models;
+  // docs/kinks.md).
+  std::vector<double> abs_continuation_deg;
 };
 
 // Limits on a problem file's scheme (the command line's overrides use the same): beyond

@@ -66,6 +66,12 @@ StagedProblem<Hl20Problem> MakeStagedProblemWithoutNeighbour(const Hl20Setup& se
 
 StagedProblem<Hl20Problem> MakeStagedProblem(const Hl20Setup& setup) {
   StagedProblem<Hl20Problem> p = MakeStagedProblemWithoutNeighbour(setup);
+  for (double e : setup.abs_continuation_deg) {
+    char name[32];
+    std::snprintf(name, sizeof name, "e=%g", e);
+    p.easier_models.push_back(
+        {name, std::make_shared<Hl20Problem>(setup.problem.WithAbsSmoothing(e))});
+  }
   if (std::optional<Hl20Setup> paper = PaperNeighbour(setup)) {
     auto shared = std::make_shared<Hl20Setup>(std::move(*paper));
     p.neighbour.name = "paper's case";

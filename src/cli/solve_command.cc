@@ -10,6 +10,8 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <sstream>
+#include <string>
 
 #include "problems/hl20/hl20_problem_file.h"
 #include "problems/hl20/hl20_solve.h"
@@ -46,6 +48,7 @@ struct SolveOptions {
   double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
   std::string mesh_smoothing;      // "", or last / first / every (MeshSmoothing)
   bool fixed_mesh = false;         // solve exactly the mesh given
+  std::string abs_continuation;    // "", "none" or "8,4,2,1": overrides the file's list
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
   double smooth = -1;    // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
   // Null-space smoothing steps (HomotopySettings), 0: none; -1: the problem file's
@@ -152,6 +155,23 @@ int Run(const SolveOptions& o) {
                            : o.mesh_smoothing == "every" ? MeshSmoothing::kEveryPass
                                                          : MeshSmoothing::kFirstMesh;
   }
+  if (!o.abs_continuation.empty()) {
+    setup.abs_continuation_deg.clear();
+    if (o.abs_continuation != "none") {
+      std::stringstream list(o.abs_continuation);
+      std::string item;
+      while (std::getline(list, item, ',')) {
+        char* end = nullptr;
+        const double e = std::strtod(item.c_str(), &end);
+        if (item.empty() || *end != '\0' || !(e > 0 && e <= 10) ||
+            (!setup.abs_continuation_deg.empty() && !(e < setup.abs_continuation_deg.back())))
+          throw std::invalid_argument(
+              "--abs-continuation: '" + item +
+              "' is not a decreasing e in (0, 10] deg (e.g. 8,4,2,1,0.5,0.25, or none)");
+        setup.abs_continuation_deg.push_back(e);
+      }
+    }
+  }
   if (o.mesh_max_lambda_h > 0) {
     if (!setup.refine_mesh)
       throw std::invalid_argument("--mesh-max-lambda-h needs mesh refinement");
@@ -182,6 +202,10 @@ int Run(const SolveOptions& o) {
         "--ipopt-primal-only needs --solver ipopt and --warm-start");
   if (setup.refine_mesh && o.solver == "ipopt")
     throw std::invalid_argument("--solver ipopt solves one mesh: add --fixed-mesh");
+  if (!setup.abs_continuation_deg.empty() && o.solver == "ipopt")
+    throw std::invalid_argument(
+        "model continuation (--abs-continuation, homotopy.abs_smoothing_continuation_deg) "
+        "is a stage of the ceres homotopy, not of ipopt: add --abs-continuation none");
   if (from.warm_start != nullptr) {
     try {
       hl20::MakeStartLayout(setup, from);  // fails here, before --out is created
@@ -509,6 +533,12 @@ void RegisterSolveCommand(CLI::App& app) {
                   "or al (augmented Lagrangian with V(tf) as the objective, then a "
                   "polish under the bound reached); docs/objective-step.md")
       ->check(CLI::IsMember({"bisection", "tangent", "al"}));
+  cmd->add_option("--abs-continuation", options->abs_continuation,
+                  "model continuation: solve with TM-4302's |x| smoothed to each e "
+                  "(deg, comma-separated, decreasing, e.g. 8,4,2,1,0.5,0.25), each from "
+                  "the last's point, then the exact model from there (docs/kinks.md); "
+                  "none: off (overrides the problem file's "
+                  "homotopy.abs_smoothing_continuation_deg)");
   cmd->add_flag("--fixed-mesh", options->fixed_mesh,
                 "solve exactly the mesh given (the scheme's, or the warm start's), "
                 "without refinement");

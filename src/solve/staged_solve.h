@@ -58,6 +58,14 @@ struct BoundaryNeighbour {
       solve;
 };
 
+// An easier variant of a problem for model continuation: the same spec (states, bounds,
+// boundary values, objective) with another model, e.g. one whose kinks are smoothed.
+template <typename Problem>
+struct EasierModel {
+  std::string name;  // for the progress table and messages: "e=8"
+  std::shared_ptr<const Problem> problem;
+};
+
 // A problem together with its guess and the scheme to solve.
 template <typename Problem>
 struct StagedProblem {
@@ -72,6 +80,10 @@ struct StagedProblem {
   // the start of boundary-condition continuation (ContinueBoundaryConditions) to this
   // problem's boundary values; before the scheme transfer. Empty `solve`: none.
   BoundaryNeighbour neighbour = {};
+  // Model continuation, easiest first: each is solved in turn (the first from the start
+  // given, with the strategies here), each from the one before's point, and the problem
+  // itself last from the last one's. Empty: the problem alone.
+  std::vector<EasierModel<Problem>> easier_models = {};
 };
 
 struct StagedSolution {
@@ -242,15 +254,91 @@ ContinuationOutcome ContinueBoundaryConditions(
   return out;
 }
 
-// RunHomotopy on p.scheme from `start` (a layout of p.scheme; nullptr: the guess), with
-// the strategies above when it starts from the guess. The result's iterations and
-// message include the stages it ran before.
 template <typename Problem>
 StagedSolution SolveStaged(const StagedProblem<Problem>& p,
                            std::unique_ptr<VariableLayout> start,
                            HomotopySettings settings,
                            const std::function<void(const HomotopyStep&)>& progress,
-                           const StagedSolveOptions& options = {}) {
+                           const StagedSolveOptions& options = {});
+
+namespace internal {
+
+// Model continuation (StagedProblem::easier_models): each easier model's whole homotopy
+// in turn, then the problem's from the last feasible point. The easier models' solves
+// run no smoothing stage (it is for the problem's own point). If an easier model finds
+// no feasible point the continuation stops there and the next model starts from the
+// last feasible point (the original start if none was).
+template <typename Problem>
+StagedSolution SolveThroughEasierModels(
+    const StagedProblem<Problem>& p, std::unique_ptr<VariableLayout> start,
+    const HomotopySettings& settings,
+    const std::function<void(const HomotopyStep&)>& progress,
+    const StagedSolveOptions& options) {
+  HomotopySettings easier_settings = settings;
+  easier_settings.smoothing_weight = 0;
+  easier_settings.null_space_smoothing.max_steps = 0;
+  easier_settings.known_unreached_bound = -std::numeric_limits<double>::infinity();
+  const std::string objective = p.problem.spec().state(p.problem.spec().objective_state).name;
+  std::unique_ptr<VariableLayout> point = std::move(start);  // nullptr: the guess
+  int iterations = 0;
+  std::string path;
+  for (const EasierModel<Problem>& model : p.easier_models) {
+    const StagedProblem<Problem> easier{*model.problem, p.guess, p.scheme, p.alternatives,
+                                        p.neighbour};
+    const std::string& name = model.name;
+    StagedSolution s = SolveStaged(
+        easier, point ? std::make_unique<VariableLayout>(*point) : nullptr,
+        easier_settings,
+        [&progress, &name](const HomotopyStep& step) {
+          if (!progress) return;
+          HomotopyStep labelled = step;
+          labelled.stage = name + " " + step.stage;
+          progress(labelled);
+        },
+        options);
+    iterations += s.result.solver_iterations;
+    char text[160];
+    if (s.result.feasible) {
+      std::snprintf(text, sizeof text, "%s%s %s(T) %.4f", path.empty() ? "" : ", ",
+                    name.c_str(), objective.c_str(), s.result.objective);
+      point = std::move(s.layout);
+    } else {
+      std::snprintf(text, sizeof text, "%s%s no feasible point", path.empty() ? "" : ", ",
+                    name.c_str());
+    }
+    path += text;
+    if (s.result.interrupted || (settings.stop_requested && settings.stop_requested())) {
+      s.result.message = "model continuation interrupted at " + name + "; " +
+                         s.result.message;
+      s.result.solver_iterations = iterations;
+      s.result.feasible = false;  // of an easier model, not of the problem
+      return s;
+    }
+    if (!s.result.feasible) break;
+  }
+  StagedProblem<Problem> plain = p;
+  plain.easier_models.clear();
+  StagedSolution out = SolveStaged(plain, std::move(point), settings, progress, options);
+  out.result.solver_iterations += iterations;
+  out.result.message = "model continuation (" + path + ", " + std::to_string(iterations) +
+                       " iterations); " + out.result.message;
+  return out;
+}
+
+}  // namespace internal
+
+// RunHomotopy on p.scheme from `start` (a layout of p.scheme; nullptr: the guess), with
+// the strategies above when it starts from the guess, after the easier models' if it has
+// any. The result's iterations and message include the stages it ran before.
+template <typename Problem>
+StagedSolution SolveStaged(const StagedProblem<Problem>& p,
+                           std::unique_ptr<VariableLayout> start,
+                           HomotopySettings settings,
+                           const std::function<void(const HomotopyStep&)>& progress,
+                           const StagedSolveOptions& options) {
+  if (!p.easier_models.empty())
+    return internal::SolveThroughEasierModels(p, std::move(start), settings, progress,
+                                              options);
   const bool from_guess = start == nullptr;
   StagedSolution solution;
   solution.layout = from_guess ? GuessLayout(p, p.scheme) : std::move(start);
