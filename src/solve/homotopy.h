@@ -137,6 +137,11 @@ namespace internal {
 // A stage that stalls with its cost below this is just short of the tolerances: a fresh
 // solve from there (a polish) converges in a few iterations where the stalled one crept.
 constexpr double kNearlyFeasibleCost = 1e-8;
+// The same for a first stage: a failed first stage ends a refinement pass, so it gets
+// its polish further out. Measured on an HL-20 variant's refinement (fresh-clone family
+// run, docs/approach-family.md): six resampled starts stalled at cost 1.3e-8 to 4.3e-8
+// (max scaled defect 7e-7 to 7e-5) and their passes failed without a polish.
+constexpr double kNearlyFeasibleFirstStageCost = 1e-6;
 
 // Stops when the point is feasible at the given tolerances, or when the cost has not
 // improved by 1% in `patience` iterations (a step that will not become feasible).
@@ -252,13 +257,14 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     return solve_on(t, stage, max_iterations);
   };
 
-  // A first stage that stalls just short of the tolerances (kNearlyFeasibleCost) gets one
-  // polish from where it stopped, as a bound step does: a fresh solve there converges in
-  // a few iterations where the stalled one crept (measured on a resampled mesh:
-  // docs/mesh-refinement.md).
+  // A first stage that stalls short of the tolerances (kNearlyFeasibleFirstStageCost)
+  // gets one polish from where it stopped, as a bound step does: a fresh solve there
+  // converges in a few iterations where the stalled one crept (measured on a resampled
+  // mesh: docs/mesh-refinement.md).
   auto first_stage = [&](const std::string& stage) {
     HomotopyStep s = solve(stage, settings.feasibility_iterations);
-    if (!s.feasible && !result.interrupted && s.cost < internal::kNearlyFeasibleCost)
+    if (!s.feasible && !result.interrupted &&
+        s.cost < internal::kNearlyFeasibleFirstStageCost)
       s = solve("polish", settings.step_iterations);
     return s;
   };

@@ -291,6 +291,10 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     const auto began = Clock::now();
     if (mesh.smoothing == MeshSmoothing::kFirstMesh && pass > 0)
       pass_settings.null_space_smoothing.max_steps = 0;
+    // A pass after the first that finds no feasible point is retried or ends with the
+    // last feasible pass's point: a diagnosis of its resampled start (400 iterations)
+    // would say nothing about the problem.
+    if (pass > 0) pass_settings.diagnose_infeasibility = false;
     out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
     current.easier_models.clear();  // model continuation starts the first mesh only
     iterations += out.solution.result.solver_iterations;
