@@ -292,8 +292,9 @@ const EnergyRun& DefaultBisectionRun() {
   return run;
 }
 
-// A first stage cut short just before feasibility (cost below 1e-8, tolerances not yet
-// met; here by an iteration budget of K) is polished once from where it stopped, and
+// A first stage cut short just before feasibility (cost below
+// kNearlyFeasibleFirstStageCost, tolerances not yet met; here by an iteration budget of
+// K) is polished once from where it stopped, and
 // the polish reaches feasibility; a first stage that stops far from it is not polished.
 TEST(Homotopy, FirstStageStoppedCloseToFeasibilityIsPolished) {
   int polished = 0, far = 0;
@@ -310,7 +311,7 @@ TEST(Homotopy, FirstStageStoppedCloseToFeasibilityIsPolished) {
     const HomotopyStep& first = r.steps[0];
     ASSERT_EQ(first.stage, "feasibility");
     if (first.feasible) continue;
-    if (first.cost < 1e-8) {
+    if (first.cost < internal::kNearlyFeasibleFirstStageCost) {
       ++polished;
       ASSERT_GE(r.steps.size(), 2u) << "K = " << k;
       EXPECT_EQ(r.steps[1].stage, "polish") << "K = " << k;
