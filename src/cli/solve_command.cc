@@ -50,7 +50,7 @@ struct SolveOptions {
   bool fixed_mesh = false;         // solve exactly the mesh given
   std::string abs_continuation;    // "", "none" or "8,4,2,1": overrides the file's list
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
-  double smooth = -1;    // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
+  double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
   // Null-space smoothing steps (HomotopySettings), 0: none; -1: the problem file's
   // mesh.smooth_steps when the mesh is refined, else none.
   int smooth_steps = -1;
@@ -96,8 +96,8 @@ std::string SmoothingText(const MeshPass& p) {
   const NullSpaceSmoothingOutcome& o = p.smoothing;
   char buffer[300];
   std::snprintf(buffer, sizeof buffer,
-                ", null-space smoothing: %d of %d steps accepted, S %.4g -> %.4g", o.accepted,
-                static_cast<int>(o.steps.size()), o.initial, o.final);
+                ", null-space smoothing: %d of %d steps accepted, S %.4g -> %.4g",
+                o.accepted, static_cast<int>(o.steps.size()), o.initial, o.final);
   std::string text = buffer;
   for (size_t k = 0; k < o.variation_before.size() && k < o.variation_after.size(); ++k) {
     const std::string& name = o.variation_before[k].name;
@@ -164,7 +164,8 @@ int Run(const SolveOptions& o) {
         char* end = nullptr;
         const double e = std::strtod(item.c_str(), &end);
         if (item.empty() || *end != '\0' || !(e > 0 && e <= 10) ||
-            (!setup.abs_continuation_deg.empty() && !(e < setup.abs_continuation_deg.back())))
+            (!setup.abs_continuation_deg.empty() &&
+             !(e < setup.abs_continuation_deg.back())))
           throw std::invalid_argument(
               "--abs-continuation: '" + item +
               "' is not a decreasing e in (0, 10] deg (e.g. 8,4,2,1,0.5,0.25, or none)");
@@ -177,9 +178,9 @@ int Run(const SolveOptions& o) {
       throw std::invalid_argument("--mesh-max-lambda-h needs mesh refinement");
     setup.mesh.max_lambda_h = o.mesh_max_lambda_h;
   }
-  const int smooth_steps =
-      o.smooth_steps >= 0 ? o.smooth_steps
-                          : (setup.refine_mesh ? setup.mesh_smooth_steps : 0);
+  const int smooth_steps = o.smooth_steps >= 0
+                               ? o.smooth_steps
+                               : (setup.refine_mesh ? setup.mesh_smooth_steps : 0);
   if (o.smooth_steps > 0 && o.solver == "ipopt")
     throw std::invalid_argument(
         "--smooth-steps is a stage of the ceres homotopy, not of ipopt");
@@ -204,7 +205,8 @@ int Run(const SolveOptions& o) {
     throw std::invalid_argument("--solver ipopt solves one mesh: add --fixed-mesh");
   if (!setup.abs_continuation_deg.empty() && o.solver == "ipopt")
     throw std::invalid_argument(
-        "model continuation (--abs-continuation, homotopy.abs_smoothing_continuation_deg) "
+        "model continuation (--abs-continuation, "
+        "homotopy.abs_smoothing_continuation_deg) "
         "is a stage of the ceres homotopy, not of ipopt: add --abs-continuation none");
   if (from.warm_start != nullptr) {
     try {
@@ -285,17 +287,19 @@ int Run(const SolveOptions& o) {
         std::snprintf(b, sizeof b, "%s%.3g", groups.empty() ? "" : "/", e);
         groups += b;
       }
-      std::fprintf(stderr,
-                   "mesh pass: segments %s, largest local error %.3g (per group %s), "
-                   "V(tf) %.4f, %s, %d iterations, %.1f s%s%s\n",
-                   internal::SegmentsText(p.scheme).c_str(), p.max_error, groups.c_str(),
-                   p.objective, p.feasible ? "feasible" : "NOT feasible", p.iterations,
-                   p.seconds, SmoothingText(p).c_str(),
-                   p.split_fraction < 1
-                       ? (", made by bisecting " + FractionText(p.split_fraction) +
-                          " of the previous feasible mesh's flagged segments")
-                             .c_str()
-                       : "");
+      std::fprintf(
+          stderr,
+          "mesh pass: segments %s, largest local error %.3g (per group %s), "
+          "V(tf) %.4f, %s, %d iterations, %.1f s%s%s\n",
+          internal::SegmentsText(p.scheme).c_str(), p.max_error, groups.c_str(),
+          p.objective,
+          p.feasible ? "feasible" : ("NOT feasible (" + p.worst_violation + ")").c_str(),
+          p.iterations, p.seconds, SmoothingText(p).c_str(),
+          p.split_fraction < 1
+              ? (", made by bisecting " + FractionText(p.split_fraction) +
+                 " of the previous feasible mesh's flagged segments")
+                    .c_str()
+              : "");
     };
     solved = hl20::SolveHl20(setup, settings, progress, from, &mesh, pass_done);
   }
@@ -412,10 +416,12 @@ int Run(const SolveOptions& o) {
   WriteSolution(solution, spec, *layout, o.out_dir, "solution");
   if (!o.quiet) {
     std::fprintf(stderr,
-                 "%s\nworst: defect %.3e at %s; path %.3e at %s; bound %.3e at %s\n",
+                 "%s\nworst: defect %.3e at %s; path %.3e at %s; terminal %.3e at %s; "
+                 "bound %.3e at %s\n",
                  status.message.c_str(), result.report.defect.value,
                  result.report.defect.where.c_str(), result.report.path.value,
-                 result.report.path.where.c_str(), result.report.bound.value,
+                 result.report.path.where.c_str(), result.report.terminal.value,
+                 result.report.terminal.where.c_str(), result.report.bound.value,
                  result.report.bound.where.c_str());
     std::fprintf(stderr, "%s\n", optimality_line.c_str());
   }
@@ -490,10 +496,11 @@ void RegisterSolveCommand(CLI::App& app) {
                   "error is at most this fraction of each state's scale (overrides the "
                   "problem file's mesh.tolerance)")
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--mesh-smoothing", options->mesh_smoothing,
-                  "with refinement and smoothing steps: the passes that smooth: first (the "
-                  "start mesh), last (the mesh that meets the tolerance, solved once more) "
-                  "or every (overrides the problem file's mesh.smoothing, default first)")
+  cmd->add_option(
+         "--mesh-smoothing", options->mesh_smoothing,
+         "with refinement and smoothing steps: the passes that smooth: first (the "
+         "start mesh), last (the mesh that meets the tolerance, solved once more) "
+         "or every (overrides the problem file's mesh.smoothing, default first)")
       ->check(CLI::IsMember({"first", "last", "every"}));
   cmd->add_option("--mesh-max-lambda-h", options->mesh_max_lambda_h,
                   "with refinement: also split every segment until its group's largest "

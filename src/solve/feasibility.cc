@@ -1,6 +1,7 @@
 #include "src/solve/feasibility.h"
 
 #include <cmath>
+#include <cstdio>
 
 namespace ttc {
 FeasibilityReport CheckFeasibility(const Transcription& t) {
@@ -31,6 +32,26 @@ FeasibilityReport CheckFeasibility(const Transcription& t) {
     }
   }
   return report;
+}
+
+std::string FeasibilityReport::WorstViolation(double defect_tolerance,
+                                              double violation_tolerance) const {
+  struct Kind {
+    const char* name;
+    const Worst* worst;
+    double tolerance;
+  };
+  const Kind kinds[] = {{"defect", &defect, defect_tolerance},
+                        {"path", &path, violation_tolerance},
+                        {"terminal", &terminal, violation_tolerance},
+                        {"bound", &bound, violation_tolerance},
+                        {"objective bound", &objective_bound, violation_tolerance}};
+  const Kind* worst = &kinds[0];
+  for (const Kind& k : kinds)
+    if (k.worst->value / k.tolerance > worst->worst->value / worst->tolerance) worst = &k;
+  char value[32];
+  std::snprintf(value, sizeof value, "%.3g", worst->worst->value);
+  return std::string(worst->name) + " " + value + " at " + worst->worst->where;
 }
 
 FeasibleStopCallback::FeasibleStopCallback(const Transcription& t,

@@ -34,6 +34,10 @@ struct FeasibilityReport {
     return feasible(defect_tolerance, violation_tolerance) &&
            objective_bound.value <= violation_tolerance;
   }
+  // The kind with the largest value over its tolerance, as "terminal 3.2e-06 at
+  // terminal/0:h_tf" (for a feasible point, the one nearest its tolerance). Says which
+  // row keeps a point infeasible, where the cost alone cannot.
+  std::string WorstViolation(double defect_tolerance, double violation_tolerance) const;
 };
 
 // Constraint violations are reported in their own units (scaled residual x row scale).

@@ -289,8 +289,10 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     result.report = CheckFeasibility(t);
     result.objective = objective();
     result.message =
-        "no feasible point found from the guess (worst: " + result.report.defect.where +
-        " " + std::to_string(result.report.defect.value) + ")";
+        "no feasible point found from the guess (worst: " +
+        result.report.WorstViolation(settings.defect_tolerance,
+                                     settings.violation_tolerance) +
+        ")";
     if (!started_from.empty()) result.message += ", nor from " + started_from;
     if (!tried_from.empty())
       result.message += "; " + tried_from + " was not feasible either";

@@ -81,6 +81,7 @@ struct MeshPass {
   double max_error = 0;
   double objective = 0;
   bool feasible = false;
+  std::string worst_violation;  // when not feasible: the row furthest past its tolerance
   int iterations = 0;
   double seconds = 0;  // the solve and the estimate
   // The fraction of the flagged segments of the previous pass bisected to make this
@@ -106,7 +107,8 @@ struct RefinedSolution : MeshOutcome {
 namespace internal {
 
 inline MeshPass DescribePass(const Scheme& scheme, const LocalErrorReport& estimate,
-                             const HomotopyResult& result, double seconds) {
+                             const HomotopyResult& result, const HomotopySettings& settings,
+                             double seconds) {
   MeshPass pass;
   pass.scheme = scheme;
   for (const GroupLocalError& g : estimate.groups)
@@ -114,6 +116,9 @@ inline MeshPass DescribePass(const Scheme& scheme, const LocalErrorReport& estim
   pass.max_error = estimate.max_scaled;
   pass.objective = result.objective;
   pass.feasible = result.feasible;
+  if (!result.feasible)
+    pass.worst_violation = result.report.WorstViolation(settings.defect_tolerance,
+                                                        settings.violation_tolerance);
   pass.iterations = result.solver_iterations;
   pass.seconds = seconds;
   return pass;
@@ -304,7 +309,8 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     const double seconds = std::chrono::duration<double>(Clock::now() - began).count();
     out.history.push_back(
         internal::DescribePass(SchemeOfLayout(p.scheme.name, *out.solution.layout),
-                               out.local_error, out.solution.result, seconds));
+                               out.local_error, out.solution.result, pass_settings,
+                               seconds));
     out.history.back().split_fraction = fraction;
     out.history.back().smoothed = pass_settings.null_space_smoothing.max_steps > 0;
     out.history.back().smoothing = out.solution.result.null_space_smoothing;
