@@ -164,11 +164,12 @@ TEST(Solve, SigintDuringTheDefaultSolveSavesTheIterateAndExits130) {
 TEST(Solve, SigtermDuringTheHomotopySavesTheLastFeasiblePointAndExits143) {
   // 3/6 is feasible after its first stage (step 0) and then takes several seconds of
   // homotopy steps: the signal lands in one of them.
-  const nlohmann::json s = InterruptSolve({SIGTERM,
-                                           {"--segments", "3", "--ratio", "2", "--fixed-mesh"},
-                                           "   0 feasibility",
-                                           std::chrono::milliseconds(200)},
-                                          143);
+  const nlohmann::json s =
+      InterruptSolve({SIGTERM,
+                      {"--segments", "3", "--ratio", "2", "--fixed-mesh"},
+                      "   0 feasibility",
+                      std::chrono::milliseconds(200)},
+                     143);
   const std::string message = s["status"]["message"].get<std::string>();
   EXPECT_NE(message.find("saved the last feasible point"), std::string::npos) << message;
   EXPECT_TRUE(s["status"]["feasible"].get<bool>());  // checked at the saved point
@@ -202,9 +203,10 @@ TEST(Solve, TwoRunsWriteIdenticalFilesApartFromTheWallTime) {
 TEST(Solve, ReducedMeshConvergesAndIsFeasibleFromTheFile) {
   const std::string out = std::string(TTC_TEST_OUTPUT_DIR) + "/solve_6_24";
   ASSERT_EQ(
-      RunTtc("solve " + std::string(TTC_SOURCE_DIR) +
-             "/problems/hl20/hl20.json --segments 6 --ratio 4 --fixed-mesh --quiet --out " +
-                 out),
+      RunTtc(
+          "solve " + std::string(TTC_SOURCE_DIR) +
+          "/problems/hl20/hl20.json --segments 6 --ratio 4 --fixed-mesh --quiet --out " +
+          out),
       0);
   const nlohmann::json s = ReadJson(out + "/solution.json");
   ASSERT_TRUE(s["status"]["converged"].get<bool>());
@@ -442,18 +444,21 @@ TEST(Solve, MeshRefinementRecordsItsPassesAndSaysWhenItStoppedShort) {
 // worst (MeshRefinementSettings::dense_path_tolerance), and verify passes the result.
 TEST(Solve, RefinementSplitsWhereThePathIsViolatedBetweenThePoints) {
   const std::string dir = FreshDir("dense_path");
-  const std::string data = std::string(TTC_SOURCE_DIR) + "/tests/data/hl20_psif30_refined";
+  const std::string data =
+      std::string(TTC_SOURCE_DIR) + "/tests/data/hl20_psif30_refined";
   EXPECT_EQ(RunTtc("verify " + data + "/solution.json --problem " + data +
                    "/problem.json > " + dir + "/before.txt"),
             3);
   std::ifstream before_text(dir + "/before.txt");
   const std::string before((std::istreambuf_iterator<char>(before_text)), {});
-  EXPECT_NE(before.find("NOT within tolerances: dense path constraints"), std::string::npos)
+  EXPECT_NE(before.find("NOT within tolerances: dense path constraints"),
+            std::string::npos)
       << before;
-  ASSERT_EQ(RunTtc("solve " + data + "/problem.json --warm-start " + data +
-                   "/solution.json --mesh-tolerance 1e-4 --smooth-steps 0 --quiet --out " +
-                   dir + "/out"),
-            0);
+  ASSERT_EQ(
+      RunTtc("solve " + data + "/problem.json --warm-start " + data +
+             "/solution.json --mesh-tolerance 1e-4 --smooth-steps 0 --quiet --out " +
+             dir + "/out"),
+      0);
   const nlohmann::json file = ReadJson(dir + "/out/solution.json");
   const nlohmann::json& passes = file["mesh"]["passes"];
   ASSERT_GE(passes.size(), 2u);
@@ -481,17 +486,26 @@ TEST(Solve, ContradictoryMeshOptionsExitWithTwo) {
 
 TEST(Solve, BadModelContinuationOptionsExitWithTwoAndNameTheOption) {
   const std::string dir = FreshDir("abs_continuation");
-  for (const std::string bad : {"1,2", "0", "11", "1,x", "1,,0.5"}) {
+  // Each with the reason the problem file's reader gives (AbsContinuationStepError).
+  const std::pair<std::string, std::string> cases[] = {
+      {"1,2", "must be below the one before"},
+      {"0", "must be in (0, 10] deg"},
+      {"11", "must be in (0, 10] deg"},
+      {"1,x", "must be a number"},
+      {"1,,0.5", "must be a number"}};
+  for (const auto& [bad, reason] : cases) {
     EXPECT_EQ(RunTtc("solve " + DefaultProblem() + " --fixed-mesh --abs-continuation " +
                      bad + " --quiet --out " + dir + "/out 2> " + dir + "/err"),
               2)
         << bad;
-    EXPECT_NE(ReadText(dir + "/err").find("--abs-continuation"), std::string::npos) << bad;
+    const std::string err = ReadText(dir + "/err");
+    EXPECT_NE(err.find("--abs-continuation"), std::string::npos) << bad;
+    EXPECT_NE(err.find(reason), std::string::npos) << bad << ": " << err;
     EXPECT_FALSE(std::filesystem::exists(dir + "/out")) << bad;
   }
   EXPECT_EQ(RunTtc("solve " + DefaultProblem() +
-                   " --fixed-mesh --solver ipopt --abs-continuation 1 --quiet --out " + dir +
-                   "/out 2> " + dir + "/err"),
+                   " --fixed-mesh --solver ipopt --abs-continuation 1 --quiet --out " +
+                   dir + "/out 2> " + dir + "/err"),
             2);
   EXPECT_NE(ReadText(dir + "/err").find("not of ipopt"), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(dir + "/out"));
@@ -582,8 +596,8 @@ TEST(Solve, WarmStartFromAHandWrittenSolutionFileForEitherSolver) {
               cold["objective"]["value"].get<double>(), 0.1);  // the bracket
 
   const int exit_code =
-      RunTtc("solve " + DefaultProblem() + " --solver ipopt --fixed-mesh --warm-start " + hand +
-             " --ipopt-max-iterations 20 --quiet --out " + dir + "/ipopt");
+      RunTtc("solve " + DefaultProblem() + " --solver ipopt --fixed-mesh --warm-start " +
+             hand + " --ipopt-max-iterations 20 --quiet --out " + dir + "/ipopt");
   EXPECT_TRUE(exit_code == 0 || exit_code == 3) << exit_code;
   const nlohmann::json ipopt = ReadJson(dir + "/ipopt/solution.json");
   const std::string message = ipopt["status"]["message"].get<std::string>();
@@ -600,7 +614,8 @@ TEST(Solve, WarmStartFromAHandWrittenSolutionFileForEitherSolver) {
 TEST(Solve, BadWarmStartFilesExitWithTwoNameTheFieldAndWriteNothing) {
   const std::string dir = FreshDir("bad_warm_start");
   RunTtc("solve " + DefaultProblem() +
-         " --segments 3 --ratio 2 --fixed-mesh --max-steps 1 --quiet --out " + dir + "/start");
+         " --segments 3 --ratio 2 --fixed-mesh --max-steps 1 --quiet --out " + dir +
+         "/start");
   nlohmann::json good = ReadJson(dir + "/start/solution.json");
   nlohmann::json bad = good;
   bad["nodes"]["rotational"]["x"][0][2] = "fast";

@@ -212,6 +212,13 @@ Hl20Setup ReadHl20ProblemFile(const std::string& file) {
   return ParseHl20Problem(text.str());
 }
 
+std::string AbsContinuationStepError(const std::vector<double>& before, double e) {
+  if (!(e > 0 && e <= kMaxAbsSmoothingDeg)) return "must be in (0, 10] deg";
+  if (!before.empty() && !(e < before.back()))
+    return "must be below the one before (decreasing)";
+  return "";
+}
+
 Hl20Setup ParseHl20Problem(const std::string& text) {
   const json j = ParseJson(text);
   Hl20Setup setup;
@@ -230,7 +237,8 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
     vehicle.rate_damping = v.Bool("rate_damping");
     if (v.Has("abs_smoothing_deg")) {  // optional; 0 (TM-4302's kinks) when absent
       vehicle.abs_smoothing_deg = v.Number("abs_smoothing_deg");
-      if (!(vehicle.abs_smoothing_deg >= 0 && vehicle.abs_smoothing_deg <= 10)) {
+      if (!(vehicle.abs_smoothing_deg >= 0 &&
+            vehicle.abs_smoothing_deg <= kMaxAbsSmoothingDeg)) {
         throw ProblemFileError(v.Path("abs_smoothing_deg"), "must be in [0, 10] deg");
       }
     }
@@ -347,9 +355,8 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
         const std::string at = path + "[" + std::to_string(i) + "]";
         if (!list[i].is_number()) throw ProblemFileError(at, "must be a number (deg)");
         const double e = list[i].get<double>();
-        if (!(e > 0 && e <= 10)) throw ProblemFileError(at, "must be in (0, 10] deg");
-        if (!setup.abs_continuation_deg.empty() && !(e < setup.abs_continuation_deg.back()))
-          throw ProblemFileError(at, "must be below the one before (decreasing)");
+        const std::string error = AbsContinuationStepError(setup.abs_continuation_deg, e);
+        if (!error.empty()) throw ProblemFileError(at, error);
         setup.abs_continuation_deg.push_back(e);
       }
     }
@@ -362,7 +369,8 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
       throw ProblemFileError(m.Path("tolerance"), "must be positive");
     setup.mesh.max_passes = m.Integer("max_passes", 1, 100);
     setup.mesh.max_segments = m.Integer("max_segments", 1, kMaxSegments);
-    if (m.Has("smooth_steps")) setup.mesh_smooth_steps = m.Integer("smooth_steps", 0, 1000);
+    if (m.Has("smooth_steps"))
+      setup.mesh_smooth_steps = m.Integer("smooth_steps", 0, 1000);
     if (m.Has("smoothing")) {
       const std::string when = m.Choice("smoothing", {"first", "last", "every"});
       setup.mesh.smoothing = when == "last"    ? MeshSmoothing::kLastMesh

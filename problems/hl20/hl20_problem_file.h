@@ -51,6 +51,14 @@ struct Hl20Setup {
 // them a layout would not fit in memory, or the product would overflow an int.
 constexpr int kMaxSegments = 100000;  // coarse segments, and finest-grid segments
 constexpr int kMaxRatio = 1000;
+// The largest |x| smoothing e (deg): vehicle.abs_smoothing_deg and each step of a model
+// continuation. Wider, the smoothed model is no longer near TM-4302's.
+constexpr double kMaxAbsSmoothingDeg = 10;
+
+// Why `e` (deg) cannot come next in a model-continuation list that holds `before`, or ""
+// when it can: each e in (0, kMaxAbsSmoothingDeg], each below the one before. The problem
+// file and `ttc solve --abs-continuation` both check their lists with it.
+std::string AbsContinuationStepError(const std::vector<double>& before, double e);
 
 // Parses the text of a problem file. Throws ProblemFileError, whose path() names the
 // field (`state_bounds.h.lower`), for every bad content: invalid JSON, duplicate,

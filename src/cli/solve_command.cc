@@ -163,12 +163,14 @@ int Run(const SolveOptions& o) {
       while (std::getline(list, item, ',')) {
         char* end = nullptr;
         const double e = std::strtod(item.c_str(), &end);
-        if (item.empty() || *end != '\0' || !(e > 0 && e <= 10) ||
-            (!setup.abs_continuation_deg.empty() &&
-             !(e < setup.abs_continuation_deg.back())))
+        const std::string error =
+            item.empty() || *end != '\0'
+                ? std::string("must be a number (deg)")
+                : hl20::AbsContinuationStepError(setup.abs_continuation_deg, e);
+        if (!error.empty())
           throw std::invalid_argument(
-              "--abs-continuation: '" + item +
-              "' is not a decreasing e in (0, 10] deg (e.g. 8,4,2,1,0.5,0.25, or none)");
+              "--abs-continuation: '" + item + "' " + error +
+              " (a decreasing list in (0, 10] deg, e.g. 8,4,2,1,0.5,0.25, or none)");
         setup.abs_continuation_deg.push_back(e);
       }
     }

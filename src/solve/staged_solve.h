@@ -185,6 +185,18 @@ inline double BoundaryValueDistance(const ProblemSpec& spec,
   return d;
 }
 
+// `progress` for a nested solve: each step is reported with `prefix` before its stage
+// name ("bisected feasibility"), so the table says which stage a step belongs to.
+inline std::function<void(const HomotopyStep&)> LabelledProgress(
+    const std::function<void(const HomotopyStep&)>& progress, std::string prefix) {
+  if (!progress) return nullptr;
+  return [progress, prefix = std::move(prefix)](const HomotopyStep& step) {
+    HomotopyStep labelled = step;
+    labelled.stage = prefix + " " + step.stage;
+    progress(labelled);
+  };
+}
+
 }  // namespace internal
 
 // Boundary-condition continuation: `layout` holds a point (feasible, ideally) of the
@@ -278,7 +290,8 @@ StagedSolution SolveThroughEasierModels(
   easier_settings.smoothing_weight = 0;
   easier_settings.null_space_smoothing.max_steps = 0;
   easier_settings.known_unreached_bound = -std::numeric_limits<double>::infinity();
-  const std::string objective = p.problem.spec().state(p.problem.spec().objective_state).name;
+  const std::string objective =
+      p.problem.spec().state(p.problem.spec().objective_state).name;
   std::unique_ptr<VariableLayout> point = std::move(start);  // nullptr: the guess
   int iterations = 0;
   std::string path;
@@ -286,16 +299,9 @@ StagedSolution SolveThroughEasierModels(
     const StagedProblem<Problem> easier{*model.problem, p.guess, p.scheme, p.alternatives,
                                         p.neighbour};
     const std::string& name = model.name;
-    StagedSolution s = SolveStaged(
-        easier, point ? std::make_unique<VariableLayout>(*point) : nullptr,
-        easier_settings,
-        [&progress, &name](const HomotopyStep& step) {
-          if (!progress) return;
-          HomotopyStep labelled = step;
-          labelled.stage = name + " " + step.stage;
-          progress(labelled);
-        },
-        options);
+    StagedSolution s =
+        SolveStaged(easier, point ? std::make_unique<VariableLayout>(*point) : nullptr,
+                    easier_settings, internal::LabelledProgress(progress, name), options);
     iterations += s.result.solver_iterations;
     char text[160];
     if (s.result.feasible) {
@@ -308,8 +314,8 @@ StagedSolution SolveThroughEasierModels(
     }
     path += text;
     if (s.result.interrupted || (settings.stop_requested && settings.stop_requested())) {
-      s.result.message = "model continuation interrupted at " + name + "; " +
-                         s.result.message;
+      s.result.message =
+          "model continuation interrupted at " + name + "; " + s.result.message;
       s.result.solver_iterations = iterations;
       s.result.feasible = false;  // of an easier model, not of the problem
       return s;
@@ -376,12 +382,7 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
                                next = settings.fallback_start](VariableLayout* to) {
       const std::string& name = p.neighbour.name;
       NeighbourPoint n = p.neighbour.solve(p.scheme, first_stage,
-                                           [&progress, &name](const HomotopyStep& step) {
-                                             if (!progress) return;
-                                             HomotopyStep labelled = step;
-                                             labelled.stage = name + " " + step.stage;
-                                             progress(labelled);
-                                           });
+                                           internal::LabelledProgress(progress, name));
       int iterations = n.solver_iterations;
       std::string tried;
       std::shared_ptr<const VariableLayout> closest;
@@ -431,12 +432,7 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
         const std::string name = alternative.name;
         const HomotopyResult r =
             RunHomotopy(p.problem, *map, layout.get(), first_stage_only,
-                        [&progress, &name](const HomotopyStep& step) {
-                          if (!progress) return;
-                          HomotopyStep labelled = step;
-                          labelled.stage = name + " " + step.stage;
-                          progress(labelled);
-                        });
+                        internal::LabelledProgress(progress, name));
         iterations += r.solver_iterations;
         if (r.feasible) {
           internal::CopyValues(*layout, to);
@@ -465,13 +461,7 @@ StagedSolution SolveStaged(const StagedProblem<Problem>& p,
     const std::string name = half.scheme.Describe();
     const StagedSolution seed = SolveStaged(
         half, nullptr, settings,
-        [&progress, &name](const HomotopyStep& step) {
-          if (!progress) return;
-          HomotopyStep labelled = step;
-          labelled.stage = name.substr(name.rfind(' ') + 1) + " " + step.stage;
-          progress(labelled);
-        },
-        options);
+        internal::LabelledProgress(progress, name.substr(name.rfind(' ') + 1)), options);
     seed_iterations = seed.result.solver_iterations;
     if (seed.result.feasible) {
       ResampleLayout(p.problem, *seed.layout, *seed.map, solution.layout.get());
