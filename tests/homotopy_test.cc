@@ -72,7 +72,8 @@ void FillChatteringGuess(double amplitude, VariableLayout* layout) {
 // The double integrator on 8 segments from the chattering guess (amplitude 3).
 struct ChatteringStart {
   DoubleIntegrator problem;
-  std::unique_ptr<VariableLayout> layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  std::unique_ptr<VariableLayout> layout =
+      MakeLayout(problem.spec(), StandardScheme(1, 8));
   std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(*layout);
   ChatteringStart() {
     FillChatteringGuess(3.0, layout.get());
@@ -319,7 +320,8 @@ TEST(Homotopy, FirstStageStoppedCloseToFeasibilityIsPolished) {
       EXPECT_TRUE(r.feasible) << "K = " << k;
     } else {
       ++far;
-      EXPECT_EQ(r.steps.size(), 1u) << "K = " << k << ": polished from cost " << first.cost;
+      EXPECT_EQ(r.steps.size(), 1u)
+          << "K = " << k << ": polished from cost " << first.cost;
       EXPECT_FALSE(r.feasible) << "K = " << k;
     }
   }
@@ -387,6 +389,80 @@ TEST(Homotopy, AugmentedLagrangianReachesTheOptimumTheBisectionStopsShortOf) {
   EXPECT_GT(bisection.result.objective, optimum + 1e-3);
   EXPECT_NEAR(al.result.objective, optimum, 1e-4 * optimum);
   EXPECT_LT(al.result.solver_iterations, bisection.result.solver_iterations);
+}
+
+// A first stage under HomotopySettings::first_stage_bound: from a feasible point at the
+// optimum the bounded first stage stays at or below the bound; a bound below the
+// optimum cannot be met, so the first stage is solved again from the start without it.
+TEST(Homotopy, FirstStageBoundHoldsTheObjectiveOrIsDroppedWhenUnreachable) {
+  const MinimumEnergy problem;
+  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  FillEnergyGuess(problem, layout.get());
+  const HomotopyResult solved = RunHomotopy(problem, *map, layout.get(), {}, nullptr);
+  ASSERT_TRUE(solved.feasible) << solved.message;
+  const VariableLayout at_optimum = *layout;
+
+  HomotopySettings held;
+  held.max_steps = 1;
+  held.first_stage_bound = solved.objective + held.violation_tolerance;
+  const HomotopyResult bounded = RunHomotopy(problem, *map, layout.get(), held, nullptr);
+  ASSERT_EQ(bounded.steps.size(), 1u);
+  EXPECT_EQ(bounded.steps[0].target, held.first_stage_bound);
+  EXPECT_TRUE(bounded.steps[0].feasible);
+  EXPECT_LE(bounded.objective, held.first_stage_bound + held.violation_tolerance);
+
+  *layout = at_optimum;
+  HomotopySettings unreachable = held;
+  unreachable.first_stage_bound = solved.objective - 1.0;  // below the optimum 12.1956
+  const HomotopyResult dropped =
+      RunHomotopy(problem, *map, layout.get(), unreachable, nullptr);
+  ASSERT_EQ(dropped.steps.size(), 2u);
+  EXPECT_EQ(dropped.steps[0].target, unreachable.first_stage_bound);
+  EXPECT_FALSE(dropped.steps[0].feasible);
+  EXPECT_EQ(dropped.steps[1].stage, "feasibility");
+  EXPECT_TRUE(std::isinf(dropped.steps[1].target));
+  EXPECT_TRUE(dropped.steps[1].feasible);
+  EXPECT_TRUE(dropped.feasible);
+}
+
+// Gauss-Newton corrections (src/solve/smoothing_step.h) from a feasible point moved off
+// the constraints: the violation falls below the homotopy's tolerances in a few
+// corrections, faster than linearly (a Newton projection), and no correction that
+// raised it was kept.
+TEST(Homotopy, GaussNewtonCorrectionsProjectAMovedPointBackQuadratically) {
+  const MinimumEnergy problem;
+  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  FillEnergyGuess(problem, layout.get());
+  HomotopySettings feasibility_only;
+  feasibility_only.max_steps = 1;
+  ASSERT_TRUE(
+      RunHomotopy(problem, *map, layout.get(), feasibility_only, nullptr).feasible);
+  for (int p = 0; p < layout->num_control_points(); ++p)
+    layout->control(p)[0] += 0.05 * std::sin(3.0 * p);
+  for (int n = 1; n + 1 < layout->grid(0).num_nodes(); ++n)
+    layout->state(0, n)[0] += 0.01;
+
+  TranscriptionOptions probe_options;
+  probe_options.constraint_functions = true;
+  const Transcription probe =
+      BuildTranscription(problem, *map, layout.get(), probe_options);
+  NullSpaceSmoothingSettings settings;
+  std::vector<double> violations = {ActiveViolation(probe, problem.spec(), *layout)};
+  for (int k = 0; k < 6; ++k) {
+    const CorrectionOutcome c =
+        CorrectOntoActiveConstraints(probe, problem.spec(), layout.get(), settings, 1, 0);
+    EXPECT_TRUE(c.stopped_by.empty()) << c.stopped_by;
+    EXPECT_LE(c.after, c.before);
+    violations.push_back(c.after);
+    std::cout << "correction " << k + 1 << ": violation " << c.after << "\n";
+  }
+  EXPECT_GT(violations[0], 1e-3);  // a real move off the constraints
+  EXPECT_LT(violations.back(), 1e-9);
+  // Faster than linear: the second correction gains more, in ratio, than the first.
+  ASSERT_GT(violations[1], 0.0);
+  EXPECT_LT(violations[2] / violations[1], violations[1] / violations[0]);
 }
 
 }  // namespace

@@ -265,6 +265,8 @@ int Run(const SolveOptions& o) {
                  s.feasible ? "feasible" : "not feasible");
     if (s.smoothing_cost > 0)
       std::fprintf(stderr, " (smoothing cost %.3e)", s.smoothing_cost);
+    if (s.corrections > 0)
+      std::fprintf(stderr, " (after %d Gauss-Newton corrections)", s.corrections);
     std::fprintf(stderr, "\n");
   };
   hl20::Hl20Solution solved;

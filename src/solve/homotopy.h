@@ -47,6 +47,12 @@ struct HomotopySettings {
   // the start being that homotopy's point: the bisection starts with it as its lower
   // end (-inf: none). The mesh refinement's smoothing pass re-solves a mesh this way.
   double known_unreached_bound = -std::numeric_limits<double>::infinity();
+  // The first stage is solved under this upper bound on the objective (inf: none), for
+  // a start that was feasible near it on another model; if that stage is not feasible
+  // it is solved again from the start without the bound. Model continuation sets it to
+  // the easier model's V(T): unbounded, the exact stage's first stage let V(T) rise by
+  // 0.03-0.08 m/s on HL-20 6/24 (docs/kinks.md).
+  double first_stage_bound = std::numeric_limits<double>::infinity();
   ObjectiveStepKind objective_step = ObjectiveStepKind::kBoundBisection;
   ObjectiveStepSettings augmented_lagrangian;  // for kAugmentedLagrangian
   TangentStepSettings tangent;                 // for kTangentPredictor
@@ -106,6 +112,9 @@ struct HomotopyStep {
   double cost = 0, max_scaled_defect = 0, max_path_violation = 0;
   double smoothing_cost = 0;  // FeasibilityReport::smoothing_cost (0 when off)
   int iterations = 0;
+  // Gauss-Newton corrections computed before the step's LM solve (a tangent step's,
+  // TangentStepSettings::corrections); each costs a Jacobian and a sparse QR.
+  int corrections = 0;
   double seconds = 0;
   bool feasible = false;
   double objective = 0;  // value reached
@@ -119,6 +128,7 @@ struct HomotopyResult {
   double objective = 0;
   double lower_bracket = -std::numeric_limits<double>::infinity();
   int solver_iterations = 0;
+  int corrections = 0;  // HomotopyStep::corrections, summed
   // The fallback start the first stage was restarted from (Start::from), "" if none.
   std::string started_from;
   // The smoothing stage ran, and its polished point was feasible and is the result.
@@ -210,12 +220,14 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
 
   // Checks the current point on `t` and records it as one step.
   auto record = [&](const Transcription& t, const std::string& stage, int iterations,
-                    double seconds) {
+                    double seconds, int corrections = 0) {
     HomotopyStep step;
     step.step = static_cast<int>(result.steps.size());
     step.stage = stage;
     step.target = target;
     step.iterations = iterations;
+    step.corrections = corrections;
+    result.corrections += corrections;
     step.seconds = seconds;
     const FeasibilityReport r = CheckFeasibility(t);
     step.cost = r.cost;
@@ -231,7 +243,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     return step;
   };
   auto solve_on = [&](const Transcription& t, const std::string& stage,
-                      int max_iterations) {
+                      int max_iterations, int corrections = 0, double corrected_at = 0) {
     const auto start = std::chrono::steady_clock::now();
     const bool first_stage = stage == "feasibility" || stage == "seeded";
     SolverSettings s = first_stage ? settings.solver : settings.step_solver;
@@ -249,9 +261,11 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (settings.ceres_reports)
       std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
     if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
-    return record(
-        t, stage, static_cast<int>(summary.iterations.size()) - 1,
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    return record(t, stage, static_cast<int>(summary.iterations.size()) - 1,
+                  corrected_at + std::chrono::duration<double>(
+                                     std::chrono::steady_clock::now() - start)
+                                     .count(),
+                  corrections);
   };
   auto solve = [&](const std::string& stage, int max_iterations) {
     return solve_on(t, stage, max_iterations);
@@ -268,7 +282,15 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       s = solve("polish", settings.step_iterations);
     return s;
   };
+  target = settings.first_stage_bound;
   HomotopyStep first = first_stage("feasibility");
+  if (!first.feasible && std::isfinite(settings.first_stage_bound) &&
+      !result.interrupted) {
+    std::copy(best.begin(), best.end(), values);  // the start, as given
+    target = std::numeric_limits<double>::infinity();
+    first = first_stage("feasibility");
+  }
+  target = std::numeric_limits<double>::infinity();
   std::string started_from, tried_from;  // a fallback start that was used, or failed
   std::shared_ptr<const VariableLayout> closest;  // a failed fallback's nearest point
   if (!first.feasible && !result.interrupted && settings.fallback_start) {
@@ -288,11 +310,10 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   if (!first.feasible) {
     result.report = CheckFeasibility(t);
     result.objective = objective();
-    result.message =
-        "no feasible point found from the guess (worst: " +
-        result.report.WorstViolation(settings.defect_tolerance,
-                                     settings.violation_tolerance) +
-        ")";
+    result.message = "no feasible point found from the guess (worst: " +
+                     result.report.WorstViolation(settings.defect_tolerance,
+                                                  settings.violation_tolerance) +
+                     ")";
     if (!started_from.empty()) result.message += ", nor from " + started_from;
     if (!tried_from.empty())
       result.message += "; " + tried_from + " was not feasible either";
@@ -402,6 +423,12 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     bool failed = false;                          // a step has failed
     double failed_step = 0;                       // the last that failed
     const double min_step = settings.tangent.min_step * objective_scale;
+    // The constraint functions themselves, for the Gauss-Newton corrections.
+    TranscriptionOptions probe_options;
+    probe_options.constraint_functions = true;
+    const Transcription probe = BuildTranscription(problem, map, layout, probe_options);
+    NullSpaceSmoothingSettings correction;
+    correction.active_tolerance = settings.tangent.multipliers.active_tolerance;
     while (!result.interrupted &&
            static_cast<int>(result.steps.size()) < settings.max_steps) {
       std::copy(best.begin(), best.end(), values);
@@ -443,7 +470,23 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       target = hi - step;
       taken = step;
       MoveAlongProjectedGradient(estimate, objective_scale, step);
-      HomotopyStep s = solve("tangent", settings.step_iterations);
+      // Back toward the constraints by Gauss-Newton with V(T) held, then LM under the
+      // bound only if that got close: from far away LM spends its whole iterations.
+      const auto corrected_from = std::chrono::steady_clock::now();
+      const CorrectionOutcome c =
+          settings.tangent.corrections > 0
+              ? CorrectOntoActiveConstraints(probe, spec, layout, correction,
+                                             settings.tangent.corrections,
+                                             settings.tangent.correction_backtracks)
+              : CorrectionOutcome{};
+      if (!c.stopped_by.empty()) tangent_note = "; a correction failed: " + c.stopped_by;
+      const double corrected_seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - corrected_from)
+              .count();
+      HomotopyStep s = c.after > settings.tangent.corrector_start_violation
+                           ? record(t, "tangent", 0, corrected_seconds, c.tried)
+                           : solve_on(t, "tangent", settings.step_iterations, c.tried,
+                                      corrected_seconds);
       if (result.interrupted) break;
       if (!s.feasible && s.objective < hi - 0.1 * settings.bracket &&
           s.cost < internal::kNearlyFeasibleCost) {
@@ -456,7 +499,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         best.assign(values, values + n);
         estimate_current = false;
         if (hi <= lo) lo = -std::numeric_limits<double>::infinity();
-        step *= settings.step_growth;
+        step *= settings.tangent.step_growth;
       } else {
         lo = target;
         failed = true;
@@ -564,18 +607,21 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (certified) {
       std::snprintf(buffer, sizeof buffer,
                     "%s(T) stationary to %.2e (tangent predictor, %d multiplier "
-                    "estimates): feasible at %.4f",
-                    name, stationarity, estimates, hi);
+                    "estimates, %d Gauss-Newton corrections): feasible at %.4f",
+                    name, stationarity, estimates, result.corrections, hi);
     } else if (tangent_bracketed) {
       std::snprintf(buffer, sizeof buffer,
-                    "%s(T) bracketed to %.3g by the tangent predictor: feasible at %.4f, "
-                    "bound %.4f not reached; stationarity %.2e there",
-                    name, hi - lo, hi, lo, stationarity);
+                    "%s(T) bracketed to %.3g by the tangent predictor (%d Gauss-Newton "
+                    "corrections): feasible at %.4f, bound %.4f not reached; "
+                    "stationarity %.2e there",
+                    name, hi - lo, result.corrections, hi, lo, stationarity);
     } else {
       std::snprintf(buffer, sizeof buffer,
-                    "tangent predictor stopped after %d steps, neither stationary nor "
-                    "bracketed: feasible at %.4f, stationarity %.2e",
-                    static_cast<int>(result.steps.size()), hi, stationarity);
+                    "tangent predictor stopped after %d steps (%d Gauss-Newton "
+                    "corrections), neither stationary nor bracketed: feasible at %.4f, "
+                    "stationarity %.2e",
+                    static_cast<int>(result.steps.size()), result.corrections, hi,
+                    stationarity);
     }
     buffer[sizeof buffer - 1] = 0;
     result.message = std::string(buffer) + tangent_note;

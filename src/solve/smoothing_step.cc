@@ -83,9 +83,12 @@ SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
   record.damping = damping;
   const ActiveConstraints a =
       ActiveConstraintsAt(probe, spec, layout, settings.active_tolerance);
-  const SmoothingRows s = EvaluateSmoothing(probe, settings.quantities, true);
+  // A correction needs no smoothing rows (the probe may have none).
+  const SmoothingRows s = with_smoothing
+                              ? EvaluateSmoothing(probe, settings.quantities, true)
+                              : SmoothingRows{};
   const int columns = static_cast<int>(a.columns.size());
-  if (s.jacobian.num_cols != columns)
+  if (with_smoothing && s.jacobian.num_cols != columns)
     throw std::invalid_argument("smoothing step: columns do not match");
   std::vector<int> active = a.active;
   auto to_bound = [&](int r) {  // the change that puts row r on the bound it is held at
@@ -188,6 +191,55 @@ SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
   record.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return record;
+}
+
+}  // namespace ttc
+
+namespace ttc {
+
+CorrectionOutcome CorrectOntoActiveConstraints(const Transcription& probe,
+                                               const ProblemSpec& spec,
+                                               VariableLayout* layout,
+                                               const NullSpaceSmoothingSettings& settings,
+                                               int max_corrections, int backtracks) {
+  double* values = layout->state(0, 0);
+  const int n = layout->num_parameters();
+  CorrectionOutcome out;
+  out.before = out.after = ActiveViolation(probe, spec, *layout);
+  std::vector<double> before, full;
+  for (int c = 0; c < max_corrections; ++c) {
+    before.assign(values, values + n);
+    try {
+      TakeNullSpaceSmoothingStep(probe, spec, *layout, settings,
+                                 settings.correction_damping, false);
+    } catch (const std::exception& e) {
+      std::copy(before.begin(), before.end(), values);
+      out.stopped_by = e.what();
+      break;
+    }
+    ++out.tried;
+    double v = ActiveViolation(probe, spec, *layout);
+    // Far from the constraints the full step can overshoot (the linearization is
+    // poor); a shorter step along it often still lowers the violation. Both ends are
+    // within the variables' bounds, so every point between them is.
+    if (!(v < out.after) && backtracks > 0) {
+      full.assign(values, values + n);
+      double fraction = 1;
+      for (int b = 0; b < backtracks && !(v < out.after); ++b) {
+        fraction *= 0.5;
+        for (int i = 0; i < n; ++i)
+          values[i] = before[i] + fraction * (full[i] - before[i]);
+        v = ActiveViolation(probe, spec, *layout);
+      }
+    }
+    if (!(v < out.after)) {
+      std::copy(before.begin(), before.end(), values);
+      break;
+    }
+    out.after = v;
+    ++out.kept;
+  }
+  return out;
 }
 
 }  // namespace ttc

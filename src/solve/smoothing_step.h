@@ -106,6 +106,27 @@ SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
                                                double damping,
                                                bool with_smoothing = true);
 
+// Gauss-Newton corrections onto the active constraints from the point the layout holds
+// (TakeNullSpaceSmoothingStep without the smoothing rows, damping
+// settings.correction_damping, the objective state's final value held), at most
+// `max_corrections`, each kept only if it lowers ActiveViolation; one that does not is
+// tried again at half its length, up to `backtracks` times, before the corrections stop.
+// The probe needs constraint_functions = true; smoothing rows are not used. Near the
+// constraints each correction is a Newton step of the minimum-norm projection, so the
+// violation falls quadratically (measured on HL-20: 2.7 to 7e-12 in 5,
+// docs/objective-step.md).
+struct CorrectionOutcome {
+  double before = 0, after = 0;  // ActiveViolation at the start and at the end
+  int tried = 0;                 // corrections computed (each a Jacobian and a QR)
+  int kept = 0;
+  std::string stopped_by;  // a correction whose linear algebra threw ("" if none)
+};
+CorrectionOutcome CorrectOntoActiveConstraints(const Transcription& probe,
+                                               const ProblemSpec& spec,
+                                               VariableLayout* layout,
+                                               const NullSpaceSmoothingSettings& settings,
+                                               int max_corrections, int backtracks);
+
 // The stage. `polish` runs the homotopy's Levenberg-Marquardt polish from the point the
 // layout holds and says whether it ended feasible; `stop` is polled between steps.
 // Returns with the layout at the last accepted point (the starting one if none was).
@@ -140,20 +161,10 @@ NullSpaceSmoothingOutcome RunNullSpaceSmoothing(
     r.max_defect = ActiveViolation(probe, problem.spec(), *layout, &r.violation_where);
     // A correction is kept only if it lowers the violation (measured: from the larger
     // steps Gauss-Newton diverged, 19 -> 1.4e3 on HL-20 12/48).
-    r.corrected_defect = r.max_defect;
-    std::vector<double> before_correction;
-    for (int c = 0; c < settings.corrections; ++c) {
-      before_correction.assign(values, values + n);
-      TakeNullSpaceSmoothingStep(probe, problem.spec(), *layout, settings,
-                                 settings.correction_damping, false);
-      const double v = ActiveViolation(probe, problem.spec(), *layout);
-      if (!(v < r.corrected_defect)) {
-        std::copy(before_correction.begin(), before_correction.end(), values);
-        break;
-      }
-      r.corrected_defect = v;
-      ++r.corrections;
-    }
+    const CorrectionOutcome c = CorrectOntoActiveConstraints(
+        probe, problem.spec(), layout, settings, settings.corrections, 0);
+    r.corrected_defect = c.after;
+    r.corrections = c.kept;
     r.corrected = SmoothingMeasure(probe, settings.quantities);
     r.feasible = polish();
     r.after = SmoothingMeasure(probe, settings.quantities);

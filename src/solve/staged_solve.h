@@ -295,13 +295,18 @@ StagedSolution SolveThroughEasierModels(
   std::unique_ptr<VariableLayout> point = std::move(start);  // nullptr: the guess
   int iterations = 0;
   std::string path;
+  // Each next model's first stage is held at the last feasible V(T) (tracking the
+  // optimum as the model changes); HomotopySettings::first_stage_bound.
+  double tracked = std::numeric_limits<double>::infinity();
   for (const EasierModel<Problem>& model : p.easier_models) {
+    easier_settings.first_stage_bound = tracked;
     const StagedProblem<Problem> easier{*model.problem, p.guess, p.scheme, p.alternatives,
                                         p.neighbour};
     const std::string& name = model.name;
     StagedSolution s =
         SolveStaged(easier, point ? std::make_unique<VariableLayout>(*point) : nullptr,
                     easier_settings, internal::LabelledProgress(progress, name), options);
+    if (s.result.feasible) tracked = s.result.objective + settings.violation_tolerance;
     iterations += s.result.solver_iterations;
     char text[160];
     if (s.result.feasible) {
@@ -324,7 +329,9 @@ StagedSolution SolveThroughEasierModels(
   }
   StagedProblem<Problem> plain = p;
   plain.easier_models.clear();
-  StagedSolution out = SolveStaged(plain, std::move(point), settings, progress, options);
+  HomotopySettings tracking = settings;
+  tracking.first_stage_bound = tracked;
+  StagedSolution out = SolveStaged(plain, std::move(point), tracking, progress, options);
   out.result.solver_iterations += iterations;
   out.result.message = "model continuation (" + path + ", " + std::to_string(iterations) +
                        " iterations); " + out.result.message;

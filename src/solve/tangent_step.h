@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "src/check/multipliers.h"
 
@@ -23,10 +24,29 @@ struct TangentStepSettings {
   double stationarity_tolerance = 1e-6;
   // A step aims at most at this fraction of the decrease of V(T) left to the optimum,
   // as estimated by EstimatedDecreaseLeft (aiming past the optimum costs a failed step).
-  double gap_fraction = 0.5;
+  // Off (infinite) by default: with the Gauss-Newton corrections below, the cap held the
+  // steps near 1e-4 m/s from 97.4 m/s on on HL-20's smoothed 6/24
+  // (docs/objective-step.md).
+  double gap_fraction = std::numeric_limits<double>::infinity();
   // Stop (bracketed) when a step of at most this, in units of the objective state's
   // scale, fails; the step halves on each failure.
   double min_step = 1e-5;
+  // Factor on the step after an accepted one (halved after a failed one).
+  double step_growth = 2;
+  // After each prediction, up to this many Gauss-Newton corrections onto the active
+  // constraints (CorrectOntoActiveConstraints, src/solve/smoothing_step.h), each tried
+  // at up to `correction_backtracks` halvings, before the Levenberg-Marquardt corrector;
+  // 0: none (the corrector alone, as before). Measured on HL-20 6/24 (smoothed model):
+  // most corrected steps then need 0-1 LM iterations instead of 100-400.
+  int corrections = 10;
+  int correction_backtracks = 4;
+  // A prediction still further than this from the constraints after its corrections
+  // (ActiveViolation, scaled) fails at once, without the LM corrector. Infinite (the
+  // default): always run LM. Measured on HL-20 6/24 (docs/objective-step.md): 1e-2
+  // saves most of the LM iterations on the smoothed model (97.0125 m/s), but on the
+  // exact model the corrections stall at the |x| kinks and every step then fails
+  // (99.61 m/s after 150 steps), and through the model continuation it ends higher.
+  double corrector_start_violation = std::numeric_limits<double>::infinity();
   MultiplierOptions multipliers;
 };
 
