@@ -2,6 +2,7 @@
 
 #include <climits>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -212,8 +213,16 @@ Hl20Setup ReadHl20ProblemFile(const std::string& file) {
   return ParseHl20Problem(text.str());
 }
 
+std::string AbsSmoothingRange(bool zero_allowed) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%s0, %g] deg", zero_allowed ? "[" : "(",
+                kMaxAbsSmoothingDeg);
+  return text;
+}
+
 std::string AbsContinuationStepError(const std::vector<double>& before, double e) {
-  if (!(e > 0 && e <= kMaxAbsSmoothingDeg)) return "must be in (0, 10] deg";
+  if (!(e > 0 && e <= kMaxAbsSmoothingDeg))
+    return "must be in " + AbsSmoothingRange(false);
   if (!before.empty() && !(e < before.back()))
     return "must be below the one before (decreasing)";
   return "";
@@ -239,7 +248,8 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
       vehicle.abs_smoothing_deg = v.Number("abs_smoothing_deg");
       if (!(vehicle.abs_smoothing_deg >= 0 &&
             vehicle.abs_smoothing_deg <= kMaxAbsSmoothingDeg)) {
-        throw ProblemFileError(v.Path("abs_smoothing_deg"), "must be in [0, 10] deg");
+        throw ProblemFileError(v.Path("abs_smoothing_deg"),
+                               "must be in " + AbsSmoothingRange(true));
       }
     }
     for (const char* k : {"mass_kg", "ixx_kg_m2", "iyy_kg_m2", "izz_kg_m2"}) {

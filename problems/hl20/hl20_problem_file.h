@@ -60,6 +60,11 @@ constexpr double kMaxAbsSmoothingDeg = 10;
 // file and `ttc solve --abs-continuation` both check their lists with it.
 std::string AbsContinuationStepError(const std::vector<double>& before, double e);
 
+// The allowed range of e as messages spell it, from kMaxAbsSmoothingDeg: "(0, 10] deg"
+// for a continuation step, "[0, 10] deg" for vehicle.abs_smoothing_deg (0: TM-4302's
+// kinks).
+std::string AbsSmoothingRange(bool zero_allowed);
+
 // Parses the text of a problem file. Throws ProblemFileError, whose path() names the
 // field (`state_bounds.h.lower`), for every bad content: invalid JSON, duplicate,
 // unknown or missing keys, wrong types, numbers that overflow a double, lower above

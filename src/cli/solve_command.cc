@@ -169,8 +169,8 @@ int Run(const SolveOptions& o) {
                 : hl20::AbsContinuationStepError(setup.abs_continuation_deg, e);
         if (!error.empty())
           throw std::invalid_argument(
-              "--abs-continuation: '" + item + "' " + error +
-              " (a decreasing list in (0, 10] deg, e.g. 8,4,2,1,0.5,0.25, or none)");
+              "--abs-continuation: '" + item + "' " + error + " (a decreasing list in " +
+              hl20::AbsSmoothingRange(false) + ", e.g. 8,4,2,1,0.5,0.25, or none)");
         setup.abs_continuation_deg.push_back(e);
       }
     }
