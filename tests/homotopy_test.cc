@@ -426,19 +426,32 @@ TEST(Homotopy, FirstStageBoundHoldsTheObjectiveOrIsDroppedWhenUnreachable) {
   EXPECT_TRUE(dropped.feasible);
 }
 
+// The energy problem on 8 segments, from its guess to its first feasible point (a
+// homotopy of one stage): the start of the tests that need a feasible, non-optimal point.
+struct FeasibleEnergyStart {
+  MinimumEnergy problem;
+  std::unique_ptr<VariableLayout> layout =
+      MakeLayout(problem.spec(), StandardScheme(1, 8));
+  std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(*layout);
+  HomotopyResult first;
+  FeasibleEnergyStart() {
+    FillEnergyGuess(problem, layout.get());
+    HomotopySettings feasibility_only;
+    feasibility_only.max_steps = 1;
+    first = RunHomotopy(problem, *map, layout.get(), feasibility_only, nullptr);
+  }
+};
+
 // Gauss-Newton corrections (src/solve/smoothing_step.h) from a feasible point moved off
 // the constraints: the violation falls below the homotopy's tolerances in a few
 // corrections, faster than linearly (a Newton projection), and no correction that
 // raised it was kept.
 TEST(Homotopy, GaussNewtonCorrectionsProjectAMovedPointBackQuadratically) {
-  const MinimumEnergy problem;
-  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
-  auto map = MakeCrossGridMap(*layout);
-  FillEnergyGuess(problem, layout.get());
-  HomotopySettings feasibility_only;
-  feasibility_only.max_steps = 1;
-  ASSERT_TRUE(
-      RunHomotopy(problem, *map, layout.get(), feasibility_only, nullptr).feasible);
+  FeasibleEnergyStart start;
+  const MinimumEnergy& problem = start.problem;
+  auto& layout = start.layout;
+  auto& map = start.map;
+  ASSERT_TRUE(start.first.feasible) << start.first.message;
   for (int p = 0; p < layout->num_control_points(); ++p)
     layout->control(p)[0] += 0.05 * std::sin(3.0 * p);
   for (int n = 1; n + 1 < layout->grid(0).num_nodes(); ++n)
@@ -501,15 +514,11 @@ TEST(Homotopy, TangentPredictorReachesTheOptimumInFewerIterationsThanTheBisectio
 // J_A^T lambda) has no first-order change of the active constraints (J_A d = 0), while
 // the plain negative gradient has.
 TEST(Homotopy, TangentPredictorDirectionKeepsTheActiveConstraints) {
-  const MinimumEnergy problem;
-  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
-  auto map = MakeCrossGridMap(*layout);
-  FillEnergyGuess(problem, layout.get());
-  HomotopySettings feasibility_only;
-  feasibility_only.max_steps = 1;
-  const HomotopyResult first =
-      RunHomotopy(problem, *map, layout.get(), feasibility_only, nullptr);
-  ASSERT_TRUE(first.feasible) << first.message;
+  FeasibleEnergyStart start;
+  const MinimumEnergy& problem = start.problem;
+  auto& layout = start.layout;
+  auto& map = start.map;
+  ASSERT_TRUE(start.first.feasible) << start.first.message;
 
   TranscriptionOptions probe_options;
   probe_options.constraint_functions = true;
