@@ -510,6 +510,36 @@ TEST(Homotopy, TangentPredictorReachesTheOptimumInFewerIterationsThanTheBisectio
   EXPECT_LT(tangent.result.solver_iterations, bisection.result.solver_iterations);
 }
 
+// The second-order steps (truncated Newton on the tangent space, and the limited-memory
+// BFGS model) reach the same optimum as the reference, feasible, in fewer homotopy
+// steps and Levenberg-Marquardt iterations than the projected gradient alone
+// (measured: truncated Newton 13 steps and 45 iterations, BFGS 19 and 308, the
+// gradient 1,174 iterations).
+TEST(Homotopy, SecondOrderTangentStepsReachTheOptimumInFewerSteps) {
+  const EnergyRun& reference = ReferenceRun();
+  ASSERT_TRUE(reference.result.converged) << reference.result.message;
+  HomotopySettings gradient_settings;
+  gradient_settings.objective_step = ObjectiveStepKind::kTangentPredictor;
+  gradient_settings.max_steps = 100;
+  const EnergyRun gradient = SolveEnergy(gradient_settings);
+  for (const bool newton : {true, false}) {
+    HomotopySettings settings = gradient_settings;
+    if (newton)
+      settings.tangent.newton_cg_iterations = 20;
+    else
+      settings.tangent.quasi_newton_memory = 5;
+    const EnergyRun run = SolveEnergy(settings);
+    PrintSteps(run.result);
+    ASSERT_TRUE(run.feasible_afresh) << run.result.message;
+    EXPECT_TRUE(run.result.converged) << run.result.message;
+    EXPECT_NEAR(run.result.objective, reference.result.objective,
+                1e-4 * reference.result.objective)
+        << newton;
+    EXPECT_LT(run.result.steps.size(), gradient.result.steps.size()) << newton;
+    EXPECT_LT(run.result.solver_iterations, gradient.result.solver_iterations) << newton;
+  }
+}
+
 // At a feasible point that is not optimal, the predictor's direction d = -(grad f +
 // J_A^T lambda) has no first-order change of the active constraints (J_A d = 0), while
 // the plain negative gradient has.

@@ -246,6 +246,59 @@ TEST(EstimateMultipliers, AugmentedSolveAgreesWithSparseQr) {
   }
 }
 
+// The estimate's tangent space (for the homotopy's second-order steps): P v has no
+// first-order change of any row of the final active set, P is a projection (P r = r for
+// the stationarity residual, which lies in it), and the Lagrangian's gradient at the
+// point with the estimate's multipliers is that residual. At a point that is not
+// stationary, with active bounds.
+TEST(TangentProjector, ProjectsOnTheActiveSetsTangentSpace) {
+  Solved s(8, -0.5, true);
+  ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
+  for (int p = 0; p < s.layout->num_control_points(); ++p) s.layout->control(p)[0] += 0.05;
+  TranscriptionOptions probe_options;
+  probe_options.constraint_functions = true;
+  const Transcription probe =
+      BuildTranscription(s.problem, *s.map, s.layout.get(), probe_options);
+  const MultiplierEstimate m = EstimateMultipliers(probe, s.problem.spec(), *s.layout);
+  ASSERT_TRUE(m.tangent_space != nullptr);
+  EXPECT_GT(m.stationarity, 1e-4);
+  const ActiveConstraints a = ActiveConstraintsAt(probe, s.problem.spec(), *s.layout,
+                                                  MultiplierOptions{}.active_tolerance);
+  std::vector<int> final_active;
+  for (const BlockMultipliers& b : m.blocks)
+    final_active.insert(final_active.end(), b.active.begin(), b.active.end());
+  ASSERT_EQ(static_cast<int>(final_active.size()), a.rows);
+  std::vector<double> v(m.columns);
+  for (int c = 0; c < m.columns; ++c) v[c] = std::sin(1.0 + 3.7 * c);
+  const std::vector<double> pv = m.tangent_space->Project(v);
+  int held = 0;
+  double worst = 0, size = 0;
+  for (int row = 0; row < a.rows; ++row) {
+    double jv = 0, jpv = 0;
+    for (int k = a.row_start[row]; k < a.row_start[row + 1]; ++k) {
+      jv += a.value[k] * v[a.column[k]];
+      jpv += a.value[k] * pv[a.column[k]];
+    }
+    if (final_active[row] == 0) continue;
+    ++held;
+    size = std::max(size, std::abs(jv));
+    worst = std::max(worst, std::abs(jpv));
+  }
+  EXPECT_GT(held, 0);
+  EXPECT_GT(size, 1e-2);  // v itself changes the active rows
+  EXPECT_LT(worst, 1e-10 * size);
+  const std::vector<double> ppv = m.tangent_space->Project(pv);
+  const std::vector<double> pr = m.tangent_space->Project(m.stationarity_residual);
+  const std::vector<double> gradient =
+      LagrangianGradientAt(probe, s.problem.spec(), *s.layout, m.row_lambda);
+  ASSERT_EQ(gradient.size(), m.stationarity_residual.size());
+  for (int c = 0; c < m.columns; ++c) {
+    EXPECT_NEAR(ppv[c], pv[c], 1e-10) << c;
+    EXPECT_NEAR(pr[c], m.stationarity_residual[c], 1e-10) << c;
+    EXPECT_NEAR(gradient[c], m.stationarity_residual[c], 1e-12) << c;
+  }
+}
+
 TEST(IpoptDualStart, IpoptConvergesFromTheEstimatedDualsAndTheirSignsAreIpopts) {
   // The bound-constrained problem (u >= -0.5 active at the start), solved cold; then
   // IPOPT started at that point with the estimated multipliers, with them negated, and

@@ -84,10 +84,51 @@ std::vector<std::vector<RowBounds>> RowBoundsOf(const Transcription& t,
 // it is one dense row of the augmented matrix, which the fill-reducing ordering puts
 // last. Two steps of iterative refinement against delta = 0 remove the regularization's
 // bias where A has full column rank.
-Eigen::VectorXd AugmentedLeastSquares(
+using AugmentedMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+
+}  // namespace
+
+// The factorization of K = [I A; A^T -delta I], kept for more right-hand sides.
+struct TangentProjector::Factor {
+  int n = 0, m = 0;
+  double delta = 0;
+  AugmentedMatrix k;
+  Eigen::CholmodSimplicialLDLT<AugmentedMatrix, Eigen::Lower> ldlt;
+
+  // [r; lambda] for rhs [-g; 0], with two refinement steps against delta = 0.
+  Eigen::VectorXd Solve(const Eigen::VectorXd& g) const {
+    Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m);
+    rhs.head(n) = -g;
+    Eigen::VectorXd x = ldlt.solve(rhs);
+    for (int pass = 0; pass < 2; ++pass) {
+      // The residual against delta = 0: K_0 x = K x + delta [0; lambda].
+      Eigen::VectorXd kx = k.selfadjointView<Eigen::Lower>() * x;
+      kx.tail(m) += delta * x.tail(m);
+      x += ldlt.solve(Eigen::VectorXd(rhs - kx));
+    }
+    return x;
+  }
+};
+
+std::vector<double> TangentProjector::Project(const std::vector<double>& v) const {
+  if (static_cast<int>(v.size()) != factor_->n)
+    throw std::invalid_argument("tangent projection: the vector has the wrong size");
+  const Eigen::VectorXd x =
+      factor_->Solve(Eigen::Map<const Eigen::VectorXd>(v.data(), factor_->n));
+  std::vector<double> out(factor_->n);
+  for (int i = 0; i < factor_->n; ++i) out[i] = -x[i];  // r = -(v + A mu)
+  return out;
+}
+
+namespace {
+
+std::shared_ptr<TangentProjector::Factor> FactorAugmented(
     int n, int m, const std::vector<Eigen::Triplet<double, SuiteSparse_long>>& entries,
-    const Eigen::VectorXd& g, double delta) {
-  using Matrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+    double delta) {
+  auto f = std::make_shared<TangentProjector::Factor>();
+  f->n = n;
+  f->m = m;
+  f->delta = delta;
   std::vector<Eigen::Triplet<double, int>> lower;  // lower triangle of K
   lower.reserve(entries.size() + n + m);
   for (int i = 0; i < n; ++i) lower.emplace_back(i, i, 1.0);
@@ -95,22 +136,60 @@ Eigen::VectorXd AugmentedLeastSquares(
   for (const auto& e : entries)  // A(row, col) sits at K(n + col, row)
     lower.emplace_back(n + static_cast<int>(e.col()), static_cast<int>(e.row()),
                        e.value());
-  Matrix k(n + m, n + m);
-  k.setFromTriplets(lower.begin(), lower.end());
-  Eigen::CholmodSimplicialLDLT<Matrix, Eigen::Lower> ldlt;
-  ldlt.compute(k);
-  if (ldlt.info() != Eigen::Success)
+  f->k.resize(n + m, n + m);
+  f->k.setFromTriplets(lower.begin(), lower.end());
+  f->ldlt.compute(f->k);
+  if (f->ldlt.info() != Eigen::Success)
     throw std::runtime_error("multipliers: CHOLMOD LDL' of the augmented system failed");
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n + m);
-  rhs.head(n) = -g;
-  Eigen::VectorXd x = ldlt.solve(rhs);
-  for (int pass = 0; pass < 2; ++pass) {
-    // The residual against delta = 0: K_0 x = K x + delta [0; lambda].
-    Eigen::VectorXd kx = k.selfadjointView<Eigen::Lower>() * x;
-    kx.tail(m) += delta * x.tail(m);
-    x += ldlt.solve(Eigen::VectorXd(rhs - kx));
+  return f;
+}
+
+// The free columns of the probe's variable blocks, in order: where each value lives,
+// its scale and bounds, and which is the objective state's final value.
+struct ProbeColumns {
+  std::vector<double> scale;
+  std::vector<MultiplierEstimate::Column> refs;
+  int objective_column = -1;
+};
+ProbeColumns ColumnsOf(const Transcription& t, const ProblemSpec& spec,
+                       const VariableLayout& layout) {
+  ProbeColumns out;
+  const double* base = layout.state(0, 0);
+  const std::vector<double> parameter_scales = ParameterScales(spec, layout);
+  const auto [objective_group, objective_component] =
+      layout.LocateState(spec.objective_state);
+  const double* objective_block =
+      layout.state(objective_group, layout.grid(objective_group).num_nodes() - 1);
+  const std::vector<BlockRef> layout_blocks = internal::AllBlocks(layout);
+  if (layout_blocks.size() != t.parameter_blocks.size())
+    throw std::invalid_argument("multipliers: parameter blocks do not match the layout");
+  for (size_t b = 0; b < t.parameter_blocks.size(); ++b) {
+    double* block = t.parameter_blocks[b];
+    if (t.problem->IsParameterBlockConstant(block)) continue;
+    const std::vector<int>& constant = t.constant_components[b];
+    const int size = t.problem->ParameterBlockSize(block);
+    const std::vector<ScalarBounds> bounds =
+        internal::BlockBounds(spec, layout, layout_blocks[b]).bounds;
+    for (int k = 0; k < size; ++k) {
+      if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
+      if (block == objective_block && k == objective_component)
+        out.objective_column = static_cast<int>(out.scale.size());
+      out.scale.push_back(parameter_scales[(block - base) + k]);
+      out.refs.push_back({block + k, out.scale.back(), bounds[k].lower, bounds[k].upper});
+    }
   }
-  return x.tail(m);
+  return out;
+}
+
+// The constraint rows' values and Jacobian (in Ceres' units) at the point.
+void EvaluateConstraintRows(const Transcription& t, std::vector<double>* residuals,
+                            ceres::CRSMatrix* jacobian) {
+  ceres::Problem::EvaluateOptions evaluate;
+  evaluate.parameter_blocks = VariableBlocks(t);
+  for (const ResidualLabel& l : t.residuals)
+    if (IsConstraint(l.kind)) evaluate.residual_blocks.push_back(l.id);
+  if (!t.problem->Evaluate(evaluate, nullptr, residuals, nullptr, jacobian))
+    throw std::runtime_error("multipliers: the Jacobian could not be evaluated");
 }
 
 }  // namespace
@@ -135,34 +214,11 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
   }
 
   // Columns: free components of the variable blocks, in order; their scales.
-  const double* base = layout.state(0, 0);
-  const std::vector<double> parameter_scales = ParameterScales(spec, layout);
-  std::vector<double> column_scale;
-  int objective_column = -1;
-  const auto [objective_group, objective_component] =
-      layout.LocateState(spec.objective_state);
-  const double* objective_block =
-      layout.state(objective_group, layout.grid(objective_group).num_nodes() - 1);
   MultiplierEstimate m;
-  const std::vector<BlockRef> layout_blocks = internal::AllBlocks(layout);
-  if (layout_blocks.size() != t.parameter_blocks.size())
-    throw std::invalid_argument("multipliers: parameter blocks do not match the layout");
-  for (size_t b = 0; b < t.parameter_blocks.size(); ++b) {
-    double* block = t.parameter_blocks[b];
-    if (t.problem->IsParameterBlockConstant(block)) continue;
-    const std::vector<int>& constant = t.constant_components[b];
-    const int size = t.problem->ParameterBlockSize(block);
-    const std::vector<ScalarBounds> bounds =
-        internal::BlockBounds(spec, layout, layout_blocks[b]).bounds;
-    for (int k = 0; k < size; ++k) {
-      if (std::find(constant.begin(), constant.end(), k) != constant.end()) continue;
-      if (block == objective_block && k == objective_component)
-        objective_column = static_cast<int>(column_scale.size());
-      column_scale.push_back(parameter_scales[(block - base) + k]);
-      m.column_refs.push_back(
-          {block + k, column_scale.back(), bounds[k].lower, bounds[k].upper});
-    }
-  }
+  ProbeColumns probe_columns = ColumnsOf(t, spec, layout);
+  const std::vector<double>& column_scale = probe_columns.scale;
+  const int objective_column = probe_columns.objective_column;
+  m.column_refs = probe_columns.refs;
   const int num_columns = static_cast<int>(column_scale.size());
   const double objective_scale = spec.state(spec.objective_state).scale;
   // grad_y f: d(x_obj / s_obj) / d(x / s_x) = s_x / s_obj at the objective's column.
@@ -171,11 +227,8 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
     gradient[objective_column] = column_scale[objective_column] / objective_scale;
 
   // Rows and the Jacobian at the point.
-  ceres::Problem::EvaluateOptions evaluate;
-  evaluate.parameter_blocks = variable_blocks;
   for (const ResidualLabel& l : t.residuals) {
     if (!IsConstraint(l.kind)) continue;
-    evaluate.residual_blocks.push_back(l.id);
     BlockMultipliers b;
     b.kind = l.kind;
     b.group = l.group;
@@ -187,8 +240,7 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
   }
   std::vector<double> residuals;
   ceres::CRSMatrix jacobian;
-  if (!t.problem->Evaluate(evaluate, nullptr, &residuals, nullptr, &jacobian))
-    throw std::runtime_error("multipliers: the Jacobian could not be evaluated");
+  EvaluateConstraintRows(t, &residuals, &jacobian);
   if (jacobian.num_cols != num_columns)
     throw std::invalid_argument("multipliers: Jacobian columns do not match the layout");
   m.rows = jacobian.num_rows;
@@ -250,15 +302,19 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
       m.rank = static_cast<int>(qr.rank());
       solution = qr.solve(Eigen::VectorXd(-gradient));
     } else {
-      solution = AugmentedLeastSquares(num_columns, static_cast<int>(rows.size()),
-                                       entries, gradient, options.regularization);
+      const std::shared_ptr<TangentProjector::Factor> factor =
+          FactorAugmented(num_columns, static_cast<int>(rows.size()), entries,
+                          options.regularization);
+      solution = factor->Solve(gradient).tail(factor->m);
+      m.tangent_space = std::make_shared<TangentProjector>(factor);
       m.rank = -1;
     }
     int dropped = 0;
     for (int a = 0; a < static_cast<int>(rows.size()); ++a) {
       const int r = rows[a];
       double l = solution[a];
-      if ((active[r] == 1 && l < 0) || (active[r] == -1 && l > 0)) {
+      if (options.drop_wrong_sign &&
+          ((active[r] == 1 && l < 0) || (active[r] == -1 && l > 0))) {
         if (std::abs(l) > options.sign_tolerance) {
           active[r] = 0;
           ++dropped;
@@ -298,6 +354,7 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
   m.stationarity_unscaled = unscaled / std::max(1.0, unscaled_gradient);
   m.stationarity_residual.assign(stationarity.data(),
                                  stationarity.data() + stationarity.size());
+  m.row_lambda = lambda;
   int row = 0;
   for (BlockMultipliers& b : m.blocks) {
     for (size_t k = 0; k < b.rows.size(); ++k, ++row) {
@@ -323,6 +380,30 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
   m.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return m;
+}
+
+std::vector<double> LagrangianGradientAt(const Transcription& probe,
+                                         const ProblemSpec& spec,
+                                         const VariableLayout& layout,
+                                         const std::vector<double>& row_lambda) {
+  const ProbeColumns columns = ColumnsOf(probe, spec, layout);
+  std::vector<double> residuals;
+  ceres::CRSMatrix jacobian;
+  EvaluateConstraintRows(probe, &residuals, &jacobian);
+  if (static_cast<int>(row_lambda.size()) != jacobian.num_rows ||
+      jacobian.num_cols != static_cast<int>(columns.scale.size()))
+    throw std::invalid_argument("Lagrangian gradient: multipliers do not match the rows");
+  std::vector<double> gradient(columns.scale.size(), 0.0);
+  if (columns.objective_column >= 0)
+    gradient[columns.objective_column] = columns.scale[columns.objective_column] /
+                                         spec.state(spec.objective_state).scale;
+  for (int r = 0; r < jacobian.num_rows; ++r) {
+    if (row_lambda[r] == 0.0) continue;
+    for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k)
+      gradient[jacobian.cols[k]] +=
+          row_lambda[r] * jacobian.values[k] * columns.scale[jacobian.cols[k]];
+  }
+  return gradient;
 }
 
 ActiveConstraints ActiveConstraintsAt(const Transcription& t, const ProblemSpec& spec,

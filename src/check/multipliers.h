@@ -50,6 +50,7 @@
 #define TTC_SRC_CHECK_MULTIPLIERS_H_
 
 #include <nlohmann/json.hpp>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -73,6 +74,9 @@ struct MultiplierOptions {
   // than dropped with its row.
   double sign_tolerance = 1e-12;
   int max_passes = 100;
+  // Off: every active row is kept whatever its multiplier's sign (one least squares):
+  // the tangent space of the whole active set, for steps that must stay on it.
+  bool drop_wrong_sign = true;
   MultiplierSolver solver = MultiplierSolver::kAugmentedLdlt;
   // delta of the augmented system (scaled units), before the refinement steps.
   double regularization = 1e-10;
@@ -86,6 +90,21 @@ struct BlockMultipliers {
   std::vector<std::string> rows;
   std::vector<double> lambda;  // one per row, of the scaled row, objective / s_obj
   std::vector<int> active;  // per row: 0 inactive, -1 at lower, +1 at upper, 2 equality
+};
+
+// The tangent space of an estimate's final active set at its point: P v, v less its
+// least-squares component in the range of J_A^T (scaled variables), by the estimate's
+// own factorization of the augmented system, so J_A P v = 0 to rounding. For the
+// homotopy's second-order steps (src/solve/tangent_step.h).
+class TangentProjector {
+ public:
+  struct Factor;
+  explicit TangentProjector(std::shared_ptr<const Factor> factor)
+      : factor_(std::move(factor)) {}
+  std::vector<double> Project(const std::vector<double>& v) const;
+
+ private:
+  std::shared_ptr<const Factor> factor_;
 };
 
 struct MultiplierEstimate {
@@ -115,6 +134,10 @@ struct MultiplierEstimate {
   };
   std::vector<Column> column_refs;
   std::vector<double> stationarity_residual;
+  // Every constraint row's multiplier, flat in the probe's row order (0 off the active
+  // set), and the final active set's tangent space (null with kSparseQr).
+  std::vector<double> row_lambda;
+  std::shared_ptr<const TangentProjector> tangent_space;
 };
 
 // `probe` must come from BuildTranscription(problem, map, layout, {kHingeResiduals,
@@ -136,6 +159,15 @@ MultiplierEstimate EstimateMultipliersAt(const Problem& problem, const CrossGrid
   Transcription probe = BuildTranscription(problem, map, layout, probe_options);
   return EstimateMultipliers(probe, problem.spec(), *layout, options);
 }
+
+// grad_y f + J(y)^T lambda over the free columns (scaled, as stationarity_residual) at
+// the point the probe's parameter blocks hold, with fixed multipliers `row_lambda`
+// (MultiplierEstimate::row_lambda): differenced, it gives the Hessian of the
+// Lagrangian along a direction.
+std::vector<double> LagrangianGradientAt(const Transcription& probe,
+                                         const ProblemSpec& spec,
+                                         const VariableLayout& layout,
+                                         const std::vector<double>& row_lambda);
 
 // The constraint rows of the probe at the point, linearized in the scaled variables
 // y = x / s_x (the same columns, rows and active set as EstimateMultipliers before any

@@ -50,6 +50,9 @@ struct SolveOptions {
   bool fixed_mesh = false;         // solve exactly the mesh given
   std::string abs_continuation;    // "", "none" or "8,4,2,1": overrides the file's list
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
+  int quasi_newton_memory = 0;                // TangentStepSettings::quasi_newton_memory
+  int newton_cg = 0;                          // TangentStepSettings::newton_cg_iterations
+  int corrector_iterations = 0;  // TangentStepSettings::corrector_iterations
   double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
   // Null-space smoothing steps (HomotopySettings), 0: none; -1: the problem file's
   // mesh.smooth_steps when the mesh is refined, else none.
@@ -229,6 +232,15 @@ int Run(const SolveOptions& o) {
     settings.objective_step = ObjectiveStepKind::kAugmentedLagrangian;
   if (o.objective_step == "tangent")
     settings.objective_step = ObjectiveStepKind::kTangentPredictor;
+  if (o.quasi_newton_memory > 0 && o.objective_step != "tangent")
+    throw std::invalid_argument("--quasi-newton needs --objective-step tangent");
+  settings.tangent.quasi_newton_memory = o.quasi_newton_memory;
+  if (o.newton_cg > 0 && o.objective_step != "tangent")
+    throw std::invalid_argument("--newton-cg needs --objective-step tangent");
+  settings.tangent.newton_cg_iterations = o.newton_cg;
+  if (o.corrector_iterations > 0 && o.objective_step != "tangent")
+    throw std::invalid_argument("--corrector-iterations needs --objective-step tangent");
+  settings.tangent.corrector_iterations = o.corrector_iterations;
   const double smoothing_weight =
       o.solver == "ipopt" ? 0 : (o.smooth >= 0 ? o.smooth : kDefaultSmoothingWeight);
   settings.smoothing_weight = smoothing_weight;
@@ -544,6 +556,21 @@ void RegisterSolveCommand(CLI::App& app) {
                   "or al (augmented Lagrangian with V(tf) as the objective, then a "
                   "polish under the bound reached); docs/objective-step.md")
       ->check(CLI::IsMember({"bisection", "tangent", "al"}));
+  cmd->add_option("--quasi-newton", options->quasi_newton_memory,
+                  "with --objective-step tangent: steps of a limited-memory BFGS model "
+                  "of the reduced Hessian with this many pairs, each aiming at the "
+                  "V(tf) the model predicts (0: the projected gradient alone)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--newton-cg", options->newton_cg,
+                  "with --objective-step tangent: truncated Newton steps on the tangent "
+                  "space (projected conjugate gradients in a trust region, the "
+                  "Lagrangian's Hessian by differences) with at most this many Hessian "
+                  "products each, each aiming at the V(tf) the model predicts (0: off)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--corrector-iterations", options->corrector_iterations,
+                  "with --objective-step tangent: the Levenberg-Marquardt corrector's "
+                  "iteration limit after each prediction (0: the step limit, 400)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--abs-continuation", options->abs_continuation,
                   "model continuation: solve with TM-4302's |x| smoothed to each e "
                   "(deg, comma-separated, decreasing, e.g. 8,4,2,1,0.5,0.25), each from "

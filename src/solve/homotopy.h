@@ -412,7 +412,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   // TangentStepSettings::min_step fails.
   bool certified = false, tangent_bracketed = false;
   double stationarity = std::numeric_limits<double>::quiet_NaN();
-  int estimates = 0;
+  int estimates = 0, quasi_newton_steps = 0, newton_steps = 0, newton_products = 0;
   std::string tangent_note;
   if (tangent) {
     const double objective_scale = spec.state(spec.objective_state).scale;
@@ -429,6 +429,12 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     const Transcription probe = BuildTranscription(problem, map, layout, probe_options);
     NullSpaceSmoothingSettings correction;
     correction.active_tolerance = settings.tangent.multipliers.active_tolerance;
+    ReducedLbfgs quasi_newton(settings.tangent.quasi_newton_memory);
+    double radius = settings.tangent.newton_initial_radius;  // truncated Newton's
+    bool newton_moved = false, newton_on_boundary = false;
+    MultiplierEstimate newton_estimate;  // at `best`, no row dropped for its sign
+    bool newton_estimate_current = false;
+    const double* objective_value = &layout->state(where.group, last)[where.component];
     while (!result.interrupted &&
            static_cast<int>(result.steps.size()) < settings.max_steps) {
       std::copy(best.begin(), best.end(), values);
@@ -443,6 +449,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         ++estimates;
         estimate_current = true;
         stationarity = estimate.stationarity;
+        if (settings.tangent.quasi_newton_memory > 0)
+          quasi_newton.Accept(ScaledColumnValues(estimate), estimate.stationarity_residual);
         if (stationarity <= settings.tangent.stationarity_tolerance) {
           certified = true;
           break;
@@ -469,7 +477,45 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       if (std::isfinite(lo) && lo < hi) step = std::min(step, 0.5 * (hi - lo));
       target = hi - step;
       taken = step;
-      MoveAlongProjectedGradient(estimate, objective_scale, step);
+      newton_moved = false;
+      if (settings.tangent.newton_cg_iterations > 0) {
+        if (!newton_estimate_current) {
+          // The whole active set's tangent space: a step on it moves no active row,
+          // where the sign-dropped set let bounds the step pushed past be clipped (the
+          // clipped step is off the tangent space: its violation was linear in it).
+          MultiplierOptions all = settings.tangent.multipliers;
+          all.drop_wrong_sign = false;
+          newton_estimate = EstimateMultipliersAt(problem, map, layout, all);
+          newton_estimate_current = true;
+        }
+        const TruncatedNewtonStep newton = TruncatedNewtonStepAt(
+            probe, spec, *layout, newton_estimate, radius,
+            settings.tangent.newton_cg_iterations, settings.tangent.newton_cg_tolerance);
+        newton_products += newton.products;
+        if (newton.model_change < 0) {
+          step = taken = -newton.model_change * objective_scale;
+          target = hi - step;
+          MoveAlongStep(newton_estimate, newton.d, objective_value, -step);
+          newton_moved = true;
+          newton_on_boundary = newton.on_boundary || newton.negative_curvature;
+          ++newton_steps;
+        }
+      }
+      if (!newton_moved) {
+        QuasiNewtonMove quasi_newton_move;
+        if (quasi_newton.pairs() > 0)
+          quasi_newton_move = MoveAlongQuasiNewton(
+              estimate, quasi_newton.Apply(estimate.stationarity_residual),
+              objective_value, objective_scale, step);
+        if (quasi_newton_move.prediction.alpha > 0) {
+          // The model's decrease is the step: a failure halves it from there.
+          step = taken = quasi_newton_move.decrease;
+          target = hi - step;
+          ++quasi_newton_steps;
+        } else {
+          MoveAlongProjectedGradient(estimate, objective_scale, step);
+        }
+      }
       // Back toward the constraints by Gauss-Newton with V(T) held, then LM under the
       // bound only if that got close: from far away LM spends its whole iterations.
       const auto corrected_from = std::chrono::steady_clock::now();
@@ -485,8 +531,11 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
               .count();
       HomotopyStep s = c.after > settings.tangent.corrector_start_violation
                            ? record(t, "tangent", 0, corrected_seconds, c.tried)
-                           : solve_on(t, "tangent", settings.step_iterations, c.tried,
-                                      corrected_seconds);
+                           : solve_on(t, "tangent",
+                                      settings.tangent.corrector_iterations > 0
+                                          ? settings.tangent.corrector_iterations
+                                          : settings.step_iterations,
+                                      c.tried, corrected_seconds);
       if (result.interrupted) break;
       if (!s.feasible && s.objective < hi - 0.1 * settings.bracket &&
           s.cost < internal::kNearlyFeasibleCost) {
@@ -498,10 +547,13 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         hi = std::min(s.objective, target);
         best.assign(values, values + n);
         estimate_current = false;
+        newton_estimate_current = false;
         if (hi <= lo) lo = -std::numeric_limits<double>::infinity();
         step *= settings.tangent.step_growth;
+        if (newton_moved && newton_on_boundary) radius *= 2;
       } else {
         lo = target;
+        if (newton_moved) radius *= 0.25;
         failed = true;
         failed_step = step;
         if (step <= min_step) {
@@ -624,6 +676,18 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                     stationarity);
     }
     buffer[sizeof buffer - 1] = 0;
+    if (settings.tangent.newton_cg_iterations > 0) {
+      char nt[100];
+      std::snprintf(nt, sizeof nt, "; %d truncated Newton steps of %d (%d Hessian products)",
+                    newton_steps, static_cast<int>(result.steps.size()), newton_products);
+      tangent_note += nt;
+    }
+    if (settings.tangent.quasi_newton_memory > 0) {
+      char qn[80];
+      std::snprintf(qn, sizeof qn, "; %d quasi-Newton steps of %d", quasi_newton_steps,
+                    static_cast<int>(result.steps.size()));
+      tangent_note += qn;
+    }
     result.message = std::string(buffer) + tangent_note;
   } else if (augmented_lagrangian) {
     const char* name = spec.state(spec.objective_state).name.c_str();

@@ -12,7 +12,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <deque>
 #include <limits>
+#include <vector>
 
 #include "src/check/multipliers.h"
 
@@ -47,6 +49,20 @@ struct TangentStepSettings {
   // exact model the corrections stall at the |x| kinks and every step then fails
   // (99.61 m/s after 150 steps), and through the model continuation it ends higher.
   double corrector_start_violation = std::numeric_limits<double>::infinity();
+  // The Levenberg-Marquardt corrector's iteration limit after a prediction (0: the
+  // homotopy's step_iterations). Why lower: on HL-20 6/24 most corrected predictions
+  // need 0-1 iterations and a step that fails spends the whole limit (50 failed steps
+  // took 14,339 of 18,120 iterations through the model continuation with 400).
+  int corrector_iterations = 0;
+  // Pairs of the limited-memory BFGS model of the reduced Hessian (ReducedLbfgs); 0:
+  // the projected gradient alone (steepest descent on the tangent space).
+  int quasi_newton_memory = 0;
+  // Truncated Newton steps on the tangent space (ProjectedSteihaugCg) with at most this
+  // many Hessian products each (0: off). The Hessian of the Lagrangian along a
+  // direction is a forward difference of LagrangianGradientAt (one Jacobian a product).
+  int newton_cg_iterations = 0;
+  double newton_initial_radius = 0.3;  // trust region, scaled variables, 2-norm
+  double newton_cg_tolerance = 0.1;    // relative projected residual to stop CG
   MultiplierOptions multipliers;
 };
 
@@ -95,6 +111,262 @@ inline TangentPrediction MoveAlongProjectedGradient(const MultiplierEstimate& m,
     *column.value = clipped;
   }
   return p;
+}
+
+// A limited-memory BFGS model (Nocedal & Wright, Algorithm 7.4) of the Hessian of the
+// Lagrangian on the tangent space, from the accepted points: their scaled values y_k
+// and projected gradients r_k = g + J_A^T lambda_k (MultiplierEstimate's stationarity
+// residuals). Pairs s = y_{k+1} - y_k, q = r_{k+1} - r_k are kept when s.q > 0 (the
+// curvature condition), the oldest dropped beyond `memory`. Why: the projected
+// gradient alone is steepest descent, and its steps cannot tell how far V(T) can fall
+// along them before the constraints' curvature stops it (the corrector then creeps or
+// the step fails); the model gives the step, and its predicted decrease, both.
+class ReducedLbfgs {
+ public:
+  explicit ReducedLbfgs(int memory) : memory_(memory) {}
+
+  // At an accepted point. A point of another size starts a new model.
+  void Accept(const std::vector<double>& y, const std::vector<double>& r) {
+    if (y.size() != r.size()) return;
+    if (!last_y_.empty() && last_y_.size() == y.size() && memory_ > 0) {
+      std::vector<double> s(y.size()), q(y.size());
+      double sq = 0, ss = 0, qq = 0;
+      for (size_t i = 0; i < y.size(); ++i) {
+        s[i] = y[i] - last_y_[i];
+        q[i] = r[i] - last_r_[i];
+        sq += s[i] * q[i];
+        ss += s[i] * s[i];
+        qq += q[i] * q[i];
+      }
+      if (sq > 1e-10 * std::sqrt(ss * qq) && sq > 0) {
+        s_.push_back(std::move(s));
+        q_.push_back(std::move(q));
+        rho_.push_back(1 / sq);
+        if (static_cast<int>(s_.size()) > memory_) {
+          s_.pop_front();
+          q_.pop_front();
+          rho_.pop_front();
+        }
+      } else {
+        ++skipped_;
+      }
+    } else if (last_y_.size() != y.size()) {
+      s_.clear();
+      q_.clear();
+      rho_.clear();
+    }
+    last_y_ = y;
+    last_r_ = r;
+  }
+
+  // H r by the two-loop recursion, H_0 = (s.q / q.q) I of the newest pair; r itself
+  // without pairs.
+  std::vector<double> Apply(const std::vector<double>& r) const {
+    std::vector<double> v = r;
+    const int m = static_cast<int>(s_.size());
+    std::vector<double> a(m);
+    for (int k = m - 1; k >= 0; --k) {
+      a[k] = rho_[k] * Dot(s_[k], v);
+      for (size_t i = 0; i < v.size(); ++i) v[i] -= a[k] * q_[k][i];
+    }
+    if (m > 0) {
+      const double gamma = 1 / (rho_[m - 1] * Dot(q_[m - 1], q_[m - 1]));
+      for (double& x : v) x *= gamma;
+    }
+    for (int k = 0; k < m; ++k) {
+      const double b = rho_[k] * Dot(q_[k], v);
+      for (size_t i = 0; i < v.size(); ++i) v[i] += (a[k] - b) * s_[k][i];
+    }
+    return v;
+  }
+
+  int pairs() const { return static_cast<int>(s_.size()); }
+  int skipped() const { return skipped_; }
+
+  static double Dot(const std::vector<double>& a, const std::vector<double>& b) {
+    double sum = 0;
+    for (size_t i = 0; i < a.size(); ++i) sum += a[i] * b[i];
+    return sum;
+  }
+
+ private:
+  int memory_;
+  std::deque<std::vector<double>> s_, q_;
+  std::deque<double> rho_;
+  std::vector<double> last_y_, last_r_;
+  int skipped_ = 0;
+};
+
+// The estimate's free columns in scaled units, y = x / s_x.
+inline std::vector<double> ScaledColumnValues(const MultiplierEstimate& m) {
+  std::vector<double> y(m.column_refs.size());
+  for (size_t c = 0; c < y.size(); ++c)
+    y[c] = *m.column_refs[c].value / m.column_refs[c].scale;
+  return y;
+}
+
+// The quasi-Newton step d = -alpha H r on the model f - alpha q + alpha^2 q / 2,
+// q = r.H r: its decrease D(alpha) = q (alpha - alpha^2 / 2) is at most q / 2 (the full
+// step, alpha = 1); alpha is the smallest with D(alpha) = `decrease`, or 1. Moves every
+// free column but the objective's by alpha d (clipped to its bounds) and sets the
+// objective's to its value less D(alpha): the V(T) the model predicts on the feasible
+// set, so that the corrections need not lift it (to first order they hold it).
+// `objective_value` points to the objective column's value. Returns what it did, with
+// alpha = 0 (nothing moved) when the model is not positive along r.
+struct QuasiNewtonMove {
+  TangentPrediction prediction;
+  double decrease = 0;  // D(alpha), own units
+};
+inline QuasiNewtonMove MoveAlongQuasiNewton(const MultiplierEstimate& m,
+                                            const std::vector<double>& hr,
+                                            const double* objective_value,
+                                            double objective_scale, double decrease) {
+  QuasiNewtonMove out;
+  out.prediction.stationarity = m.stationarity;
+  out.prediction.estimate_seconds = m.seconds;
+  if (hr.size() != m.stationarity_residual.size() ||
+      m.column_refs.size() != hr.size())
+    return out;
+  const double q = ReducedLbfgs::Dot(m.stationarity_residual, hr);
+  if (!(q > 0)) return out;
+  const double wanted = decrease / objective_scale;  // scaled
+  const double alpha = wanted >= 0.5 * q ? 1.0 : 1 - std::sqrt(1 - 2 * wanted / q);
+  out.prediction.alpha = alpha;
+  out.decrease = q * (alpha - 0.5 * alpha * alpha) * objective_scale;
+  for (size_t c = 0; c < m.column_refs.size(); ++c) {
+    const MultiplierEstimate::Column& column = m.column_refs[c];
+    const double moved =
+        column.value == objective_value
+            ? *column.value - out.decrease
+            : *column.value - alpha * hr[c] * column.scale;
+    const double clipped = std::min(std::max(moved, column.lower), column.upper);
+    if (clipped != moved) ++out.prediction.clipped;
+    *column.value = clipped;
+  }
+  return out;
+}
+
+// One truncated Newton step on the tangent space: projected conjugate gradients
+// (Gould, Hribar & Nocedal 2001) with Steihaug's trust region on
+//   min_d  m(d) = r.d + d.H d / 2   s.t.  J_A d = 0,  |d|_2 <= radius,
+// r the projected gradient (stationarity residual), H the Hessian of the Lagrangian
+// applied by `hessian_times`, the projection on the tangent space by `project`. Stops on
+// the boundary, on negative curvature (to the boundary along it), when the projected
+// residual falls below `tolerance` of its start, or after `max_iterations` products.
+struct TruncatedNewtonStep {
+  std::vector<double> d;
+  double model_change = 0;  // m(d), scaled objective; <= 0
+  double slope = 0, curvature = 0;  // r.d and d.H d: m(a d) = a slope + a^2 curvature / 2
+  int products = 0;         // Hessian products
+  bool on_boundary = false, negative_curvature = false;
+};
+template <class HessianTimes, class Project>
+TruncatedNewtonStep ProjectedSteihaugCg(const std::vector<double>& r,
+                                        const HessianTimes& hessian_times,
+                                        const Project& project, double radius,
+                                        int max_iterations, double tolerance) {
+  using Vector = std::vector<double>;
+  const auto dot = [](const Vector& a, const Vector& b) { return ReducedLbfgs::Dot(a, b); };
+  const size_t n = r.size();
+  TruncatedNewtonStep out;
+  Vector d(n, 0.0), hd(n, 0.0), residual = r, g = project(r), p(n);
+  for (size_t i = 0; i < n; ++i) p[i] = -g[i];
+  double rg = dot(residual, g);
+  const double stop = tolerance * std::sqrt(std::max(rg, 0.0));
+  // The step to the boundary along p from d: tau >= 0 with |d + tau p| = radius.
+  const auto to_boundary = [&](const Vector& dir) {
+    const double dd = dot(d, d), dp = dot(d, dir), pp = dot(dir, dir);
+    return (-dp + std::sqrt(dp * dp + pp * std::max(radius * radius - dd, 0.0))) / pp;
+  };
+  for (int k = 0; k < max_iterations && rg > 0; ++k) {
+    const Vector hp = hessian_times(p);
+    ++out.products;
+    const double curvature = dot(p, hp);
+    double alpha = curvature > 0 ? rg / curvature : 0;
+    bool last = false;
+    if (curvature <= 0) {
+      out.negative_curvature = true;
+      alpha = to_boundary(p);
+      last = true;
+    } else {
+      Vector trial(n);
+      for (size_t i = 0; i < n; ++i) trial[i] = d[i] + alpha * p[i];
+      if (std::sqrt(dot(trial, trial)) >= radius) {
+        alpha = to_boundary(p);
+        out.on_boundary = true;
+        last = true;
+      }
+    }
+    for (size_t i = 0; i < n; ++i) {
+      d[i] += alpha * p[i];
+      hd[i] += alpha * hp[i];
+      residual[i] += alpha * hp[i];
+    }
+    if (last) break;
+    const Vector g_next = project(residual);
+    const double rg_next = dot(residual, g_next);
+    if (std::sqrt(std::max(rg_next, 0.0)) <= stop) break;
+    const double beta = rg_next / rg;
+    for (size_t i = 0; i < n; ++i) p[i] = -g_next[i] + beta * p[i];
+    g = g_next;
+    rg = rg_next;
+  }
+  out.slope = dot(r, d);
+  out.curvature = dot(d, hd);
+  out.model_change = out.slope + 0.5 * out.curvature;
+  out.d = std::move(d);
+  return out;
+}
+
+// The truncated Newton step at the point the probe's layout holds, where `estimate`
+// was taken (with the multipliers' drop_wrong_sign off: the step stays on the whole
+// active set): ProjectedSteihaugCg on the estimate's tangent space, each Hessian
+// product a forward difference of LagrangianGradientAt with the estimate's
+// multipliers held. The point is restored before return.
+inline TruncatedNewtonStep TruncatedNewtonStepAt(const Transcription& probe,
+                                                 const ProblemSpec& spec,
+                                                 const VariableLayout& layout,
+                                                 const MultiplierEstimate& estimate,
+                                                 double radius, int max_products,
+                                                 double tolerance) {
+  if (!estimate.tangent_space) return {};
+  const std::vector<MultiplierEstimate::Column>& columns = estimate.column_refs;
+  std::vector<double> saved(columns.size());
+  for (size_t c = 0; c < columns.size(); ++c) saved[c] = *columns[c].value;
+  const std::vector<double> at_point =
+      LagrangianGradientAt(probe, spec, layout, estimate.row_lambda);
+  const auto hessian_times = [&](const std::vector<double>& v) {
+    const double h = 1e-6 / std::max(std::sqrt(ReducedLbfgs::Dot(v, v)), 1e-300);
+    for (size_t c = 0; c < columns.size(); ++c)
+      *columns[c].value = saved[c] + h * v[c] * columns[c].scale;
+    std::vector<double> hv = LagrangianGradientAt(probe, spec, layout, estimate.row_lambda);
+    for (size_t c = 0; c < columns.size(); ++c) *columns[c].value = saved[c];
+    for (size_t c = 0; c < hv.size(); ++c) hv[c] = (hv[c] - at_point[c]) / h;
+    return hv;
+  };
+  const auto project = [&](const std::vector<double>& v) {
+    return estimate.tangent_space->Project(v);
+  };
+  return ProjectedSteihaugCg(estimate.stationarity_residual, hessian_times, project,
+                             radius, max_products, tolerance);
+}
+
+// Moves every free column of the estimate but the objective's by d (scaled, clipped to
+// its bounds) and the objective's to its value plus `objective_change` (own units): the
+// V(T) the model predicts on the feasible set. Returns the components clipped.
+inline int MoveAlongStep(const MultiplierEstimate& m, const std::vector<double>& d,
+                         const double* objective_value, double objective_change) {
+  int clipped = 0;
+  for (size_t c = 0; c < m.column_refs.size() && c < d.size(); ++c) {
+    const MultiplierEstimate::Column& column = m.column_refs[c];
+    const double moved = column.value == objective_value
+                             ? *column.value + objective_change
+                             : *column.value + d[c] * column.scale;
+    const double bounded = std::min(std::max(moved, column.lower), column.upper);
+    if (bounded != moved) ++clipped;
+    *column.value = bounded;
+  }
+  return clipped;
 }
 
 }  // namespace ttc
