@@ -62,7 +62,8 @@ target_compile_definitions(hl20_problem_file_test PRIVATE
                            TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 ttc_add_test(interrupt_test)
 ttc_add_test(cli_test)
-target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>")
+target_compile_definitions(cli_test PRIVATE TTC_BINARY="$<TARGET_FILE:ttc>"
+                           TTC_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 # The 6/24 solve writes solve_6_24/solution.json, which the verify and plot command
 # tests read (a ctest fixture, so the ~40 s solve runs once).
 ttc_add_test(solve_test SLOW

@@ -106,4 +106,29 @@ TEST(Cli, BadInputExitsWithTwo) {
   }
 }
 
+// The tangent predictor's options without the tangent predictor: a usage error naming
+// the option, before any solve.
+TEST(Cli, TangentOptionsNeedTheTangentPredictor) {
+  const std::string out_dir = testing::TempDir() + "cli_tangent_options";
+  for (const char* option :
+       {"--newton-cg 20", "--quasi-newton 5", "--corrector-iterations 50"}) {
+    const std::string command = std::string(TTC_BINARY) + " solve " + TTC_SOURCE_DIR +
+                                "/problems/hl20/hl20.json --fixed-mesh --segments 2 " +
+                                "--ratio 2 --out " + out_dir + " " + option + " 2>&1";
+    FILE* pipe = popen(command.c_str(), "r");
+    std::string out;
+    std::array<char, 4096> buffer;
+    while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
+      out.append(buffer.data(), n);
+    const int status = pclose(pipe);
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << option << ": " << out;
+    const std::string name = std::string(option).substr(0, std::string(option).find(' '));
+    EXPECT_NE(out.find(name + " needs --objective-step tangent"), std::string::npos)
+        << out;
+    FILE* written = std::fopen((out_dir + "/solution.json").c_str(), "r");
+    EXPECT_EQ(written, nullptr) << option;
+    if (written) std::fclose(written);
+  }
+}
+
 }  // namespace

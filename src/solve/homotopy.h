@@ -478,7 +478,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       target = hi - step;
       taken = step;
       newton_moved = false;
-      if (settings.tangent.newton_cg_iterations > 0) {
+      if (settings.tangent.newton_cg_iterations > 0) try {
         if (!newton_estimate_current) {
           // The whole active set's tangent space: a step on it moves no active row,
           // where the sign-dropped set let bounds the step pushed past be clipped (the
@@ -500,6 +500,11 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
           newton_on_boundary = newton.on_boundary || newton.negative_curvature;
           ++newton_steps;
         }
+      } catch (const std::exception& e) {
+        // A Hessian product or estimate that could not be evaluated: the gradient step.
+        std::copy(best.begin(), best.end(), values);
+        newton_moved = false;
+        tangent_note = std::string("; a truncated Newton step failed: ") + e.what();
       }
       if (!newton_moved) {
         QuasiNewtonMove quasi_newton_move;
@@ -519,12 +524,28 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       // Back toward the constraints by Gauss-Newton with V(T) held, then LM under the
       // bound only if that got close: from far away LM spends its whole iterations.
       const auto corrected_from = std::chrono::steady_clock::now();
-      const CorrectionOutcome c =
-          settings.tangent.corrections > 0
-              ? CorrectOntoActiveConstraints(probe, spec, layout, correction,
-                                             settings.tangent.corrections,
-                                             settings.tangent.correction_backtracks)
-              : CorrectionOutcome{};
+      CorrectionOutcome c;
+      try {
+        if (settings.tangent.corrections > 0)
+          c = CorrectOntoActiveConstraints(probe, spec, layout, correction,
+                                           settings.tangent.corrections,
+                                           settings.tangent.correction_backtracks);
+      } catch (const std::exception& e) {
+        // The predicted point cannot be evaluated (measured on HL-20: a Newton step
+        // into a region where the Jacobian fails): a failed step, shorter next time,
+        // without a corrector that could not start there.
+        tangent_note = std::string("; a prediction could not be evaluated: ") + e.what();
+        lo = target;
+        failed = true;
+        failed_step = step;
+        radius *= 0.25;
+        if (step <= min_step) {
+          tangent_bracketed = true;
+          break;
+        }
+        step *= 0.5;
+        continue;
+      }
       if (!c.stopped_by.empty()) tangent_note = "; a correction failed: " + c.stopped_by;
       const double corrected_seconds =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - corrected_from)
