@@ -17,8 +17,10 @@ struct ProcessResult {
   std::string out;
 };
 
-ProcessResult RunTtc(const std::string& args) {
-  const std::string command = std::string(TTC_BINARY) + " " + args + " 2>/dev/null";
+// `out` is stdout, and stderr too with `with_stderr`.
+ProcessResult RunTtc(const std::string& args, bool with_stderr = false) {
+  const std::string command =
+      std::string(TTC_BINARY) + " " + args + (with_stderr ? " 2>&1" : " 2>/dev/null");
   FILE* pipe = popen(command.c_str(), "r");
   std::string out;
   std::array<char, 4096> buffer;
@@ -112,16 +114,14 @@ TEST(Cli, TangentOptionsNeedTheTangentPredictor) {
   const std::string out_dir = testing::TempDir() + "cli_tangent_options";
   for (const char* option :
        {"--newton-cg 20", "--quasi-newton 5", "--corrector-iterations 50"}) {
-    const std::string command = std::string(TTC_BINARY) + " solve " + TTC_SOURCE_DIR +
-                                "/problems/hl20/hl20.json --fixed-mesh --segments 2 " +
-                                "--ratio 2 --out " + out_dir + " " + option + " 2>&1";
-    FILE* pipe = popen(command.c_str(), "r");
-    std::string out;
-    std::array<char, 4096> buffer;
-    while (size_t n = fread(buffer.data(), 1, buffer.size(), pipe))
-      out.append(buffer.data(), n);
-    const int status = pclose(pipe);
-    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << option << ": " << out;
+    const ProcessResult r =
+        RunTtc(std::string("solve ") + TTC_SOURCE_DIR +
+                   "/problems/hl20/hl20.json --fixed-mesh --segments 2 "
+                   "--ratio 2 --out " +
+                   out_dir + " " + option,
+               true);
+    const std::string& out = r.out;
+    EXPECT_EQ(r.exit_code, 2) << option << ": " << out;
     const std::string name = std::string(option).substr(0, std::string(option).find(' '));
     EXPECT_NE(out.find(name + " needs --objective-step tangent"), std::string::npos)
         << out;

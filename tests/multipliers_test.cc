@@ -254,7 +254,8 @@ TEST(EstimateMultipliers, AugmentedSolveAgreesWithSparseQr) {
 TEST(TangentProjector, ProjectsOnTheActiveSetsTangentSpace) {
   Solved s(8, -0.5, true);
   ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
-  for (int p = 0; p < s.layout->num_control_points(); ++p) s.layout->control(p)[0] += 0.05;
+  for (int p = 0; p < s.layout->num_control_points(); ++p)
+    s.layout->control(p)[0] += 0.05;
   TranscriptionOptions probe_options;
   probe_options.constraint_functions = true;
   const Transcription probe =

@@ -94,7 +94,8 @@ TEST(ProjectedSteihaugCg, ReachesTheConstrainedMinimizerOrStopsOnTheTrustRegion)
   EXPECT_NEAR(full.model_change, 0.5 * ReducedLbfgs::Dot(r, expected), 1e-12);
 
   const double radius = 0.1 * Norm(expected);
-  const TruncatedNewtonStep cut = ProjectedSteihaugCg(r, times, project, radius, 20, 1e-12);
+  const TruncatedNewtonStep cut =
+      ProjectedSteihaugCg(r, times, project, radius, 20, 1e-12);
   EXPECT_TRUE(cut.on_boundary);
   EXPECT_NEAR(Norm(cut.d), radius, 1e-12);
   EXPECT_LT(cut.model_change, 0);
@@ -106,7 +107,8 @@ TEST(ProjectedSteihaugCg, FollowsNegativeCurvatureToTheBoundary) {
   const Vector r = {1, 0};
   const auto identity = [](const Vector& v) { return v; };
   const auto times = [](const Vector& v) { return Vector{-v[0], v[1]}; };
-  const TruncatedNewtonStep step = ProjectedSteihaugCg(r, times, identity, 2.0, 10, 1e-12);
+  const TruncatedNewtonStep step =
+      ProjectedSteihaugCg(r, times, identity, 2.0, 10, 1e-12);
   EXPECT_TRUE(step.negative_curvature);
   EXPECT_NEAR(step.d[0], -2.0, 1e-12);
   EXPECT_NEAR(step.d[1], 0.0, 1e-12);

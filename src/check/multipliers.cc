@@ -181,6 +181,18 @@ ProbeColumns ColumnsOf(const Transcription& t, const ProblemSpec& spec,
   return out;
 }
 
+// out += (J diag(scale))^T lambda: the constraints' part of the Lagrangian's gradient
+// in the scaled variables.
+void AddScaledTransposeTimes(const ceres::CRSMatrix& jacobian,
+                             const std::vector<double>& scale,
+                             const std::vector<double>& lambda, double* out) {
+  for (int r = 0; r < jacobian.num_rows; ++r) {
+    if (lambda[r] == 0.0) continue;
+    for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k)
+      out[jacobian.cols[k]] += lambda[r] * jacobian.values[k] * scale[jacobian.cols[k]];
+  }
+}
+
 // The constraint rows' values and Jacobian (in Ceres' units) at the point.
 void EvaluateConstraintRows(const Transcription& t, std::vector<double>* residuals,
                             ceres::CRSMatrix* jacobian) {
@@ -302,9 +314,8 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
       m.rank = static_cast<int>(qr.rank());
       solution = qr.solve(Eigen::VectorXd(-gradient));
     } else {
-      const std::shared_ptr<TangentProjector::Factor> factor =
-          FactorAugmented(num_columns, static_cast<int>(rows.size()), entries,
-                          options.regularization);
+      const std::shared_ptr<TangentProjector::Factor> factor = FactorAugmented(
+          num_columns, static_cast<int>(rows.size()), entries, options.regularization);
       solution = factor->Solve(gradient).tail(factor->m);
       m.tangent_space = std::make_shared<TangentProjector>(factor);
       m.rank = -1;
@@ -329,12 +340,7 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
 
   // Stationarity over every column, complementarity over every inequality row.
   Eigen::VectorXd stationarity = gradient;
-  for (int r = 0; r < m.rows; ++r) {
-    if (lambda[r] == 0.0) continue;
-    for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k)
-      stationarity[jacobian.cols[k]] +=
-          lambda[r] * jacobian.values[k] * column_scale[jacobian.cols[k]];
-  }
+  AddScaledTransposeTimes(jacobian, column_scale, lambda, stationarity.data());
   m.objective_gradient_norm = gradient.lpNorm<Eigen::Infinity>();
   const double denominator = std::max(1.0, m.objective_gradient_norm);
   double unscaled = 0, unscaled_gradient = 0;
@@ -395,14 +401,9 @@ std::vector<double> LagrangianGradientAt(const Transcription& probe,
     throw std::invalid_argument("Lagrangian gradient: multipliers do not match the rows");
   std::vector<double> gradient(columns.scale.size(), 0.0);
   if (columns.objective_column >= 0)
-    gradient[columns.objective_column] = columns.scale[columns.objective_column] /
-                                         spec.state(spec.objective_state).scale;
-  for (int r = 0; r < jacobian.num_rows; ++r) {
-    if (row_lambda[r] == 0.0) continue;
-    for (int k = jacobian.rows[r]; k < jacobian.rows[r + 1]; ++k)
-      gradient[jacobian.cols[k]] +=
-          row_lambda[r] * jacobian.values[k] * columns.scale[jacobian.cols[k]];
-  }
+    gradient[columns.objective_column] =
+        columns.scale[columns.objective_column] / spec.state(spec.objective_state).scale;
+  AddScaledTransposeTimes(jacobian, columns.scale, row_lambda, gradient.data());
   return gradient;
 }
 
@@ -573,9 +574,8 @@ nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
           {"dropped_wrong_sign", m.dropped_wrong_sign},
           {"active_tolerance", options.active_tolerance},
           {"rank", m.rank},  // -1: not computed (the augmented solve)
-          {"regularization", options.solver == MultiplierSolver::kSparseQr
-                                 ? 0.0
-                                 : options.regularization},
+          {"regularization",
+           options.solver == MultiplierSolver::kSparseQr ? 0.0 : options.regularization},
           {"rows", m.rows},
           {"columns", m.columns},
           {"passes", m.passes},

@@ -49,8 +49,8 @@
 #ifndef TTC_SRC_CHECK_MULTIPLIERS_H_
 #define TTC_SRC_CHECK_MULTIPLIERS_H_
 
-#include <nlohmann/json.hpp>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 

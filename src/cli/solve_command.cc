@@ -50,9 +50,9 @@ struct SolveOptions {
   bool fixed_mesh = false;         // solve exactly the mesh given
   std::string abs_continuation;    // "", "none" or "8,4,2,1": overrides the file's list
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
-  int quasi_newton_memory = 0;                // TangentStepSettings::quasi_newton_memory
-  int newton_cg = 0;                          // TangentStepSettings::newton_cg_iterations
-  int corrector_iterations = 0;  // TangentStepSettings::corrector_iterations
+  int quasi_newton_memory = 0;               // TangentStepSettings::quasi_newton_memory
+  int newton_cg = 0;                         // TangentStepSettings::newton_cg_iterations
+  int corrector_iterations = 0;              // TangentStepSettings::corrector_iterations
   double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
   // Null-space smoothing steps (HomotopySettings), 0: none; -1: the problem file's
   // mesh.smooth_steps when the mesh is refined, else none.

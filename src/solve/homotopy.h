@@ -450,7 +450,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         estimate_current = true;
         stationarity = estimate.stationarity;
         if (settings.tangent.quasi_newton_memory > 0)
-          quasi_newton.Accept(ScaledColumnValues(estimate), estimate.stationarity_residual);
+          quasi_newton.Accept(ScaledColumnValues(estimate),
+                              estimate.stationarity_residual);
         if (stationarity <= settings.tangent.stationarity_tolerance) {
           certified = true;
           break;
@@ -479,33 +480,34 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       taken = step;
       newton_moved = false;
       if (settings.tangent.newton_cg_iterations > 0) try {
-        if (!newton_estimate_current) {
-          // The whole active set's tangent space: a step on it moves no active row,
-          // where the sign-dropped set let bounds the step pushed past be clipped (the
-          // clipped step is off the tangent space: its violation was linear in it).
-          MultiplierOptions all = settings.tangent.multipliers;
-          all.drop_wrong_sign = false;
-          newton_estimate = EstimateMultipliersAt(problem, map, layout, all);
-          newton_estimate_current = true;
+          if (!newton_estimate_current) {
+            // The whole active set's tangent space: a step on it moves no active row,
+            // where the sign-dropped set let bounds the step pushed past be clipped (the
+            // clipped step is off the tangent space: its violation was linear in it).
+            MultiplierOptions all = settings.tangent.multipliers;
+            all.drop_wrong_sign = false;
+            newton_estimate = EstimateMultipliersAt(problem, map, layout, all);
+            newton_estimate_current = true;
+          }
+          const TruncatedNewtonStep newton =
+              TruncatedNewtonStepAt(probe, spec, *layout, newton_estimate, radius,
+                                    settings.tangent.newton_cg_iterations,
+                                    settings.tangent.newton_cg_tolerance);
+          newton_products += newton.products;
+          if (newton.model_change < 0) {
+            step = taken = -newton.model_change * objective_scale;
+            target = hi - step;
+            MoveAlongStep(newton_estimate, newton.d, objective_value, -step);
+            newton_moved = true;
+            newton_on_boundary = newton.on_boundary || newton.negative_curvature;
+            ++newton_steps;
+          }
+        } catch (const std::exception& e) {
+          // A Hessian product or estimate that could not be evaluated: the gradient step.
+          std::copy(best.begin(), best.end(), values);
+          newton_moved = false;
+          tangent_note = std::string("; a truncated Newton step failed: ") + e.what();
         }
-        const TruncatedNewtonStep newton = TruncatedNewtonStepAt(
-            probe, spec, *layout, newton_estimate, radius,
-            settings.tangent.newton_cg_iterations, settings.tangent.newton_cg_tolerance);
-        newton_products += newton.products;
-        if (newton.model_change < 0) {
-          step = taken = -newton.model_change * objective_scale;
-          target = hi - step;
-          MoveAlongStep(newton_estimate, newton.d, objective_value, -step);
-          newton_moved = true;
-          newton_on_boundary = newton.on_boundary || newton.negative_curvature;
-          ++newton_steps;
-        }
-      } catch (const std::exception& e) {
-        // A Hessian product or estimate that could not be evaluated: the gradient step.
-        std::copy(best.begin(), best.end(), values);
-        newton_moved = false;
-        tangent_note = std::string("; a truncated Newton step failed: ") + e.what();
-      }
       if (!newton_moved) {
         QuasiNewtonMove quasi_newton_move;
         if (quasi_newton.pairs() > 0)
@@ -699,7 +701,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     buffer[sizeof buffer - 1] = 0;
     if (settings.tangent.newton_cg_iterations > 0) {
       char nt[100];
-      std::snprintf(nt, sizeof nt, "; %d truncated Newton steps of %d (%d Hessian products)",
+      std::snprintf(nt, sizeof nt,
+                    "; %d truncated Newton steps of %d (%d Hessian products)",
                     newton_steps, static_cast<int>(result.steps.size()), newton_products);
       tangent_note += nt;
     }

@@ -224,8 +224,7 @@ inline QuasiNewtonMove MoveAlongQuasiNewton(const MultiplierEstimate& m,
   QuasiNewtonMove out;
   out.prediction.stationarity = m.stationarity;
   out.prediction.estimate_seconds = m.seconds;
-  if (hr.size() != m.stationarity_residual.size() ||
-      m.column_refs.size() != hr.size())
+  if (hr.size() != m.stationarity_residual.size() || m.column_refs.size() != hr.size())
     return out;
   const double q = ReducedLbfgs::Dot(m.stationarity_residual, hr);
   if (!(q > 0)) return out;
@@ -235,10 +234,9 @@ inline QuasiNewtonMove MoveAlongQuasiNewton(const MultiplierEstimate& m,
   out.decrease = q * (alpha - 0.5 * alpha * alpha) * objective_scale;
   for (size_t c = 0; c < m.column_refs.size(); ++c) {
     const MultiplierEstimate::Column& column = m.column_refs[c];
-    const double moved =
-        column.value == objective_value
-            ? *column.value - out.decrease
-            : *column.value - alpha * hr[c] * column.scale;
+    const double moved = column.value == objective_value
+                             ? *column.value - out.decrease
+                             : *column.value - alpha * hr[c] * column.scale;
     const double clipped = std::min(std::max(moved, column.lower), column.upper);
     if (clipped != moved) ++out.prediction.clipped;
     *column.value = clipped;
@@ -255,9 +253,9 @@ inline QuasiNewtonMove MoveAlongQuasiNewton(const MultiplierEstimate& m,
 // residual falls below `tolerance` of its start, or after `max_iterations` products.
 struct TruncatedNewtonStep {
   std::vector<double> d;
-  double model_change = 0;  // m(d), scaled objective; <= 0
+  double model_change = 0;          // m(d), scaled objective; <= 0
   double slope = 0, curvature = 0;  // r.d and d.H d: m(a d) = a slope + a^2 curvature / 2
-  int products = 0;         // Hessian products
+  int products = 0;                 // Hessian products
   bool on_boundary = false, negative_curvature = false;
 };
 template <class HessianTimes, class Project>
@@ -266,10 +264,15 @@ TruncatedNewtonStep ProjectedSteihaugCg(const std::vector<double>& r,
                                         const Project& project, double radius,
                                         int max_iterations, double tolerance) {
   using Vector = std::vector<double>;
-  const auto dot = [](const Vector& a, const Vector& b) { return ReducedLbfgs::Dot(a, b); };
+  const auto dot = [](const Vector& a, const Vector& b) {
+    return ReducedLbfgs::Dot(a, b);
+  };
   const size_t n = r.size();
   TruncatedNewtonStep out;
-  Vector d(n, 0.0), hd(n, 0.0), residual = r, g = project(r), p(n);
+  if (n == 0) return out;
+  Vector g = project(r);
+  if (g.size() != n) return out;
+  Vector d(n, 0.0), hd(n, 0.0), residual = r, p(n);
   for (size_t i = 0; i < n; ++i) p[i] = -g[i];
   double rg = dot(residual, g);
   const double stop = tolerance * std::sqrt(std::max(rg, 0.0));
@@ -339,7 +342,8 @@ inline TruncatedNewtonStep TruncatedNewtonStepAt(const Transcription& probe,
     const double h = 1e-6 / std::max(std::sqrt(ReducedLbfgs::Dot(v, v)), 1e-300);
     for (size_t c = 0; c < columns.size(); ++c)
       *columns[c].value = saved[c] + h * v[c] * columns[c].scale;
-    std::vector<double> hv = LagrangianGradientAt(probe, spec, layout, estimate.row_lambda);
+    std::vector<double> hv =
+        LagrangianGradientAt(probe, spec, layout, estimate.row_lambda);
     for (size_t c = 0; c < columns.size(); ++c) *columns[c].value = saved[c];
     for (size_t c = 0; c < hv.size(); ++c) hv[c] = (hv[c] - at_point[c]) / h;
     return hv;
