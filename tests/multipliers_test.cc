@@ -290,8 +290,7 @@ TEST(TangentProjector, ProjectsOnTheActiveSetsTangentSpace) {
   EXPECT_LT(worst, 1e-10 * size);
   const std::vector<double> ppv = m.tangent_space->Project(pv);
   const std::vector<double> pr = m.tangent_space->Project(m.stationarity_residual);
-  const std::vector<double> gradient =
-      LagrangianGradientAt(probe, s.problem.spec(), *s.layout, m.row_lambda);
+  const std::vector<double> gradient = LagrangianGradientAt(probe, s.problem.spec(), m);
   ASSERT_EQ(gradient.size(), m.stationarity_residual.size());
   for (int c = 0; c < m.columns; ++c) {
     EXPECT_NEAR(ppv[c], pv[c], 1e-10) << c;

@@ -14,7 +14,7 @@ namespace {
 
 using Vector = std::vector<double>;
 
-double Norm(const Vector& v) { return std::sqrt(ReducedLbfgs::Dot(v, v)); }
+double Norm(const Vector& v) { return std::sqrt(Dot(v, v)); }
 
 // The quadratic q(y) = y.H y / 2 + b.y, H = diag(1, 2, 3, 4), whose gradient is H y + b.
 struct DiagonalQuadratic {
@@ -91,7 +91,7 @@ TEST(ProjectedSteihaugCg, ReachesTheConstrainedMinimizerOrStopsOnTheTrustRegion)
   for (double x : full.d) sum += x;
   EXPECT_NEAR(sum, 0, 1e-12);
   // m(d*) = r.d* / 2 at the minimizer of a quadratic model.
-  EXPECT_NEAR(full.model_change, 0.5 * ReducedLbfgs::Dot(r, expected), 1e-12);
+  EXPECT_NEAR(full.model_change, 0.5 * Dot(r, expected), 1e-12);
 
   const double radius = 0.1 * Norm(expected);
   const TruncatedNewtonStep cut =

@@ -231,6 +231,7 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
   const std::vector<double>& column_scale = probe_columns.scale;
   const int objective_column = probe_columns.objective_column;
   m.column_refs = probe_columns.refs;
+  m.objective_column = objective_column;
   const int num_columns = static_cast<int>(column_scale.size());
   const double objective_scale = spec.state(spec.objective_state).scale;
   // grad_y f: d(x_obj / s_obj) / d(x / s_x) = s_x / s_obj at the objective's column.
@@ -390,20 +391,21 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
 
 std::vector<double> LagrangianGradientAt(const Transcription& probe,
                                          const ProblemSpec& spec,
-                                         const VariableLayout& layout,
-                                         const std::vector<double>& row_lambda) {
-  const ProbeColumns columns = ColumnsOf(probe, spec, layout);
+                                         const MultiplierEstimate& estimate) {
+  std::vector<double> scale;
+  for (const MultiplierEstimate::Column& c : estimate.column_refs)
+    scale.push_back(c.scale);
   std::vector<double> residuals;
   ceres::CRSMatrix jacobian;
   EvaluateConstraintRows(probe, &residuals, &jacobian);
-  if (static_cast<int>(row_lambda.size()) != jacobian.num_rows ||
-      jacobian.num_cols != static_cast<int>(columns.scale.size()))
+  if (static_cast<int>(estimate.row_lambda.size()) != jacobian.num_rows ||
+      jacobian.num_cols != static_cast<int>(scale.size()))
     throw std::invalid_argument("Lagrangian gradient: multipliers do not match the rows");
-  std::vector<double> gradient(columns.scale.size(), 0.0);
-  if (columns.objective_column >= 0)
-    gradient[columns.objective_column] =
-        columns.scale[columns.objective_column] / spec.state(spec.objective_state).scale;
-  AddScaledTransposeTimes(jacobian, columns.scale, row_lambda, gradient.data());
+  std::vector<double> gradient(scale.size(), 0.0);
+  const int objective = estimate.objective_column;
+  if (objective >= 0)
+    gradient[objective] = scale[objective] / spec.state(spec.objective_state).scale;
+  AddScaledTransposeTimes(jacobian, scale, estimate.row_lambda, gradient.data());
   return gradient;
 }
 

@@ -133,6 +133,7 @@ struct MultiplierEstimate {
     double scale = 1, lower = 0, upper = 0;
   };
   std::vector<Column> column_refs;
+  int objective_column = -1;  // in column_refs: the objective state's final value
   std::vector<double> stationarity_residual;
   // Every constraint row's multiplier, flat in the probe's row order (0 off the active
   // set), and the final active set's tangent space (null with kSparseQr).
@@ -160,14 +161,13 @@ MultiplierEstimate EstimateMultipliersAt(const Problem& problem, const CrossGrid
   return EstimateMultipliers(probe, problem.spec(), *layout, options);
 }
 
-// grad_y f + J(y)^T lambda over the free columns (scaled, as stationarity_residual) at
-// the point the probe's parameter blocks hold, with fixed multipliers `row_lambda`
-// (MultiplierEstimate::row_lambda): differenced, it gives the Hessian of the
-// Lagrangian along a direction.
+// grad_y f + J(y)^T lambda over the estimate's columns (scaled, as
+// stationarity_residual) at the point the probe's parameter blocks hold now, with the
+// estimate's multipliers (row_lambda) and column scales held: differenced, it gives the
+// Hessian of the Lagrangian along a direction. `probe` is the estimate's kind of probe.
 std::vector<double> LagrangianGradientAt(const Transcription& probe,
                                          const ProblemSpec& spec,
-                                         const VariableLayout& layout,
-                                         const std::vector<double>& row_lambda);
+                                         const MultiplierEstimate& estimate);
 
 // The constraint rows of the probe at the point, linearized in the scaled variables
 // y = x / s_x (the same columns, rows and active set as EstimateMultipliers before any

@@ -12,6 +12,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <utility>
 
 #include "problems/hl20/hl20_problem_file.h"
 #include "problems/hl20/hl20_solve.h"
@@ -232,14 +233,16 @@ int Run(const SolveOptions& o) {
     settings.objective_step = ObjectiveStepKind::kAugmentedLagrangian;
   if (o.objective_step == "tangent")
     settings.objective_step = ObjectiveStepKind::kTangentPredictor;
-  if (o.quasi_newton_memory > 0 && o.objective_step != "tangent")
-    throw std::invalid_argument("--quasi-newton needs --objective-step tangent");
+  const std::pair<const char*, int> tangent_only[] = {
+      {"--quasi-newton", o.quasi_newton_memory},
+      {"--newton-cg", o.newton_cg},
+      {"--corrector-iterations", o.corrector_iterations}};
+  for (const auto& [option, value] : tangent_only)
+    if (value > 0 && o.objective_step != "tangent")
+      throw std::invalid_argument(std::string(option) +
+                                  " needs --objective-step tangent");
   settings.tangent.quasi_newton_memory = o.quasi_newton_memory;
-  if (o.newton_cg > 0 && o.objective_step != "tangent")
-    throw std::invalid_argument("--newton-cg needs --objective-step tangent");
   settings.tangent.newton_cg_iterations = o.newton_cg;
-  if (o.corrector_iterations > 0 && o.objective_step != "tangent")
-    throw std::invalid_argument("--corrector-iterations needs --objective-step tangent");
   settings.tangent.corrector_iterations = o.corrector_iterations;
   const double smoothing_weight =
       o.solver == "ipopt" ? 0 : (o.smooth >= 0 ? o.smooth : kDefaultSmoothingWeight);

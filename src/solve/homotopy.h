@@ -434,7 +434,18 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     bool newton_moved = false, newton_on_boundary = false;
     MultiplierEstimate newton_estimate;  // at `best`, no row dropped for its sign
     bool newton_estimate_current = false;
-    const double* objective_value = &layout->state(where.group, last)[where.component];
+    // A step whose bound was not reached: the bound is a lower bracket, the next step
+    // half as long (and the trust radius a quarter, if `shrink_radius`). Says whether
+    // that was a step of at most min_step, which ends the stage bracketed.
+    const auto fail_step = [&](bool shrink_radius) {
+      lo = target;
+      if (shrink_radius) radius *= 0.25;
+      failed = true;
+      failed_step = step;
+      if (step <= min_step) return true;
+      step *= 0.5;
+      return false;
+    };
     while (!result.interrupted &&
            static_cast<int>(result.steps.size()) < settings.max_steps) {
       std::copy(best.begin(), best.end(), values);
@@ -489,15 +500,14 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
             newton_estimate = EstimateMultipliersAt(problem, map, layout, all);
             newton_estimate_current = true;
           }
-          const TruncatedNewtonStep newton =
-              TruncatedNewtonStepAt(probe, spec, *layout, newton_estimate, radius,
-                                    settings.tangent.newton_cg_iterations,
-                                    settings.tangent.newton_cg_tolerance);
+          const TruncatedNewtonStep newton = TruncatedNewtonStepAt(
+              probe, spec, newton_estimate, radius, settings.tangent.newton_cg_iterations,
+              settings.tangent.newton_cg_tolerance);
           newton_products += newton.products;
           if (newton.model_change < 0) {
             step = taken = -newton.model_change * objective_scale;
             target = hi - step;
-            MoveAlongStep(newton_estimate, newton.d, objective_value, -step);
+            MoveAlongStep(newton_estimate, newton.d, -step);
             newton_moved = true;
             newton_on_boundary = newton.on_boundary || newton.negative_curvature;
             ++newton_steps;
@@ -513,7 +523,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         if (quasi_newton.pairs() > 0)
           quasi_newton_move = MoveAlongQuasiNewton(
               estimate, quasi_newton.Apply(estimate.stationarity_residual),
-              objective_value, objective_scale, step);
+              objective_scale, step);
         if (quasi_newton_move.prediction.alpha > 0) {
           // The model's decrease is the step: a failure halves it from there.
           step = taken = quasi_newton_move.decrease;
@@ -537,15 +547,10 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         // into a region where the Jacobian fails): a failed step, shorter next time,
         // without a corrector that could not start there.
         tangent_note = std::string("; a prediction could not be evaluated: ") + e.what();
-        lo = target;
-        failed = true;
-        failed_step = step;
-        radius *= 0.25;
-        if (step <= min_step) {
+        if (fail_step(true)) {
           tangent_bracketed = true;
           break;
         }
-        step *= 0.5;
         continue;
       }
       if (!c.stopped_by.empty()) tangent_note = "; a correction failed: " + c.stopped_by;
@@ -574,16 +579,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         if (hi <= lo) lo = -std::numeric_limits<double>::infinity();
         step *= settings.tangent.step_growth;
         if (newton_moved && newton_on_boundary) radius *= 2;
-      } else {
-        lo = target;
-        if (newton_moved) radius *= 0.25;
-        failed = true;
-        failed_step = step;
-        if (step <= min_step) {
-          tangent_bracketed = true;
-          break;
-        }
-        step *= 0.5;
+      } else if (fail_step(newton_moved)) {
+        tangent_bracketed = true;
+        break;
       }
     }
   }

@@ -113,6 +113,12 @@ inline TangentPrediction MoveAlongProjectedGradient(const MultiplierEstimate& m,
   return p;
 }
 
+inline double Dot(const std::vector<double>& a, const std::vector<double>& b) {
+  double sum = 0;
+  for (size_t i = 0; i < a.size(); ++i) sum += a[i] * b[i];
+  return sum;
+}
+
 // A limited-memory BFGS model (Nocedal & Wright, Algorithm 7.4) of the Hessian of the
 // Lagrangian on the tangent space, from the accepted points: their scaled values y_k
 // and projected gradients r_k = g + J_A^T lambda_k (MultiplierEstimate's stationarity
@@ -183,12 +189,6 @@ class ReducedLbfgs {
   int pairs() const { return static_cast<int>(s_.size()); }
   int skipped() const { return skipped_; }
 
-  static double Dot(const std::vector<double>& a, const std::vector<double>& b) {
-    double sum = 0;
-    for (size_t i = 0; i < a.size(); ++i) sum += a[i] * b[i];
-    return sum;
-  }
-
  private:
   int memory_;
   std::deque<std::vector<double>> s_, q_;
@@ -205,42 +205,52 @@ inline std::vector<double> ScaledColumnValues(const MultiplierEstimate& m) {
   return y;
 }
 
+// Moves every free column of the estimate but the objective's by d (scaled, clipped to
+// its bounds) and the objective's by `objective_change` (own units): to the V(T) a
+// model predicts on the feasible set. Returns the components clipped.
+inline int MoveAlongStep(const MultiplierEstimate& m, const std::vector<double>& d,
+                         double objective_change) {
+  int clipped = 0;
+  for (size_t c = 0; c < m.column_refs.size() && c < d.size(); ++c) {
+    const MultiplierEstimate::Column& column = m.column_refs[c];
+    const double moved = static_cast<int>(c) == m.objective_column
+                             ? *column.value + objective_change
+                             : *column.value + d[c] * column.scale;
+    const double bounded = std::min(std::max(moved, column.lower), column.upper);
+    if (bounded != moved) ++clipped;
+    *column.value = bounded;
+  }
+  return clipped;
+}
+
 // The quasi-Newton step d = -alpha H r on the model f - alpha q + alpha^2 q / 2,
 // q = r.H r: its decrease D(alpha) = q (alpha - alpha^2 / 2) is at most q / 2 (the full
-// step, alpha = 1); alpha is the smallest with D(alpha) = `decrease`, or 1. Moves every
-// free column but the objective's by alpha d (clipped to its bounds) and sets the
-// objective's to its value less D(alpha): the V(T) the model predicts on the feasible
-// set, so that the corrections need not lift it (to first order they hold it).
-// `objective_value` points to the objective column's value. Returns what it did, with
-// alpha = 0 (nothing moved) when the model is not positive along r.
+// step, alpha = 1); alpha is the smallest with D(alpha) = `decrease`, or 1. Moves by
+// MoveAlongStep with the objective's column lowered by D(alpha): the V(T) the model
+// predicts on the feasible set, so that the corrections need not lift it (to first
+// order they hold it). Returns what it did, with alpha = 0 (nothing moved) when the
+// model is not positive along r.
 struct QuasiNewtonMove {
   TangentPrediction prediction;
   double decrease = 0;  // D(alpha), own units
 };
 inline QuasiNewtonMove MoveAlongQuasiNewton(const MultiplierEstimate& m,
                                             const std::vector<double>& hr,
-                                            const double* objective_value,
                                             double objective_scale, double decrease) {
   QuasiNewtonMove out;
   out.prediction.stationarity = m.stationarity;
   out.prediction.estimate_seconds = m.seconds;
   if (hr.size() != m.stationarity_residual.size() || m.column_refs.size() != hr.size())
     return out;
-  const double q = ReducedLbfgs::Dot(m.stationarity_residual, hr);
+  const double q = Dot(m.stationarity_residual, hr);
   if (!(q > 0)) return out;
   const double wanted = decrease / objective_scale;  // scaled
   const double alpha = wanted >= 0.5 * q ? 1.0 : 1 - std::sqrt(1 - 2 * wanted / q);
   out.prediction.alpha = alpha;
   out.decrease = q * (alpha - 0.5 * alpha * alpha) * objective_scale;
-  for (size_t c = 0; c < m.column_refs.size(); ++c) {
-    const MultiplierEstimate::Column& column = m.column_refs[c];
-    const double moved = column.value == objective_value
-                             ? *column.value - out.decrease
-                             : *column.value - alpha * hr[c] * column.scale;
-    const double clipped = std::min(std::max(moved, column.lower), column.upper);
-    if (clipped != moved) ++out.prediction.clipped;
-    *column.value = clipped;
-  }
+  std::vector<double> d(hr.size());
+  for (size_t c = 0; c < hr.size(); ++c) d[c] = -alpha * hr[c];
+  out.prediction.clipped = MoveAlongStep(m, d, -out.decrease);
   return out;
 }
 
@@ -264,9 +274,6 @@ TruncatedNewtonStep ProjectedSteihaugCg(const std::vector<double>& r,
                                         const Project& project, double radius,
                                         int max_iterations, double tolerance) {
   using Vector = std::vector<double>;
-  const auto dot = [](const Vector& a, const Vector& b) {
-    return ReducedLbfgs::Dot(a, b);
-  };
   const size_t n = r.size();
   TruncatedNewtonStep out;
   if (n == 0) return out;
@@ -274,17 +281,17 @@ TruncatedNewtonStep ProjectedSteihaugCg(const std::vector<double>& r,
   if (g.size() != n) return out;
   Vector d(n, 0.0), hd(n, 0.0), residual = r, p(n);
   for (size_t i = 0; i < n; ++i) p[i] = -g[i];
-  double rg = dot(residual, g);
+  double rg = Dot(residual, g);
   const double stop = tolerance * std::sqrt(std::max(rg, 0.0));
   // The step to the boundary along p from d: tau >= 0 with |d + tau p| = radius.
   const auto to_boundary = [&](const Vector& dir) {
-    const double dd = dot(d, d), dp = dot(d, dir), pp = dot(dir, dir);
+    const double dd = Dot(d, d), dp = Dot(d, dir), pp = Dot(dir, dir);
     return (-dp + std::sqrt(dp * dp + pp * std::max(radius * radius - dd, 0.0))) / pp;
   };
   for (int k = 0; k < max_iterations && rg > 0; ++k) {
     const Vector hp = hessian_times(p);
     ++out.products;
-    const double curvature = dot(p, hp);
+    const double curvature = Dot(p, hp);
     double alpha = curvature > 0 ? rg / curvature : 0;
     bool last = false;
     if (curvature <= 0) {
@@ -294,7 +301,7 @@ TruncatedNewtonStep ProjectedSteihaugCg(const std::vector<double>& r,
     } else {
       Vector trial(n);
       for (size_t i = 0; i < n; ++i) trial[i] = d[i] + alpha * p[i];
-      if (std::sqrt(dot(trial, trial)) >= radius) {
+      if (std::sqrt(Dot(trial, trial)) >= radius) {
         alpha = to_boundary(p);
         out.on_boundary = true;
         last = true;
@@ -307,28 +314,27 @@ TruncatedNewtonStep ProjectedSteihaugCg(const std::vector<double>& r,
     }
     if (last) break;
     const Vector g_next = project(residual);
-    const double rg_next = dot(residual, g_next);
+    const double rg_next = Dot(residual, g_next);
     if (std::sqrt(std::max(rg_next, 0.0)) <= stop) break;
     const double beta = rg_next / rg;
     for (size_t i = 0; i < n; ++i) p[i] = -g_next[i] + beta * p[i];
     g = g_next;
     rg = rg_next;
   }
-  out.slope = dot(r, d);
-  out.curvature = dot(d, hd);
+  out.slope = Dot(r, d);
+  out.curvature = Dot(d, hd);
   out.model_change = out.slope + 0.5 * out.curvature;
   out.d = std::move(d);
   return out;
 }
 
-// The truncated Newton step at the point the probe's layout holds, where `estimate`
-// was taken (with the multipliers' drop_wrong_sign off: the step stays on the whole
-// active set): ProjectedSteihaugCg on the estimate's tangent space, each Hessian
+// The truncated Newton step at the point the probe's parameter blocks hold, where
+// `estimate` was taken (with the multipliers' drop_wrong_sign off: the step stays on the
+// whole active set): ProjectedSteihaugCg on the estimate's tangent space, each Hessian
 // product a forward difference of LagrangianGradientAt with the estimate's
 // multipliers held. The point is restored before return.
 inline TruncatedNewtonStep TruncatedNewtonStepAt(const Transcription& probe,
                                                  const ProblemSpec& spec,
-                                                 const VariableLayout& layout,
                                                  const MultiplierEstimate& estimate,
                                                  double radius, int max_products,
                                                  double tolerance) {
@@ -336,14 +342,12 @@ inline TruncatedNewtonStep TruncatedNewtonStepAt(const Transcription& probe,
   const std::vector<MultiplierEstimate::Column>& columns = estimate.column_refs;
   std::vector<double> saved(columns.size());
   for (size_t c = 0; c < columns.size(); ++c) saved[c] = *columns[c].value;
-  const std::vector<double> at_point =
-      LagrangianGradientAt(probe, spec, layout, estimate.row_lambda);
+  const std::vector<double> at_point = LagrangianGradientAt(probe, spec, estimate);
   const auto hessian_times = [&](const std::vector<double>& v) {
-    const double h = 1e-6 / std::max(std::sqrt(ReducedLbfgs::Dot(v, v)), 1e-300);
+    const double h = 1e-6 / std::max(std::sqrt(Dot(v, v)), 1e-300);
     for (size_t c = 0; c < columns.size(); ++c)
       *columns[c].value = saved[c] + h * v[c] * columns[c].scale;
-    std::vector<double> hv =
-        LagrangianGradientAt(probe, spec, layout, estimate.row_lambda);
+    std::vector<double> hv = LagrangianGradientAt(probe, spec, estimate);
     for (size_t c = 0; c < columns.size(); ++c) *columns[c].value = saved[c];
     for (size_t c = 0; c < hv.size(); ++c) hv[c] = (hv[c] - at_point[c]) / h;
     return hv;
@@ -353,24 +357,6 @@ inline TruncatedNewtonStep TruncatedNewtonStepAt(const Transcription& probe,
   };
   return ProjectedSteihaugCg(estimate.stationarity_residual, hessian_times, project,
                              radius, max_products, tolerance);
-}
-
-// Moves every free column of the estimate but the objective's by d (scaled, clipped to
-// its bounds) and the objective's to its value plus `objective_change` (own units): the
-// V(T) the model predicts on the feasible set. Returns the components clipped.
-inline int MoveAlongStep(const MultiplierEstimate& m, const std::vector<double>& d,
-                         const double* objective_value, double objective_change) {
-  int clipped = 0;
-  for (size_t c = 0; c < m.column_refs.size() && c < d.size(); ++c) {
-    const MultiplierEstimate::Column& column = m.column_refs[c];
-    const double moved = column.value == objective_value
-                             ? *column.value + objective_change
-                             : *column.value + d[c] * column.scale;
-    const double bounded = std::min(std::max(moved, column.lower), column.upper);
-    if (bounded != moved) ++clipped;
-    *column.value = bounded;
-  }
-  return clipped;
 }
 
 }  // namespace ttc
