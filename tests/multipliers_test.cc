@@ -51,7 +51,9 @@ struct Solved {
   std::unique_ptr<VariableLayout> layout;
   std::unique_ptr<CrossGridMap> map;
   IpoptOutcome outcome;
-  Solved(int segments, double u_lower, bool two_rate, double scale = 0.0)
+  // mu_target > 0: IPOPT stops on that barrier problem (an interior-point optimum).
+  Solved(int segments, double u_lower, bool two_rate, double scale = 0.0,
+         double mu_target = 0.0)
       : problem(u_lower, scale) {
     layout = MakeLayout(problem.spec(), two_rate ? TwoTimescaleScheme(2, segments, 2)
                                                  : StandardScheme(2, segments));
@@ -64,8 +66,10 @@ struct Solved {
     options.constraint_functions = true;
     const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
     IpoptSettings settings;
-    settings.tolerance = 1e-12;
+    // On a barrier problem (mu_target) IPOPT's error stalls near 1e-9: stop there.
+    settings.tolerance = mu_target > 0 ? 1e-9 : 1e-12;
     settings.constraint_tolerance = 1e-12;
+    settings.mu_target = mu_target;
     outcome = SolveWithIpopt(t, problem.spec(), layout.get(), settings);
   }
   MultiplierEstimate Estimate() {
@@ -213,6 +217,53 @@ TEST(EstimateMultipliers, ActiveBoundsGetMultipliersOfTheirSign) {
     if (b.kind == "bound")
       for (double l : b.lambda) largest = std::max(largest, std::abs(l));
   EXPECT_GT(largest, 1e-3);
+}
+
+// An interior-point optimum: IPOPT stopped on the barrier problem of mu leaves each
+// active row of u >= -0.5 at a slack mu / z inside its bound (here 1e-6-1e-4 scaled for
+// mu = 1e-8), where a fixed active tolerance of 1e-6 counts most of them inactive and
+// the point looks far from stationary. The certificate's tolerances (1e-6 to 1e-3, the
+// smallest first-order error kept) admit them, charge complementarity for their
+// distance (lambda s = mu), and certify the point to O(mu): measured 3.0e-7 at mu 1e-8
+// and 3.0e-8 at 1e-9 against 8.4e-3 and 7.1e-4 at the fixed tolerance. At the same
+// point with its controls moved it still finds no stationary point (1.0e-2).
+TEST(EstimateMultipliers, CertificateAdmitsAnInteriorPointOptimum) {
+  double previous_error = 0;
+  for (const double mu : {1e-8, 1e-9}) {
+    Solved s(8, -0.5, true, 0.0, mu);
+    ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
+    const MultiplierEstimate fixed = s.Estimate();
+    const MultiplierEstimate certificate = EstimateMultipliersAt(
+        s.problem, *s.map, s.layout.get(), CertificateMultiplierOptions());
+    std::printf("mu %.0e, tolerance 1e-6: %s\n", mu, DescribeOptimality(fixed).c_str());
+    std::printf("certificate: %s\n", DescribeOptimality(certificate).c_str());
+    for (const auto& [tolerance, error] : certificate.tolerances_tried)
+      std::printf("  active tolerance %.0e: first-order error %.3e\n", tolerance, error);
+    EXPECT_EQ(fixed.tolerances_tried.size(), 1u);
+    ASSERT_EQ(certificate.tolerances_tried.size(), 4u);
+    EXPECT_GT(fixed.first_order_error(), 1e4 * mu);
+    EXPECT_LT(certificate.first_order_error(), 100 * mu);
+    EXPECT_GT(certificate.active_tolerance, 1e-6);
+    EXPECT_GT(certificate.active_inequalities, fixed.active_inequalities);
+    EXPECT_GT(certificate.complementarity, 0.1 * mu);  // admitted rows are off the bound
+    EXPECT_LT(certificate.complementarity, 10 * mu);
+    for (const BlockMultipliers& b : certificate.blocks)
+      for (size_t k = 0; k < b.rows.size(); ++k)
+        if (b.active[k] == -1) EXPECT_LE(b.lambda[k], 0.0) << b.kind << " " << b.index;
+    // First order in mu: ten times smaller mu, about ten times smaller error.
+    if (previous_error > 0) {
+      EXPECT_GT(previous_error / certificate.first_order_error(), 5.0);
+      EXPECT_LT(previous_error / certificate.first_order_error(), 20.0);
+    }
+    previous_error = certificate.first_order_error();
+
+    for (int p = 0; p < s.layout->num_control_points(); ++p)
+      s.layout->control(p)[0] += 0.05;
+    const MultiplierEstimate moved = EstimateMultipliersAt(
+        s.problem, *s.map, s.layout.get(), CertificateMultiplierOptions());
+    std::printf("moved: %s\n", DescribeOptimality(moved).c_str());
+    EXPECT_GT(moved.first_order_error(), 1e-3);
+  }
 }
 
 // The augmented LDL' solve (the default: it scales with the mesh) and SuiteSparseQR of

@@ -206,10 +206,12 @@ void EvaluateConstraintRows(const Transcription& t, std::vector<double>* residua
 
 }  // namespace
 
-MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec& spec,
+namespace {
+
+// The estimate at options.active_tolerance alone.
+MultiplierEstimate EstimateAtTolerance(const Transcription& t, const ProblemSpec& spec,
                                        const VariableLayout& layout,
                                        const MultiplierOptions& options) {
-  const auto start = std::chrono::steady_clock::now();
   if (spec.objective_state < 0)
     throw std::invalid_argument("multipliers: the problem has no objective");
   const std::vector<double*> variable_blocks = VariableBlocks(t);
@@ -384,9 +386,44 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
       "(variables / ParameterScales, objective / its state's scale); active: equalities "
       "and inequalities within the active tolerance of a bound; wrong-signed active "
       "inequalities dropped and the least squares solved again";
-  m.seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  m.active_tolerance = options.active_tolerance;
   return m;
+}
+
+}  // namespace
+
+MultiplierOptions CertificateMultiplierOptions() {
+  MultiplierOptions o;
+  o.active_tolerance = 1e-6;
+  o.max_active_tolerance = 1e-3;
+  return o;
+}
+
+MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec& spec,
+                                       const VariableLayout& layout,
+                                       const MultiplierOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (!(options.active_tolerance > 0))
+    throw std::invalid_argument("multipliers: the active tolerance must be positive");
+  MultiplierEstimate best = EstimateAtTolerance(t, spec, layout, options);
+  std::vector<std::pair<double, double>> tried = {
+      {options.active_tolerance, best.first_order_error()}};
+  MultiplierOptions larger = options;
+  for (larger.active_tolerance *= 10;
+       larger.active_tolerance <= options.max_active_tolerance * (1 + 1e-9);
+       larger.active_tolerance *= 10) {
+    MultiplierEstimate e = EstimateAtTolerance(t, spec, layout, larger);
+    tried.emplace_back(larger.active_tolerance, e.first_order_error());
+    if (e.first_order_error() < best.first_order_error()) best = std::move(e);
+  }
+  if (tried.size() > 1)
+    best.method +=
+        "; the active tolerance of the smallest max(stationarity, complementarity) of "
+        "those tried";
+  best.tolerances_tried = std::move(tried);
+  best.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return best;
 }
 
 std::vector<double> LagrangianGradientAt(const Transcription& probe,
@@ -574,7 +611,15 @@ nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
           {"active_rows", m.active_rows},
           {"active_inequalities", m.active_inequalities},
           {"dropped_wrong_sign", m.dropped_wrong_sign},
-          {"active_tolerance", options.active_tolerance},
+          {"active_tolerance", m.active_tolerance},
+          {"active_tolerances_tried",
+           [&m] {
+             nlohmann::json tried = nlohmann::json::array();
+             for (const auto& [tolerance, error] : m.tolerances_tried)
+               tried.push_back({{"active_tolerance", tolerance},
+                                {"first_order_error", error}});
+             return tried;
+           }()},
           {"rank", m.rank},  // -1: not computed (the augmented solve)
           {"regularization",
            options.solver == MultiplierSolver::kSparseQr ? 0.0 : options.regularization},
@@ -614,14 +659,14 @@ IpoptDuals IpoptDualStart(const MultiplierEstimate& m, const ProblemSpec& spec,
 }
 
 std::string DescribeOptimality(const MultiplierEstimate& m) {
-  char buffer[400];
+  char buffer[600];
   std::snprintf(buffer, sizeof buffer,
                 "first order: stationarity %.3e (scaled; %.3e unscaled) at %s, "
                 "complementarity %.3e; %d active rows (%d inequalities, %d dropped for "
-                "their sign), %d passes, %.1f s",
+                "their sign) within %.0e of a bound, %d passes, %.1f s",
                 m.stationarity, m.stationarity_unscaled, m.stationarity_where.c_str(),
                 m.complementarity, m.active_rows, m.active_inequalities,
-                m.dropped_wrong_sign, m.passes, m.seconds);
+                m.dropped_wrong_sign, m.active_tolerance, m.passes, m.seconds);
   std::string text = buffer;
   if (m.rank >= 0) text += ", rank " + std::to_string(m.rank);
   return text;

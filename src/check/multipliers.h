@@ -49,9 +49,11 @@
 #ifndef TTC_SRC_CHECK_MULTIPLIERS_H_
 #define TTC_SRC_CHECK_MULTIPLIERS_H_
 
+#include <algorithm>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "src/transcription/problem_spec.h"
@@ -70,6 +72,15 @@ struct MultiplierOptions {
   // An inequality row within this of a bound (scaled units; negative slack, i.e. a
   // violation, included) is active: the homotopy accepts 1e-6 violations in own units.
   double active_tolerance = 1e-6;
+  // When above active_tolerance: the estimate is made again with the tolerance 10,
+  // 100, ... times larger, up to this, and the one of the smallest first-order error
+  // max(stationarity, complementarity) kept (the smaller tolerance on a tie). An
+  // interior-point optimum leaves its active inequalities about mu / z inside their
+  // bounds (IPOPT's smoothed HL-20 6/24 optimum: 1e-6-1e-4 scaled), which a fixed 1e-6
+  // counts inactive: stationarity 7.6e-4 there, 4.1e-8 at 1e-4. Complementarity charges
+  // each row so admitted for its distance to the bound, so a larger tolerance cannot
+  // hide a row that is really off its bound.
+  double max_active_tolerance = 0;
   // A multiplier of the wrong sign smaller than this (in |lambda|) is set to 0 rather
   // than dropped with its row.
   double sign_tolerance = 1e-12;
@@ -107,6 +118,10 @@ class TangentProjector {
   std::shared_ptr<const Factor> factor_;
 };
 
+// The certificate's options (`ttc solve`'s and `ttc verify`'s optimality section, the
+// duals of an IPOPT warm start): active tolerances 1e-6 to 1e-3, the best kept.
+MultiplierOptions CertificateMultiplierOptions();
+
 struct MultiplierEstimate {
   std::vector<BlockMultipliers>
       blocks;                      // constraint blocks, in the transcription's order
@@ -121,7 +136,12 @@ struct MultiplierEstimate {
   int dropped_wrong_sign = 0;   // active inequalities dropped for their sign
   int passes = 0;               // least-squares solves
   int rank = 0;  // SuiteSparseQR's numerical rank of J_A^T; -1 with the augmented solve
-  double seconds = 0;
+  double active_tolerance = 0;  // the one this estimate used
+  // Each active tolerance tried (MultiplierOptions::max_active_tolerance) and its
+  // first-order error, in order.
+  std::vector<std::pair<double, double>> tolerances_tried;
+  double first_order_error() const { return std::max(stationarity, complementarity); }
+  double seconds = 0;  // all the tolerances tried
   std::string method;
   // Per free column of the Jacobian (layout order): where its value lives, its scale
   // s_x and bounds (own units), and the stationarity residual g + J^T lambda (scaled).

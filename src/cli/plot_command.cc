@@ -377,7 +377,8 @@ std::vector<Figure> CostateFigures(const Hl20Solution& s, std::string* note) {
   std::vector<Figure> figures;
   const ProblemSpec& spec = s.problem.spec();
   try {
-    const MultiplierEstimate m = EstimateMultipliersAt(s.problem, *s.map, s.layout.get());
+    const MultiplierEstimate m = EstimateMultipliersAt(s.problem, *s.map, s.layout.get(),
+                                                       CertificateMultiplierOptions());
     const double objective_scale = spec.state(spec.objective_state).scale;
     for (const GroupCostates& g : CostatesFromMultipliers(m, spec, *s.layout)) {
       Figure f{"costates_" + g.group,

@@ -422,7 +422,7 @@ int Run(const SolveOptions& o) {
   // whatever the status; nothing here claims optimality.
   std::string optimality_line;
   try {
-    const MultiplierOptions multiplier_options;
+    const MultiplierOptions multiplier_options = CertificateMultiplierOptions();
     const MultiplierEstimate m =
         EstimateMultipliersAt(setup.problem, *map, layout, multiplier_options);
     solution["multipliers"] =

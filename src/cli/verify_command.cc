@@ -53,7 +53,7 @@ int Run(const VerifyOptions& o) {
   nlohmann::json optimality;
   std::string optimality_line;
   try {
-    const MultiplierOptions multiplier_options;
+    const MultiplierOptions multiplier_options = CertificateMultiplierOptions();
     const MultiplierEstimate m =
         EstimateMultipliersAt(s.problem, *s.map, s.layout.get(), multiplier_options);
     optimality = OptimalitySectionJson(m, multiplier_options);

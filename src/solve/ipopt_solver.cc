@@ -485,6 +485,7 @@ IpoptOutcome SolveWithIpopt(const Transcription& t, const ProblemSpec& spec,
   // Bounds exactly as given: the default relaxation (1e-8 relative) would let a 1 km
   // altitude bound be missed by 1e-5 m, beyond the 1e-6 acceptance.
   o.SetNumericValue("bound_relax_factor", 0.0);
+  if (settings.mu_target > 0) o.SetNumericValue("mu_target", settings.mu_target);
   if (settings.warm) {
     // Monotone: this IPOPT's adaptive barrier update raised mu from 1e-6 to ~0.4 in the
     // second iteration of a warm HL-20 start and walked away from the feasible point.

@@ -40,6 +40,10 @@ struct IpoptSettings {
   // Starting from a converged point: barrier parameter and bound push small, so that
   // IPOPT does not first move the point away from where it is.
   bool warm = false;
+  // IPOPT `mu_target` when > 0: it converges to the barrier problem's solution for that
+  // mu, an interior point whose active inequalities sit about mu / z inside their
+  // bounds, as any interior-point optimum does at a finite mu (tests of the certificate).
+  double mu_target = 0;
   int print_level = 0;  // IPOPT's own log on stdout (5 = one line per iteration)
   // IPOPT's log (print level 5) also to this file, when not empty.
   std::string output_file;

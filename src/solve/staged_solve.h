@@ -531,7 +531,8 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
     IpoptSettings with_duals = settings;
     if (settings.start_duals_from_estimate && !from_guess) {
       const MultiplierEstimate m =
-          EstimateMultipliersAt(p.problem, *solution.map, solution.layout.get());
+          EstimateMultipliersAt(p.problem, *solution.map, solution.layout.get(),
+                                CertificateMultiplierOptions());
       IpoptDuals d = IpoptDualStart(m, spec, *solution.layout);
       with_duals.start_lambda = std::move(d.lambda);
       with_duals.start_z_lower = std::move(d.z_lower);
