@@ -409,9 +409,11 @@ MultiplierEstimate EstimateMultipliers(const Transcription& t, const ProblemSpec
   std::vector<std::pair<double, double>> tried = {
       {options.active_tolerance, best.first_order_error()}};
   MultiplierOptions larger = options;
-  for (larger.active_tolerance *= 10;
-       larger.active_tolerance <= options.max_active_tolerance * (1 + 1e-9);
-       larger.active_tolerance *= 10) {
+  // 10^(log10(first) + k), not first * 10^k: 1e-6 * 10 is 9.999...e-06 in doubles.
+  const double first_exponent = std::log10(options.active_tolerance);
+  for (int k = 1; (larger.active_tolerance = std::pow(10.0, first_exponent + k)) <=
+                  options.max_active_tolerance * (1 + 1e-9);
+       ++k) {
     MultiplierEstimate e = EstimateAtTolerance(t, spec, layout, larger);
     tried.emplace_back(larger.active_tolerance, e.first_order_error());
     if (e.first_order_error() < best.first_order_error()) best = std::move(e);
