@@ -13,6 +13,7 @@
 #include "src/check/jacobian_structure.h"
 #include "src/check/multipliers.h"
 #include "src/check/smoothness.h"
+#include "src/solve/ipopt_solver.h"
 #include "src/transcription/scheme.h"
 
 namespace ttc {
@@ -537,6 +538,62 @@ TEST(Homotopy, SecondOrderTangentStepsReachTheOptimumInFewerSteps) {
         << newton;
     EXPECT_LT(run.result.steps.size(), gradient.result.steps.size()) << newton;
     EXPECT_LT(run.result.solver_iterations, gradient.result.solver_iterations) << newton;
+  }
+}
+
+// A warm start at an interior-point optimum: IPOPT stopped on the barrier problem of mu
+// leaves the path rows v <= 1.4 about mu / z inside their bound, where the step's own
+// estimate (active tolerance 1e-6) sees no stationary point. The certificate
+// (TangentStepSettings::certificate_max_active_tolerance, tolerances up to 1e-3)
+// certifies it at the first accepted point and the predictor stops there without a
+// step; with the certificate off it takes steps and does not certify.
+TEST(Homotopy, TangentPredictorStopsOnTheCertificateAtAnInteriorPointOptimum) {
+  const MinimumEnergy problem;
+  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  FillEnergyGuess(problem, layout.get());
+  // At mu 1e-7 the step's estimate sees 1.4e-3 and the certificate 3.7e-7 (within the
+  // tolerance 1e-6); at 1e-8 both certify, at 1e-6 neither (30 mu, as in
+  // multipliers_test).
+  constexpr double mu = 1e-7;
+  {
+    TranscriptionOptions options;
+    options.bounds = BoundsMode::kCeresBounds;
+    options.constraint_functions = true;
+    const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
+    IpoptSettings ipopt;
+    ipopt.tolerance = 1e-9;
+    ipopt.constraint_tolerance = 1e-12;
+    ipopt.mu_target = mu;
+    const IpoptOutcome o = SolveWithIpopt(t, problem.spec(), layout.get(), ipopt);
+    ASSERT_TRUE(o.succeeded) << o.status;
+  }
+  const std::vector<double> start(layout->state(0, 0),
+                                  layout->state(0, 0) + layout->num_parameters());
+  const double start_objective = layout->state(0, layout->grid(0).num_nodes() - 1)[2];
+  const MultiplierEstimate fixed = EstimateMultipliersAt(problem, *map, layout.get());
+  std::printf("mu %.0e: E(1) %.8f, at 1e-6: %s\n", mu, start_objective,
+              DescribeOptimality(fixed).c_str());
+  ASSERT_GT(fixed.first_order_error(), 1e2 * HomotopySettings{}.tangent.stationarity_tolerance);
+  for (const double certificate : {1e-3, 0.0}) {
+    std::copy(start.begin(), start.end(), layout->state(0, 0));
+    HomotopySettings settings;
+    settings.objective_step = ObjectiveStepKind::kTangentPredictor;
+    settings.tangent.certificate_max_active_tolerance = certificate;
+    const HomotopyResult r = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+    std::printf("certificate %.0e: %s; %zu steps, %d iterations, E(1) %.8f\n",
+                certificate, r.message.c_str(), r.steps.size(), r.solver_iterations,
+                r.objective);
+    const bool stationary = r.message.find("stationary to") != std::string::npos;
+    if (certificate > 0) {
+      EXPECT_TRUE(r.converged) << r.message;
+      EXPECT_TRUE(stationary) << r.message;
+      EXPECT_EQ(r.steps.size(), 1u) << r.message;  // the feasibility stage alone
+      EXPECT_NEAR(r.objective, start_objective, 1e-8);
+    } else {
+      EXPECT_FALSE(stationary) << r.message;
+      EXPECT_GT(r.steps.size(), 1u) << r.message;
+    }
   }
 }
 

@@ -413,6 +413,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   bool certified = false, tangent_bracketed = false;
   double stationarity = std::numeric_limits<double>::quiet_NaN();
   int estimates = 0, quasi_newton_steps = 0, newton_steps = 0, newton_products = 0;
+  int certificates = 0;             // certificate estimates (their tolerances tried)
+  double certificate_tolerance = 0;  // > 0: certified by the certificate at this one
   std::string tangent_note;
   if (tangent) {
     const double objective_scale = spec.state(spec.objective_state).scale;
@@ -466,6 +468,25 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         if (stationarity <= settings.tangent.stationarity_tolerance) {
           certified = true;
           break;
+        }
+        if ((estimates == 1 || failed) &&
+            settings.tangent.certificate_max_active_tolerance >
+                settings.tangent.multipliers.active_tolerance) {
+          MultiplierOptions options = settings.tangent.multipliers;
+          options.max_active_tolerance = settings.tangent.certificate_max_active_tolerance;
+          try {
+            const MultiplierEstimate c =
+                EstimateMultipliersAt(problem, map, layout, options);
+            ++certificates;
+            if (c.first_order_error() <= settings.tangent.stationarity_tolerance) {
+              stationarity = c.first_order_error();
+              certificate_tolerance = c.active_tolerance;
+              certified = true;
+              break;
+            }
+          } catch (const std::exception& e) {
+            tangent_note = std::string("; the certificate failed: ") + e.what();
+          }
         }
         const double slope = ProjectedGradientSquaredNorm(estimate);
         const double left =
@@ -697,6 +718,14 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                     stationarity);
     }
     buffer[sizeof buffer - 1] = 0;
+    if (certificate_tolerance > 0) {
+      char ct[120];
+      std::snprintf(ct, sizeof ct,
+                    "; first-order error by the certificate (%d of its estimates), "
+                    "active rows within %.0e of a bound",
+                    certificates, certificate_tolerance);
+      tangent_note += ct;
+    }
     if (settings.tangent.newton_cg_iterations > 0) {
       char nt[100];
       std::snprintf(nt, sizeof nt,

@@ -24,6 +24,15 @@ struct TangentStepSettings {
   // Stop (certified) when the multipliers' stationarity (scaled, multipliers.h) at an
   // accepted point is at most this.
   double stationarity_tolerance = 1e-6;
+  // Also stop (certified) when the certificate, the estimate again with active
+  // tolerances 10, 100, ... times `multipliers.active_tolerance` up to this
+  // (MultiplierOptions::max_active_tolerance), has a first-order error max(stationarity,
+  // complementarity) of at most stationarity_tolerance; tried at the first accepted
+  // point and, once a step has failed, at each accepted point. 0: the step's estimate
+  // alone. Why: a warm start from an interior-point optimum (IPOPT's) has its active
+  // rows up to ~1e-3 inside their bounds, where the step's 1e-6 sees a first-order error
+  // of 6e-4 (HL-20 smoothed 6/24, docs/optimality.md) and brackets instead.
+  double certificate_max_active_tolerance = 1e-3;
   // A step aims at most at this fraction of the decrease of V(T) left to the optimum,
   // as estimated by EstimatedDecreaseLeft (aiming past the optimum costs a failed step).
   // Off (infinite) by default: with the Gauss-Newton corrections below, the cap held the
