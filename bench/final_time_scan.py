@@ -1,0 +1,119 @@
+#!/usr/bin/env python3
+"""A scan in the free final time: which basin our homotopy ends in depends on its start
+(docs/optimality-chain.md), and on the smoothed HL-20 6/24 the final time tells the
+basins apart (KKT points at T = 107.5, 119.6 and 97.9 s). For each T in --times the
+homotopy is solved from the guess with the final time held in [T, T + --width] (the
+guess's final time at the window's centre), then released: warm-started from that file
+on the problem as given. One Markdown row per T; the lowest released V(tf) is the scan's
+answer.
+
+  bench/final_time_scan.py --ttc build/ttc [--problem P] [--smoothing 1]
+                           [--times 95,100,105,110,115,120] [--segments 6 --ratio 4]
+
+Every solve is `ttc solve ... --fixed-mesh --objective-step tangent --newton-cg 50`
+(plus --extra). CPU s is each solve's user + system time. A fixed 6/24 mesh fails
+verify's local-error and dense-path checks (docs/mesh-refinement.md), so the files are
+not run through `ttc verify` here.
+"""
+import argparse
+import copy
+import json
+import os
+import subprocess
+import sys
+
+
+def solve(args, problem, out, extra):
+    os.makedirs(out, exist_ok=True)
+    cmd = [args.ttc, "solve", problem, "--segments", str(args.segments), "--ratio",
+           str(args.ratio), "--fixed-mesh", "--objective-step", "tangent", "--newton-cg",
+           "50", *args.extra.split(), "--out", out, *extra]
+    with open(os.path.join(out, "solve.log"), "w") as log_file:
+        proc = subprocess.Popen(cmd, stdout=log_file, stderr=subprocess.STDOUT)
+        _, wait_status, usage = os.wait4(proc.pid, 0)
+    r = {"exit": os.waitstatus_to_exitcode(wait_status),
+         "cpu": usage.ru_utime + usage.ru_stime, "file": os.path.join(out, "solution.json")}
+    try:
+        with open(r["file"]) as f:
+            s = json.load(f)
+        o = s.get("optimality", {})
+        r.update(v=s["objective"]["value"], t=s["final_time"],
+                 feasible=s["status"]["feasible"], converged=s["status"]["converged"],
+                 iterations=s["status"]["solver_iterations"],
+                 first_order=max(o.get("stationarity", float("nan")),
+                                 o.get("complementarity", float("nan"))))
+    except (OSError, KeyError, ValueError):
+        r["feasible"] = False
+    return r
+
+
+def cell(r):
+    if "v" not in r:
+        return f"exit {r['exit']} | | | |"
+    return (f"{r['v']:.4f}{'' if r['feasible'] else ' (infeasible)'} | {r['t']:.1f} | "
+            f"{r['iterations']} | {r['cpu']:.0f} |")
+
+
+def main():
+    a = argparse.ArgumentParser(description=__doc__,
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    a.add_argument("--ttc", default="build/ttc")
+    a.add_argument("--problem", default="problems/hl20/hl20.json")
+    a.add_argument("--smoothing", type=float, default=1.0,
+                   help="vehicle.abs_smoothing_deg of the problem solved (0: as given)")
+    a.add_argument("--times", default="95,100,105,110,115,120")
+    a.add_argument("--width", type=float, default=1.0)
+    a.add_argument("--segments", type=int, default=6)
+    a.add_argument("--ratio", type=int, default=4)
+    a.add_argument("--extra", default="", help="more ttc solve options, space-separated")
+    a.add_argument("--out", default="final_time_scan_out")
+    args = a.parse_args()
+    try:
+        times = [float(x) for x in args.times.split(",")]
+    except ValueError:
+        a.error("--times: comma-separated numbers")
+    if not times or any(not (t > 0) for t in times) or not (args.width > 0):
+        a.error("--times must be positive and --width positive")
+    os.makedirs(args.out, exist_ok=True)
+    with open(args.problem) as f:
+        base = json.load(f)
+    if args.smoothing > 0:
+        base["vehicle"]["abs_smoothing_deg"] = args.smoothing
+    released_path = os.path.join(args.out, "problem.json")
+    with open(released_path, "w") as f:
+        json.dump(base, f, indent=1)
+    print(f"{args.segments}/{args.segments * args.ratio}, {args.problem}, "
+          f"abs_smoothing_deg {args.smoothing if args.smoothing > 0 else 'as given'}")
+    print("| T window s | held: V(tf) m/s | T s | iterations | CPU s | released: V(tf) "
+          "m/s | T s | iterations | CPU s | released first-order error |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    best = None
+    for t in times:
+        held = copy.deepcopy(base)
+        held["final_time"]["lower"] = t
+        held["final_time"]["upper"] = t + args.width
+        held["guess"]["final_time"] = t + args.width / 2
+        held_path = os.path.join(args.out, f"T{t:g}.json")
+        with open(held_path, "w") as f:
+            json.dump(held, f, indent=1)
+        h = solve(args, held_path, os.path.join(args.out, f"T{t:g}_held"), [])
+        row = f"| [{t:g}, {t + args.width:g}] | {cell(h)} "
+        if h.get("feasible"):
+            r = solve(args, released_path, os.path.join(args.out, f"T{t:g}_released"),
+                      ["--warm-start", h["file"]])
+            row += f"{cell(r)} {r.get('first_order', float('nan')):.1e} |"
+            if r.get("feasible") and (best is None or r["v"] < best[1]["v"]):
+                best = (t, r)
+        else:
+            row += "not run | | | | |"
+        print(row, flush=True)
+    if best is None:
+        print("no window gave a feasible released point")
+        return 1
+    print(f"lowest released: {best[1]['v']:.4f} m/s from the window at {best[0]:g} s "
+          f"({best[1]['file']})")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
