@@ -471,8 +471,12 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         }
         if ((estimates == 1 || failed) &&
             settings.tangent.certificate_max_active_tolerance >
-                settings.tangent.multipliers.active_tolerance) {
+                10 * settings.tangent.multipliers.active_tolerance * (1 - 1e-9)) {
+          // From a decade above the step's tolerance: the step's estimate is the
+          // certificate's first try, and it has just failed.
           MultiplierOptions options = settings.tangent.multipliers;
+          options.active_tolerance =
+              std::pow(10.0, std::log10(options.active_tolerance) + 1);
           options.max_active_tolerance = settings.tangent.certificate_max_active_tolerance;
           try {
             const MultiplierEstimate c =
