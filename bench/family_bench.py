@@ -22,6 +22,8 @@ import subprocess
 import sys
 import time
 
+from ttc_run import run_logged
+
 # (name, initial psi deg, final psi deg, final phi offset deg, final lambda offset deg)
 VARIANTS = [
     ("paper", 0, 90, 0, 0),
@@ -107,13 +109,9 @@ def run_variant(args, base, mesh, v):
     problem = variant_file(base, v, args.out)
     out = os.path.join(args.out, v[0])
     os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "solve.log"), "w") as log_file:
-        proc = subprocess.Popen([args.ttc, "solve", problem, "--segments",
-                                 str(args.segments), "--ratio", str(args.ratio), *mesh,
-                                 "--out", out], stdout=log_file, stderr=subprocess.STDOUT)
-        _, wait_status, usage = os.wait4(proc.pid, 0)
-        proc.returncode = os.waitstatus_to_exitcode(wait_status)
-    cpu = usage.ru_utime + usage.ru_stime
+    returncode, cpu = run_logged([args.ttc, "solve", problem, "--segments",
+                                  str(args.segments), "--ratio", str(args.ratio), *mesh,
+                                  "--out", out], os.path.join(out, "solve.log"))
     try:
         with open(os.path.join(out, "solution.json")) as f:
             solution_json = json.load(f)
@@ -123,7 +121,7 @@ def run_variant(args, base, mesh, v):
         status, v_tf = None, None
     outcome = "other"
     if status is None:
-        result, v_str, iters, wall, start = (f"error (exit {proc.returncode})", "", "", "",
+        result, v_str, iters, wall, start = (f"error (exit {returncode})", "", "", "",
                                              "")
         segments = ""
     else:

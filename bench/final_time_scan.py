@@ -19,8 +19,9 @@ import argparse
 import copy
 import json
 import os
-import subprocess
 import sys
+
+from ttc_run import run_logged, solution_summary
 
 
 def solve(args, problem, out, extra):
@@ -28,29 +29,17 @@ def solve(args, problem, out, extra):
     cmd = [args.ttc, "solve", problem, "--segments", str(args.segments), "--ratio",
            str(args.ratio), "--fixed-mesh", "--objective-step", "tangent", "--newton-cg",
            "50", *args.extra.split(), "--out", out, *extra]
-    with open(os.path.join(out, "solve.log"), "w") as log_file:
-        proc = subprocess.Popen(cmd, stdout=log_file, stderr=subprocess.STDOUT)
-        _, wait_status, usage = os.wait4(proc.pid, 0)
-    r = {"exit": os.waitstatus_to_exitcode(wait_status),
-         "cpu": usage.ru_utime + usage.ru_stime, "file": os.path.join(out, "solution.json")}
-    try:
-        with open(r["file"]) as f:
-            s = json.load(f)
-        o = s.get("optimality", {})
-        r.update(v=s["objective"]["value"], t=s["final_time"],
-                 feasible=s["status"]["feasible"], converged=s["status"]["converged"],
-                 iterations=s["status"]["solver_iterations"],
-                 first_order=max(o.get("stationarity", float("nan")),
-                                 o.get("complementarity", float("nan"))))
-    except (OSError, KeyError, ValueError):
-        r["feasible"] = False
+    code, cpu = run_logged(cmd, os.path.join(out, "solve.log"))
+    r = {"exit": code, "cpu": cpu, "file": os.path.join(out, "solution.json")}
+    r.update(solution_summary(r["file"]) or {"feasible": False})
     return r
 
 
 def cell(r):
-    if "v" not in r:
+    if "v_tf" not in r:
         return f"exit {r['exit']} | | | |"
-    return (f"{r['v']:.4f}{'' if r['feasible'] else ' (infeasible)'} | {r['t']:.1f} | "
+    return (f"{r['v_tf']:.4f}{'' if r['feasible'] else ' (infeasible)'} | "
+            f"{r['final_time']:.1f} | "
             f"{r['iterations']} | {r['cpu']:.0f} |")
 
 
@@ -102,7 +91,7 @@ def main():
             r = solve(args, released_path, os.path.join(args.out, f"T{t:g}_released"),
                       ["--warm-start", h["file"]])
             row += f"{cell(r)} {r.get('first_order', float('nan')):.1e} |"
-            if r.get("feasible") and (best is None or r["v"] < best[1]["v"]):
+            if r.get("feasible") and (best is None or r["v_tf"] < best[1]["v_tf"]):
                 best = (t, r)
         else:
             row += "not run | | | | |"
@@ -110,7 +99,7 @@ def main():
     if best is None:
         print("no window gave a feasible released point")
         return 1
-    print(f"lowest released: {best[1]['v']:.4f} m/s from the window at {best[0]:g} s "
+    print(f"lowest released: {best[1]['v_tf']:.4f} m/s from the window at {best[0]:g} s "
           f"({best[1]['file']})")
     return 0
 

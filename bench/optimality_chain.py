@@ -29,12 +29,7 @@ import os
 import subprocess
 import sys
 
-
-def run(cmd, log_path):
-    with open(log_path, "w") as log_file:
-        proc = subprocess.Popen(cmd, stdout=log_file, stderr=subprocess.STDOUT)
-        _, wait_status, usage = os.wait4(proc.pid, 0)
-    return os.waitstatus_to_exitcode(wait_status), usage.ru_utime + usage.ru_stime
+from ttc_run import run_logged, solution_summary
 
 
 def stage(args, name, problem, extra):
@@ -42,25 +37,14 @@ def stage(args, name, problem, extra):
     os.makedirs(out, exist_ok=True)
     cmd = [args.ttc, "solve", problem, "--segments", str(args.segments), "--ratio",
            str(args.ratio), "--fixed-mesh", "--out", out, *extra]
-    code, cpu = run(cmd, os.path.join(out, "solve.log"))
+    code, cpu = run_logged(cmd, os.path.join(out, "solve.log"))
     result = {"name": name, "command": " ".join(cmd), "exit": code, "cpu": cpu,
               "file": os.path.join(out, "solution.json")}
-    try:
-        with open(result["file"]) as f:
-            s = json.load(f)
-    except (OSError, ValueError):
+    summary = solution_summary(result["file"])
+    if summary is None:
         result["ok"] = False
         return result
-    status = s["status"]
-    optimality = s.get("optimality", {})
-    result.update(
-        ok=bool(status["converged"] and status["feasible"]),
-        converged=status["converged"], feasible=status["feasible"],
-        v_tf=s["objective"]["value"], final_time=s["final_time"],
-        iterations=status["solver_iterations"],
-        first_order=max(optimality.get("stationarity", float("nan")),
-                        optimality.get("complementarity", float("nan"))),
-        active_tolerance=optimality.get("active_tolerance", float("nan")))
+    result.update(summary, ok=bool(summary["converged"] and summary["feasible"]))
     check = subprocess.run([args.ttc, "verify", result["file"], "--problem", problem],
                            capture_output=True, text=True)
     with open(os.path.join(out, "verify.txt"), "w") as f:

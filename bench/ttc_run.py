@@ -1,0 +1,36 @@
+"""Shared by the bench scripts: one `ttc` command run with its log and its CPU time, and
+the figures of the solution file it wrote."""
+import json
+import math
+import os
+import subprocess
+
+
+def run_logged(cmd, log_path):
+    """Runs cmd with stdout and stderr to log_path; returns (exit code, CPU s), the CPU
+    its process used (user + system), which a loaded machine changes far less than the
+    wall time."""
+    with open(log_path, "w") as log_file:
+        proc = subprocess.Popen(cmd, stdout=log_file, stderr=subprocess.STDOUT)
+        _, wait_status, usage = os.wait4(proc.pid, 0)
+    return os.waitstatus_to_exitcode(wait_status), usage.ru_utime + usage.ru_stime
+
+
+def solution_summary(path):
+    """A solution file's figures as a dict (v_tf, final_time, converged, feasible,
+    iterations, first_order = max(stationarity, complementarity) and active_tolerance
+    of its optimality section, NaN without one), or None when it cannot be read."""
+    try:
+        with open(path) as f:
+            s = json.load(f)
+        status = s["status"]
+        optimality = s.get("optimality", {})
+        return {
+            "v_tf": s["objective"]["value"], "final_time": s["final_time"],
+            "converged": status["converged"], "feasible": status["feasible"],
+            "iterations": status["solver_iterations"],
+            "first_order": max(optimality.get("stationarity", math.nan),
+                               optimality.get("complementarity", math.nan)),
+            "active_tolerance": optimality.get("active_tolerance", math.nan)}
+    except (OSError, KeyError, TypeError, ValueError):
+        return None
