@@ -574,7 +574,8 @@ TEST(Homotopy, TangentPredictorStopsOnTheCertificateAtAnInteriorPointOptimum) {
   const MultiplierEstimate fixed = EstimateMultipliersAt(problem, *map, layout.get());
   std::printf("mu %.0e: E(1) %.8f, at 1e-6: %s\n", mu, start_objective,
               DescribeOptimality(fixed).c_str());
-  ASSERT_GT(fixed.first_order_error(), 1e2 * HomotopySettings{}.tangent.stationarity_tolerance);
+  ASSERT_GT(fixed.first_order_error(),
+            1e2 * HomotopySettings{}.tangent.stationarity_tolerance);
   for (const double certificate : {1e-3, 0.0}) {
     std::copy(start.begin(), start.end(), layout->state(0, 0));
     HomotopySettings settings;

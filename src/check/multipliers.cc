@@ -618,8 +618,8 @@ nlohmann::json OptimalitySectionJson(const MultiplierEstimate& m,
            [&m] {
              nlohmann::json tried = nlohmann::json::array();
              for (const auto& [tolerance, error] : m.tolerances_tried)
-               tried.push_back({{"active_tolerance", tolerance},
-                                {"first_order_error", error}});
+               tried.push_back(
+                   {{"active_tolerance", tolerance}, {"first_order_error", error}});
              return tried;
            }()},
           {"rank", m.rank},  // -1: not computed (the augmented solve)

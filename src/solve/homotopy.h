@@ -413,7 +413,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   bool certified = false, tangent_bracketed = false;
   double stationarity = std::numeric_limits<double>::quiet_NaN();
   int estimates = 0, quasi_newton_steps = 0, newton_steps = 0, newton_products = 0;
-  int certificates = 0;             // certificate estimates (their tolerances tried)
+  int certificates = 0;              // certificate estimates (their tolerances tried)
   double certificate_tolerance = 0;  // > 0: certified by the certificate at this one
   std::string tangent_note;
   if (tangent) {
@@ -477,7 +477,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
           MultiplierOptions options = settings.tangent.multipliers;
           options.active_tolerance =
               std::pow(10.0, std::log10(options.active_tolerance) + 1);
-          options.max_active_tolerance = settings.tangent.certificate_max_active_tolerance;
+          options.max_active_tolerance =
+              settings.tangent.certificate_max_active_tolerance;
           try {
             const MultiplierEstimate c =
                 EstimateMultipliersAt(problem, map, layout, options);
