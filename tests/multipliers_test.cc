@@ -391,5 +391,54 @@ TEST(IpoptDualStart, IpoptConvergesFromTheEstimatedDualsAndTheirSignsAreIpopts) 
   EXPECT_LT(dual.iterations, negated.iterations);
 }
 
+TEST(WarmStartBarrier, ACertifiedStartBeginsWhereIpoptsBarrierEnds) {
+  // At IPOPT's optimum of the bound-constrained problem the certificate holds, so the
+  // barrier starts where IPOPT's ends (tol / 10), and IPOPT started there with the
+  // estimated duals stays on the optimum. The same point
+  // with its controls moved is not certified and keeps 1e-6. On this convex problem
+  // IPOPT takes 3 iterations from either barrier; on HL-20 6/24 (smoothed), warm from
+  // IPOPT's own optimum, 1 from the certified barrier against 282 from 1e-6
+  // (docs/optimality-chain.md).
+  Solved s(8, -0.5, true);
+  ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
+  const MultiplierEstimate m = EstimateMultipliersAt(s.problem, *s.map, s.layout.get(),
+                                                     CertificateMultiplierOptions());
+  const double tolerance = 1e-8;
+  const double mu = WarmStartBarrier(m, tolerance);
+  std::printf("optimum: %s; barrier from %.1e\n", DescribeOptimality(m).c_str(), mu);
+  ASSERT_LE(m.first_order_error(), 1e-6);
+  EXPECT_EQ(mu, tolerance / 10);
+
+  const IpoptDuals duals = IpoptDualStart(m, s.problem.spec(), *s.layout);
+  const std::vector<double> saved(s.layout->state(0, 0),
+                                  s.layout->state(0, 0) + s.layout->num_parameters());
+  TranscriptionOptions options;
+  options.bounds = BoundsMode::kCeresBounds;
+  options.constraint_functions = true;
+  const IpoptOutcome warm = [&] {
+    const Transcription t = BuildTranscription(s.problem, *s.map, s.layout.get(), options);
+    IpoptSettings settings;
+    settings.warm = true;
+    settings.warm_mu_init = mu;
+    settings.tolerance = tolerance;
+    settings.start_lambda = duals.lambda;
+    settings.start_z_lower = duals.z_lower;
+    settings.start_z_upper = duals.z_upper;
+    return SolveWithIpopt(t, s.problem.spec(), s.layout.get(), settings);
+  }();
+  std::printf("warm from the optimum, barrier from %.1e: %s in %d iterations\n", mu,
+              warm.status.c_str(), warm.iterations);
+  EXPECT_EQ(warm.status, "Solve_Succeeded");
+  EXPECT_NEAR(warm.objective, s.outcome.objective, 1e-7);
+
+  std::copy(saved.begin(), saved.end(), s.layout->state(0, 0));
+  for (int p = 0; p < s.layout->num_control_points(); ++p)
+    s.layout->control(p)[0] += 0.05;
+  const MultiplierEstimate moved = EstimateMultipliersAt(
+      s.problem, *s.map, s.layout.get(), CertificateMultiplierOptions());
+  EXPECT_GT(moved.first_order_error(), 1e-6);
+  EXPECT_EQ(WarmStartBarrier(moved, tolerance), 1e-6);
+}
+
 }  // namespace
 }  // namespace ttc

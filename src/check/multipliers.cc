@@ -660,6 +660,12 @@ IpoptDuals IpoptDualStart(const MultiplierEstimate& m, const ProblemSpec& spec,
   return d;
 }
 
+double WarmStartBarrier(const MultiplierEstimate& m, double tolerance, double certified) {
+  constexpr double kUncertifiedStart = 1e-6;  // IpoptSettings::warm_mu_init's default
+  if (!(m.first_order_error() <= certified)) return kUncertifiedStart;
+  return std::min(tolerance / 10, kUncertifiedStart);
+}
+
 std::string DescribeOptimality(const MultiplierEstimate& m) {
   char buffer[600];
   std::snprintf(buffer, sizeof buffer,

@@ -490,7 +490,7 @@ IpoptOutcome SolveWithIpopt(const Transcription& t, const ProblemSpec& spec,
     // Monotone: this IPOPT's adaptive barrier update raised mu from 1e-6 to ~0.4 in the
     // second iteration of a warm HL-20 start and walked away from the feasible point.
     o.SetStringValue("mu_strategy", "monotone");
-    o.SetNumericValue("mu_init", 1e-6);
+    o.SetNumericValue("mu_init", settings.warm_mu_init);
     o.SetNumericValue("bound_push", 1e-8);
     o.SetNumericValue("bound_frac", 1e-8);
   }

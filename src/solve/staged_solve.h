@@ -522,6 +522,8 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
   solution.layout = from_guess ? GuessLayout(p, p.scheme) : std::move(start);
   solution.map = MakeCrossGridMap(*solution.layout);
   IpoptOutcome o;
+  double start_error = std::numeric_limits<double>::quiet_NaN();
+  double mu_init = settings.warm_mu_init;
   {
     TranscriptionOptions nlp_options;
     nlp_options.bounds = BoundsMode::kCeresBounds;
@@ -529,15 +531,21 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
     const Transcription nlp =
         BuildTranscription(p.problem, *solution.map, solution.layout.get(), nlp_options);
     IpoptSettings with_duals = settings;
-    if (settings.start_duals_from_estimate && !from_guess) {
+    if (!from_guess && (settings.warm || settings.start_duals_from_estimate)) {
+      // The certificate at the start: the duals (unless primal only) and the barrier.
       const MultiplierEstimate m =
           EstimateMultipliersAt(p.problem, *solution.map, solution.layout.get(),
                                 CertificateMultiplierOptions());
-      IpoptDuals d = IpoptDualStart(m, spec, *solution.layout);
-      with_duals.start_lambda = std::move(d.lambda);
-      with_duals.start_z_lower = std::move(d.z_lower);
-      with_duals.start_z_upper = std::move(d.z_upper);
+      with_duals.warm_mu_init = WarmStartBarrier(m, settings.tolerance);
+      start_error = m.first_order_error();
+      if (settings.start_duals_from_estimate) {
+        IpoptDuals d = IpoptDualStart(m, spec, *solution.layout);
+        with_duals.start_lambda = std::move(d.lambda);
+        with_duals.start_z_lower = std::move(d.z_lower);
+        with_duals.start_z_upper = std::move(d.z_upper);
+      }
     }
+    mu_init = with_duals.warm_mu_init;
     o = SolveWithIpopt(nlp, spec, solution.layout.get(), with_duals);
   }
   // The acceptance test of the homotopy, on its own residuals (hinges, bound rows).
@@ -568,6 +576,13 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
     from += settings.start_duals_from_estimate
                 ? ", multipliers from the least-squares estimate there"
                 : ", primal point only";
+  if (!from_guess && settings.warm) {
+    char barrier[120];
+    std::snprintf(barrier, sizeof barrier,
+                  ", barrier from mu %.1e (the start's first-order error %.1e)", mu_init,
+                  start_error);
+    from += barrier;
+  }
   r.message = "IPOPT " + o.status + " after " + std::to_string(o.iterations) +
               " iterations, " + from +
               (settings.hessian == IpoptHessian::kExact
