@@ -13,6 +13,8 @@ Stages (docs/optimality-chain.md says why this chain and what it measures):
                   multiplier estimate there)
   ipopt-primal    the same with --ipopt-primal-only (the duals' effect), unless
                   --no-primal
+  ipopt-again     IPOPT warm from ipopt-warm's own file: a certified start, where
+                  IPOPT should stop at once
   exact           the exact model from ipopt-warm's point through --abs-continuation
                   (default 0.25,0.0625), the same tangent steps
 A stage whose start did not converge to a feasible point is not run. Prints one Markdown
@@ -118,6 +120,12 @@ def main():
             results.append(primal)
             print(row(primal), flush=True)
         if warm.get("ok"):
+            # The warm start itself: from IPOPT's own certified optimum it should stop
+            # at once (the barrier starts at tol / 10 there, WarmStartBarrier).
+            again = stage(args, "ipopt-again", smoothed_path,
+                          [*ipopt, "--warm-start", warm["file"]])
+            results.append(again)
+            print(row(again), flush=True)
             final = stage(args, "exact", args.problem,
                           [*tangent, "--warm-start", warm["file"], "--abs-continuation",
                            args.continuation])
