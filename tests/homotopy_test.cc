@@ -511,6 +511,22 @@ TEST(Homotopy, TangentPredictorReachesTheOptimumInFewerIterationsThanTheBisectio
   EXPECT_LT(tangent.result.solver_iterations, bisection.result.solver_iterations);
 }
 
+// A step that is not feasible says which row kept it so (the progress line prints it):
+// the bisection on the energy problem brackets, so some of its bound steps fail.
+TEST(Homotopy, AStepThatIsNotFeasibleNamesItsWorstRow) {
+  const EnergyRun& bisection = DefaultBisectionRun();
+  int failed = 0;
+  for (const HomotopyStep& s : bisection.result.steps) {
+    EXPECT_EQ(s.feasible, s.worst.empty()) << s.stage << ": " << s.worst;
+    if (s.feasible) continue;
+    ++failed;
+    std::printf("step %d (%s, bound %.6f): %s\n", s.step, s.stage.c_str(), s.target,
+                s.worst.c_str());
+    EXPECT_NE(s.worst.find(" at "), std::string::npos) << s.worst;
+  }
+  EXPECT_GT(failed, 0);
+}
+
 // The second-order steps (truncated Newton on the tangent space, and the limited-memory
 // BFGS model) reach the same optimum as the reference, feasible, in fewer homotopy
 // steps and Levenberg-Marquardt iterations than the projected gradient alone

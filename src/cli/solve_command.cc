@@ -282,6 +282,7 @@ int Run(const SolveOptions& o) {
       std::fprintf(stderr, " (smoothing cost %.3e)", s.smoothing_cost);
     if (s.corrections > 0)
       std::fprintf(stderr, " (after %d Gauss-Newton corrections)", s.corrections);
+    if (!s.worst.empty()) std::fprintf(stderr, "; worst: %s", s.worst.c_str());
     std::fprintf(stderr, "\n");
   };
   hl20::Hl20Solution solved;

@@ -118,6 +118,10 @@ struct HomotopyStep {
   double seconds = 0;
   bool feasible = false;
   double objective = 0;  // value reached
+  // Not feasible: the row furthest over its tolerance, FeasibilityReport::WorstViolation
+  // ("objective bound 2.1e-06 at ..." names a step that met the constraints but not
+  // the lowered bound). Empty when feasible.
+  std::string worst;
 };
 
 struct HomotopyResult {
@@ -236,6 +240,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     step.max_path_violation = r.path.value;
     step.feasible =
         r.feasible_under_bound(settings.defect_tolerance, settings.violation_tolerance);
+    if (!step.feasible)
+      step.worst = r.WorstViolation(settings.defect_tolerance, settings.violation_tolerance);
     step.objective = objective();
     result.solver_iterations += step.iterations;
     result.steps.push_back(step);
