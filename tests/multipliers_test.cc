@@ -416,7 +416,8 @@ TEST(WarmStartBarrier, ACertifiedStartBeginsWhereIpoptsBarrierEnds) {
   options.bounds = BoundsMode::kCeresBounds;
   options.constraint_functions = true;
   const IpoptOutcome warm = [&] {
-    const Transcription t = BuildTranscription(s.problem, *s.map, s.layout.get(), options);
+    const Transcription t =
+        BuildTranscription(s.problem, *s.map, s.layout.get(), options);
     IpoptSettings settings;
     settings.warm = true;
     settings.warm_mu_init = mu;

@@ -241,7 +241,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     step.feasible =
         r.feasible_under_bound(settings.defect_tolerance, settings.violation_tolerance);
     if (!step.feasible)
-      step.worst = r.WorstViolation(settings.defect_tolerance, settings.violation_tolerance);
+      step.worst =
+          r.WorstViolation(settings.defect_tolerance, settings.violation_tolerance);
     step.objective = objective();
     result.solver_iterations += step.iterations;
     result.steps.push_back(step);
