@@ -524,6 +524,7 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
   IpoptOutcome o;
   double start_error = std::numeric_limits<double>::quiet_NaN();
   double mu_init = settings.warm_mu_init;
+  std::string estimate_failure;  // why the start has no certificate, if it has none
   {
     TranscriptionOptions nlp_options;
     nlp_options.bounds = BoundsMode::kCeresBounds;
@@ -533,11 +534,17 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
     IpoptSettings with_duals = settings;
     if (!from_guess && (settings.warm || settings.start_duals_from_estimate)) {
       // The certificate at the start: the duals (unless primal only) and the barrier.
-      const MultiplierEstimate m =
-          EstimateMultipliersAt(p.problem, *solution.map, solution.layout.get(),
-                                CertificateMultiplierOptions());
-      with_duals.warm_mu_init = WarmStartBarrier(m, settings.tolerance);
-      start_error = m.first_order_error();
+      // A primal-only start does without it if it cannot be estimated (barrier 1e-6).
+      MultiplierEstimate m;
+      try {
+        m = EstimateMultipliersAt(p.problem, *solution.map, solution.layout.get(),
+                                  CertificateMultiplierOptions());
+        with_duals.warm_mu_init = WarmStartBarrier(m, settings.tolerance);
+        start_error = m.first_order_error();
+      } catch (const std::exception& e) {
+        if (settings.start_duals_from_estimate) throw;
+        estimate_failure = e.what();
+      }
       if (settings.start_duals_from_estimate) {
         IpoptDuals d = IpoptDualStart(m, spec, *solution.layout);
         with_duals.start_lambda = std::move(d.lambda);
@@ -578,10 +585,15 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
                 : ", primal point only";
   if (!from_guess && settings.warm) {
     char barrier[120];
-    std::snprintf(barrier, sizeof barrier,
-                  ", barrier from mu %.1e (the start's first-order error %.1e)", mu_init,
-                  start_error);
+    if (estimate_failure.empty())
+      std::snprintf(barrier, sizeof barrier,
+                    ", barrier from mu %.1e (the start's first-order error %.1e)",
+                    mu_init, start_error);
+    else
+      std::snprintf(barrier, sizeof barrier, ", barrier from mu %.1e", mu_init);
     from += barrier;
+    if (!estimate_failure.empty())
+      from += " (no certificate at the start: " + estimate_failure + ")";
   }
   r.message = "IPOPT " + o.status + " after " + std::to_string(o.iterations) +
               " iterations, " + from +
