@@ -394,17 +394,18 @@ TEST(IpoptDualStart, IpoptConvergesFromTheEstimatedDualsAndTheirSignsAreIpopts) 
 TEST(WarmStartBarrier, ACertifiedStartBeginsWhereIpoptsBarrierEnds) {
   // At IPOPT's optimum of the bound-constrained problem the certificate holds, so the
   // barrier starts where IPOPT's ends (tol / 10), and IPOPT started there with the
-  // estimated duals stays on the optimum. The same point
-  // with its controls moved is not certified and keeps 1e-6. On this convex problem
-  // IPOPT takes 3 iterations from either barrier; on HL-20 6/24 (smoothed), warm from
-  // IPOPT's own optimum, 1 from the certified barrier against 282 from 1e-6
+  // estimated duals stays on the optimum. The same point with its controls moved is not
+  // certified and keeps the setting's default, 1e-6. On this convex problem IPOPT takes
+  // 3 iterations from either barrier; on HL-20 6/24 (smoothed), warm from IPOPT's own
+  // optimum, 1 from the certified barrier against 282 from 1e-6
   // (docs/optimality-chain.md).
   Solved s(8, -0.5, true);
   ASSERT_TRUE(s.outcome.succeeded) << s.outcome.status;
   const MultiplierEstimate m = EstimateMultipliersAt(s.problem, *s.map, s.layout.get(),
                                                      CertificateMultiplierOptions());
   const double tolerance = 1e-8;
-  const double mu = WarmStartBarrier(m, tolerance);
+  const double uncertified = IpoptSettings{}.warm_mu_init;
+  const double mu = WarmStartBarrier(m, tolerance, uncertified);
   std::printf("optimum: %s; barrier from %.1e\n", DescribeOptimality(m).c_str(), mu);
   ASSERT_LE(m.first_order_error(), 1e-6);
   EXPECT_EQ(mu, tolerance / 10);
@@ -438,7 +439,7 @@ TEST(WarmStartBarrier, ACertifiedStartBeginsWhereIpoptsBarrierEnds) {
   const MultiplierEstimate moved = EstimateMultipliersAt(
       s.problem, *s.map, s.layout.get(), CertificateMultiplierOptions());
   EXPECT_GT(moved.first_order_error(), 1e-6);
-  EXPECT_EQ(WarmStartBarrier(moved, tolerance), 1e-6);
+  EXPECT_EQ(WarmStartBarrier(moved, tolerance, uncertified), 1e-6);
 }
 
 }  // namespace

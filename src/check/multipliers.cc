@@ -660,10 +660,10 @@ IpoptDuals IpoptDualStart(const MultiplierEstimate& m, const ProblemSpec& spec,
   return d;
 }
 
-double WarmStartBarrier(const MultiplierEstimate& m, double tolerance, double certified) {
-  constexpr double kUncertifiedStart = 1e-6;  // IpoptSettings::warm_mu_init's default
-  if (!(m.first_order_error() <= certified)) return kUncertifiedStart;
-  return std::min(tolerance / 10, kUncertifiedStart);
+double WarmStartBarrier(const MultiplierEstimate& m, double tolerance,
+                        double uncertified_mu, double certified) {
+  if (!(m.first_order_error() <= certified)) return uncertified_mu;
+  return std::min(tolerance / 10, uncertified_mu);
 }
 
 std::string DescribeOptimality(const MultiplierEstimate& m) {

@@ -237,12 +237,13 @@ IpoptDuals IpoptDualStart(const MultiplierEstimate& m, const ProblemSpec& spec,
 
 // IPOPT's mu_init for a warm start at the point of `m` (IpoptSettings::warm_mu_init):
 // tolerance / 10, where IPOPT's monotone barrier ends (tolerance: its `tol`), when the
-// point is certified (first-order error at most `certified`); otherwise 1e-6. A larger
-// mu walks IPOPT off an optimum first. HL-20 6/24 smoothed, warm with the estimated
-// duals from IPOPT's own optimum (complementarity 2.0e-9): 1 iteration from mu 1e-9, 11
-// from 2e-9, 282 from 1e-6 (docs/optimality-chain.md).
+// point is certified (first-order error at most `certified`); otherwise
+// `uncertified_mu` (the setting's default, 1e-6). A larger mu walks IPOPT off an
+// optimum first. HL-20 6/24 smoothed, warm with the estimated duals from IPOPT's own
+// optimum (complementarity 2.0e-9): 1 iteration from mu 1e-9, 11 from 2e-9, 282 from
+// 1e-6 (docs/optimality-chain.md).
 double WarmStartBarrier(const MultiplierEstimate& m, double tolerance,
-                        double certified = 1e-6);
+                        double uncertified_mu, double certified = 1e-6);
 
 // One line for people.
 std::string DescribeOptimality(const MultiplierEstimate& m);

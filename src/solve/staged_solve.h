@@ -523,23 +523,24 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
   solution.map = MakeCrossGridMap(*solution.layout);
   IpoptOutcome o;
   double start_error = std::numeric_limits<double>::quiet_NaN();
-  double mu_init = settings.warm_mu_init;
   std::string estimate_failure;  // why the start has no certificate, if it has none
+  IpoptSettings with_duals = settings;
   {
     TranscriptionOptions nlp_options;
     nlp_options.bounds = BoundsMode::kCeresBounds;
     nlp_options.constraint_functions = true;
     const Transcription nlp =
         BuildTranscription(p.problem, *solution.map, solution.layout.get(), nlp_options);
-    IpoptSettings with_duals = settings;
     if (!from_guess && (settings.warm || settings.start_duals_from_estimate)) {
       // The certificate at the start: the duals (unless primal only) and the barrier.
-      // A primal-only start does without it if it cannot be estimated (barrier 1e-6).
+      // A primal-only start does without it if it cannot be estimated (the barrier
+      // then stays settings.warm_mu_init).
       MultiplierEstimate m;
       try {
         m = EstimateMultipliersAt(p.problem, *solution.map, solution.layout.get(),
                                   CertificateMultiplierOptions());
-        with_duals.warm_mu_init = WarmStartBarrier(m, settings.tolerance);
+        with_duals.warm_mu_init =
+            WarmStartBarrier(m, settings.tolerance, settings.warm_mu_init);
         start_error = m.first_order_error();
       } catch (const std::exception& e) {
         if (settings.start_duals_from_estimate) throw;
@@ -552,7 +553,6 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
         with_duals.start_z_upper = std::move(d.z_upper);
       }
     }
-    mu_init = with_duals.warm_mu_init;
     o = SolveWithIpopt(nlp, spec, solution.layout.get(), with_duals);
   }
   // The acceptance test of the homotopy, on its own residuals (hinges, bound rows).
@@ -585,15 +585,16 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
                 : ", primal point only";
   if (!from_guess && settings.warm) {
     char barrier[120];
-    if (estimate_failure.empty())
-      std::snprintf(barrier, sizeof barrier,
-                    ", barrier from mu %.1e (the start's first-order error %.1e)",
-                    mu_init, start_error);
-    else
-      std::snprintf(barrier, sizeof barrier, ", barrier from mu %.1e", mu_init);
+    std::snprintf(barrier, sizeof barrier, ", barrier from mu %.1e",
+                  with_duals.warm_mu_init);
     from += barrier;
-    if (!estimate_failure.empty())
+    if (estimate_failure.empty()) {
+      std::snprintf(barrier, sizeof barrier, " (the start's first-order error %.1e)",
+                    start_error);
+      from += barrier;
+    } else {
       from += " (no certificate at the start: " + estimate_failure + ")";
+    }
   }
   r.message = "IPOPT " + o.status + " after " + std::to_string(o.iterations) +
               " iterations, " + from +
