@@ -557,6 +557,45 @@ TEST(Homotopy, SecondOrderTangentStepsReachTheOptimumInFewerSteps) {
   }
 }
 
+// The working-set Newton finish (TangentStepSettings::finish_steps): the predictor cut
+// off after 3 steps is neither certified nor bracketed; the finish from its point, with
+// no Levenberg-Marquardt corrector, ends certified (first-order error at most 1e-6) at
+// the reference's optimum, feasible, each of its steps a feasible point lower than the
+// last one kept.
+TEST(Homotopy, WorkingSetNewtonFinishCertifiesWhereThePredictorStopped) {
+  const EnergyRun& reference = ReferenceRun();
+  ASSERT_TRUE(reference.result.converged) << reference.result.message;
+  HomotopySettings settings;
+  settings.objective_step = ObjectiveStepKind::kTangentPredictor;
+  settings.tangent.newton_cg_iterations = 20;
+  settings.max_steps = 3;
+  const EnergyRun cut = SolveEnergy(settings);
+  PrintSteps(cut.result);
+  ASSERT_TRUE(cut.feasible_afresh) << cut.result.message;
+  EXPECT_FALSE(cut.result.converged) << cut.result.message;
+  settings.tangent.finish_steps = 30;
+  const EnergyRun finished = SolveEnergy(settings);
+  PrintSteps(finished.result);
+  ASSERT_TRUE(finished.feasible_afresh) << finished.result.message;
+  EXPECT_TRUE(finished.result.converged) << finished.result.message;
+  EXPECT_NE(finished.result.message.find("stationary to"), std::string::npos)
+      << finished.result.message;
+  EXPECT_LT(finished.result.objective, cut.result.objective);
+  EXPECT_NEAR(finished.result.objective, reference.result.objective,
+              1e-4 * reference.result.objective);
+  int finish_steps = 0;
+  double kept = cut.result.objective;
+  for (const HomotopyStep& s : finished.result.steps) {
+    if (s.stage != "finish") continue;
+    ++finish_steps;
+    EXPECT_EQ(s.iterations, 0);  // no LM corrector
+    if (s.feasible && s.objective < kept) kept = s.objective;
+  }
+  EXPECT_GT(finish_steps, 0);
+  EXPECT_LE(finish_steps, 30);
+  EXPECT_DOUBLE_EQ(kept, finished.result.objective);  // the lowest feasible one kept
+}
+
 // A warm start at an interior-point optimum: IPOPT stopped on the barrier problem of mu
 // leaves the path rows v <= 1.4 about mu / z inside their bound, where the step's own
 // estimate (active tolerance 1e-6) sees no stationary point. The certificate

@@ -54,6 +54,7 @@ struct SolveOptions {
   int quasi_newton_memory = 0;               // TangentStepSettings::quasi_newton_memory
   int newton_cg = 0;                         // TangentStepSettings::newton_cg_iterations
   int corrector_iterations = 0;              // TangentStepSettings::corrector_iterations
+  int finish_steps = 0;                      // TangentStepSettings::finish_steps
   double smooth = -1;  // smoothing stage weight, 0: none, < 0: kDefaultSmoothingWeight
   // Null-space smoothing steps (HomotopySettings), 0: none; -1: the problem file's
   // mesh.smooth_steps when the mesh is refined, else none.
@@ -236,7 +237,8 @@ int Run(const SolveOptions& o) {
   const std::pair<const char*, int> tangent_only[] = {
       {"--quasi-newton", o.quasi_newton_memory},
       {"--newton-cg", o.newton_cg},
-      {"--corrector-iterations", o.corrector_iterations}};
+      {"--corrector-iterations", o.corrector_iterations},
+      {"--finish-steps", o.finish_steps}};
   for (const auto& [option, value] : tangent_only)
     if (value > 0 && o.objective_step != "tangent")
       throw std::invalid_argument(std::string(option) +
@@ -244,6 +246,7 @@ int Run(const SolveOptions& o) {
   settings.tangent.quasi_newton_memory = o.quasi_newton_memory;
   settings.tangent.newton_cg_iterations = o.newton_cg;
   settings.tangent.corrector_iterations = o.corrector_iterations;
+  settings.tangent.finish_steps = o.finish_steps;
   const double smoothing_weight =
       o.solver == "ipopt" ? 0 : (o.smooth >= 0 ? o.smooth : kDefaultSmoothingWeight);
   settings.smoothing_weight = smoothing_weight;
@@ -570,6 +573,12 @@ void RegisterSolveCommand(CLI::App& app) {
                   "space (projected conjugate gradients in a trust region, the "
                   "Lagrangian's Hessian by differences) with at most this many Hessian "
                   "products each, each aiming at the V(tf) the model predicts (0: off)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--finish-steps", options->finish_steps,
+                  "with --objective-step tangent: after the predictor stops "
+                  "uncertified, up to this many working-set Newton steps (no "
+                  "Levenberg-Marquardt corrector), each kept when feasible and lower; "
+                  "stops certified when the first-order error is at most 1e-6 (0: off)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--corrector-iterations", options->corrector_iterations,
                   "with --objective-step tangent: the Levenberg-Marquardt corrector's "

@@ -420,7 +420,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   bool certified = false, tangent_bracketed = false;
   double stationarity = std::numeric_limits<double>::quiet_NaN();
   int estimates = 0, quasi_newton_steps = 0, newton_steps = 0, newton_products = 0;
-  int certificates = 0;              // certificate estimates (their tolerances tried)
+  int certificates = 0;  // certificate estimates (their tolerances tried)
+  int finish_estimates = 0, finish_accepted = 0;  // the working-set Newton finish's
   double certificate_tolerance = 0;  // > 0: certified by the certificate at this one
   std::string tangent_note;
   if (tangent) {
@@ -617,6 +618,82 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         break;
       }
     }
+    // The working-set Newton finish (TangentStepSettings::finish_steps).
+    double finish_radius = settings.tangent.newton_initial_radius;
+    // A correction with V(T) held that does not reach the constraints is followed by
+    // ones that let V(T) move (minimum norm): measured on HL-20 smoothed 6/24 from the
+    // predictor's 96.7670 m/s, 40 steps reach 96.7539 with them, 96.7552 without, and
+    // V(T) never held 96.7635 (docs/optimality-chain.md).
+    NullSpaceSmoothingSettings released_correction = correction;
+    released_correction.hold_objective = false;
+    MultiplierOptions finish_options = CertificateMultiplierOptions();
+    finish_options.max_active_tolerance =
+        settings.tangent.certificate_max_active_tolerance;
+    for (int k = 0; k < settings.tangent.finish_steps && !certified &&
+                    !result.interrupted && finish_radius > 1e-10;
+         ++k) {
+      std::copy(best.begin(), best.end(), values);
+      // The certificate's own estimate (its best active tolerance, rows of the wrong
+      // sign dropped) is both the stop and the step's working set: measured, a step on
+      // the 1e-6 estimate's set ended higher (96.7595 against 96.7539).
+      MultiplierEstimate c;
+      try {
+        c = EstimateMultipliersAt(problem, map, layout, finish_options);
+      } catch (const std::exception& e) {
+        tangent_note = std::string("; the finish's certificate failed: ") + e.what();
+        break;
+      }
+      ++certificates;
+      ++finish_estimates;
+      stationarity = c.first_order_error();
+      if (stationarity <= settings.tangent.stationarity_tolerance) {
+        certificate_tolerance = c.active_tolerance;
+        certified = true;
+        break;
+      }
+      const auto from = std::chrono::steady_clock::now();
+      TruncatedNewtonStep newton;
+      CorrectionOutcome corrected;
+      try {
+        newton = TruncatedNewtonStepAt(probe, spec, c, finish_radius,
+                                       settings.tangent.finish_cg_iterations,
+                                       settings.tangent.newton_cg_tolerance);
+        newton_products += newton.products;
+        if (!(newton.model_change < 0)) break;  // no descent on this working set
+        MoveAlongStep(c, newton.d, newton.model_change * objective_scale);
+        corrected = CorrectOntoActiveConstraints(probe, spec, layout, correction,
+                                                 settings.tangent.corrections,
+                                                 settings.tangent.correction_backtracks);
+        if (corrected.after > 1e-9) {  // scaled: the measured rule
+          const CorrectionOutcome released = CorrectOntoActiveConstraints(
+              probe, spec, layout, released_correction, settings.tangent.corrections,
+              settings.tangent.correction_backtracks);
+          corrected.tried += released.tried;
+          corrected.after = released.after;
+        }
+      } catch (const std::exception&) {
+        // A point that cannot be evaluated: a shorter step.
+        std::copy(best.begin(), best.end(), values);
+        finish_radius *= 0.25;
+        continue;
+      }
+      target = objective() + settings.violation_tolerance;
+      const HomotopyStep s = record(
+          t, "finish", 0,
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count(),
+          corrected.tried);
+      if (s.feasible && s.objective < hi) {
+        hi = s.objective;
+        best.assign(values, values + n);
+        ++finish_accepted;
+        if (newton.on_boundary || newton.negative_curvature) finish_radius *= 2;
+      } else {
+        finish_radius *= 0.25;
+      }
+    }
+    // A finish that moved below the predictor's failed bound leaves no bracket: the
+    // point is then neither certified nor bracketed (and says so).
+    if (finish_accepted > 0 && !certified) tangent_bracketed = false;
   }
   std::copy(best.begin(), best.end(), values);
   target = hi + settings.violation_tolerance;  // the bound the returned point satisfies
@@ -744,6 +821,12 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                     "; %d truncated Newton steps of %d (%d Hessian products)",
                     newton_steps, static_cast<int>(result.steps.size()), newton_products);
       tangent_note += nt;
+    }
+    if (settings.tangent.finish_steps > 0) {
+      char fn[120];
+      std::snprintf(fn, sizeof fn, "; working-set Newton finish: %d of %d steps kept",
+                    finish_accepted, std::max(finish_estimates - (certified ? 1 : 0), 0));
+      tangent_note += fn;
     }
     if (settings.tangent.quasi_newton_memory > 0) {
       char qn[80];

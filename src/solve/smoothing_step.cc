@@ -127,7 +127,7 @@ SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
       rhs.push_back(root_rho * to_bound(r));
       active_rows.push_back(r);
     }
-    if (a.objective_column >= 0) {
+    if (a.objective_column >= 0 && settings.hold_objective) {
       entries.emplace_back(static_cast<int>(rhs.size()), a.objective_column, root_rho);
       rhs.push_back(0.0);
     }

@@ -52,6 +52,11 @@ struct NullSpaceSmoothingSettings {
   // back along the normal space and leave the smoothing mostly alone.
   int corrections = 3;
   double correction_damping = 1e-2;
+  // The objective state's final value held by the steps and corrections (the V(T)
+  // bound stays where the homotopy left it). Off: it moves with the minimum-norm
+  // correction (the homotopy's working-set Newton finish, which keeps a step only if
+  // V(T) fell).
+  bool hold_objective = true;
 };
 
 struct SmoothingStepRecord {

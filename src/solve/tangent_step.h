@@ -72,6 +72,16 @@ struct TangentStepSettings {
   int newton_cg_iterations = 0;
   double newton_initial_radius = 0.3;  // trust region, scaled variables, 2-norm
   double newton_cg_tolerance = 0.1;    // relative projected residual to stop CG
+  // After the predictor stops uncertified (bracketed or at its step limit): up to this
+  // many steps of the working-set Newton finish (0: none). Each is a truncated Newton
+  // step on the tangent space of the certificate's sign-consistent active set, the
+  // Gauss-Newton corrections onto the constraints with V(T) held at the model's
+  // prediction, and no Levenberg-Marquardt corrector: a step is kept when that point is
+  // feasible and lower, else the trust radius shrinks. Why: near the optimum the
+  // predictor's LM corrector meets each lowered V(T) bound by giving up the least
+  // weighted active row, so it brackets uncertified (docs/optimality-chain.md).
+  int finish_steps = 0;
+  int finish_cg_iterations = 50;
   MultiplierOptions multipliers;
 };
 
