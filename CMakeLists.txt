@@ -93,6 +93,7 @@ add_library(ttc_core STATIC
   src/solve/solver_options.cc
   src/solve/feasibility.cc
   src/solve/smoothing_step.cc
+  src/solve/sqp_step.cc
   src/solve/ipopt_solver.cc
   src/plot/plot.cc
   src/plot/batch_plot.cc

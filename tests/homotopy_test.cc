@@ -557,12 +557,12 @@ TEST(Homotopy, SecondOrderTangentStepsReachTheOptimumInFewerSteps) {
   }
 }
 
-// The working-set Newton finish (TangentStepSettings::finish_steps): the predictor cut
-// off after 3 steps is neither certified nor bracketed; the finish from its point, with
-// no Levenberg-Marquardt corrector, ends certified (first-order error at most 1e-6) at
-// the reference's optimum, feasible, each of its steps a feasible point lower than the
-// last one kept.
-TEST(Homotopy, WorkingSetNewtonFinishCertifiesWhereThePredictorStopped) {
+// The SQP finish (TangentStepSettings::finish_steps): the predictor cut off after 3
+// steps is neither certified nor bracketed; the finish from its point, with no
+// Levenberg-Marquardt corrector, ends certified (first-order error at most 1e-6) at the
+// reference's optimum, feasible, returning the lowest feasible point it reached
+// (measured: 12 steps, the reference's bisection 3,674 LM iterations).
+TEST(Homotopy, SqpFinishCertifiesWhereThePredictorStopped) {
   const EnergyRun& reference = ReferenceRun();
   ASSERT_TRUE(reference.result.converged) << reference.result.message;
   HomotopySettings settings;

@@ -576,9 +576,11 @@ void RegisterSolveCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--finish-steps", options->finish_steps,
                   "with --objective-step tangent: after the predictor stops "
-                  "uncertified, up to this many working-set Newton steps (no "
-                  "Levenberg-Marquardt corrector), each kept when feasible and lower; "
-                  "stops certified when the first-order error is at most 1e-6 (0: off)")
+                  "uncertified, up to this many SQP steps (an active-set QP of the "
+                  "Lagrangian's Hessian and the linearized rows, then Gauss-Newton "
+                  "corrections; no Levenberg-Marquardt corrector), each kept when "
+                  "feasible and lower; stops certified when the first-order error is "
+                  "at most 1e-6 (0: off)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--corrector-iterations", options->corrector_iterations,
                   "with --objective-step tangent: the Levenberg-Marquardt corrector's "

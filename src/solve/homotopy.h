@@ -20,6 +20,7 @@
 #include "src/solve/objective_step.h"
 #include "src/solve/smoothing_step.h"
 #include "src/solve/solver_options.h"
+#include "src/solve/sqp_step.h"
 #include "src/solve/tangent_step.h"
 #include "src/transcription/transcription.h"
 
@@ -420,8 +421,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   bool certified = false, tangent_bracketed = false;
   double stationarity = std::numeric_limits<double>::quiet_NaN();
   int estimates = 0, quasi_newton_steps = 0, newton_steps = 0, newton_products = 0;
-  int certificates = 0;  // certificate estimates (their tolerances tried)
-  int finish_estimates = 0, finish_accepted = 0;  // the working-set Newton finish's
+  int certificates = 0;     // certificate estimates (their tolerances tried)
+  int finish_accepted = 0;  // the SQP finish's steps kept
+  int finish_qp_iterations = 0, finish_tried = 0;
   double certificate_tolerance = 0;  // > 0: certified by the certificate at this one
   std::string tangent_note;
   if (tangent) {
@@ -618,49 +620,67 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         break;
       }
     }
-    // The working-set Newton finish (TangentStepSettings::finish_steps).
-    double finish_radius = settings.tangent.newton_initial_radius;
+    // The SQP finish (TangentStepSettings::finish_steps).
     // A correction with V(T) held that does not reach the constraints is followed by
-    // ones that let V(T) move (minimum norm): measured on HL-20 smoothed 6/24 from the
-    // predictor's 96.7670 m/s, 40 steps reach 96.7539 with them, 96.7552 without, and
-    // V(T) never held 96.7635 (docs/optimality-chain.md).
+    // ones that let V(T) move (minimum norm): measured with the tangent-space Newton
+    // step on HL-20 smoothed 6/24 from the predictor's 96.7670 m/s, 40 steps reached
+    // 96.7539 with them, 96.7552 without, 96.7635 with V(T) never held
+    // (docs/optimality-chain.md).
     NullSpaceSmoothingSettings released_correction = correction;
     released_correction.hold_objective = false;
     MultiplierOptions finish_options = CertificateMultiplierOptions();
     finish_options.max_active_tolerance =
         settings.tangent.certificate_max_active_tolerance;
-    for (int k = 0; k < settings.tangent.finish_steps && !certified &&
-                    !result.interrupted && finish_radius > 1e-10;
-         ++k) {
+    double delta = settings.tangent.finish_initial_delta;
+    std::vector<double> qp_lambda;  // the last kept step's QP multipliers
+    // The certificate is taken before each step and once after the last one.
+    for (int k = 0;
+         settings.tangent.finish_steps > 0 && !certified && !result.interrupted; ++k) {
       std::copy(best.begin(), best.end(), values);
-      // The certificate's own estimate (its best active tolerance, rows of the wrong
-      // sign dropped) is both the stop and the step's working set: measured, a step on
-      // the 1e-6 estimate's set ended higher (96.7595 against 96.7539).
       MultiplierEstimate c;
+      ActiveConstraints rows;
       try {
         c = EstimateMultipliersAt(problem, map, layout, finish_options);
+        rows = ActiveConstraintsAt(probe, spec, *layout,
+                                   settings.tangent.multipliers.active_tolerance);
       } catch (const std::exception& e) {
         tangent_note = std::string("; the finish's certificate failed: ") + e.what();
         break;
       }
       ++certificates;
-      ++finish_estimates;
       stationarity = c.first_order_error();
       if (stationarity <= settings.tangent.stationarity_tolerance) {
         certificate_tolerance = c.active_tolerance;
         certified = true;
         break;
       }
+      if (k == settings.tangent.finish_steps) break;
+      ++finish_tried;
       const auto from = std::chrono::steady_clock::now();
-      TruncatedNewtonStep newton;
+      SqpStep qp;
       CorrectionOutcome corrected;
       try {
-        newton = TruncatedNewtonStepAt(probe, spec, c, finish_radius,
-                                       settings.tangent.finish_cg_iterations,
-                                       settings.tangent.newton_cg_tolerance);
-        newton_products += newton.products;
-        if (!(newton.model_change < 0)) break;  // no descent on this working set
-        MoveAlongStep(c, newton.d, newton.model_change * objective_scale);
+        // The Hessian with the last QP's multipliers (SQP's own update), else the
+        // certificate's: measured, 40 steps from 96.7670 reach 96.7496 with them and
+        // 96.7512 with the certificate's at every step.
+        const std::vector<double>& lambda =
+            static_cast<int>(qp_lambda.size()) == rows.rows ? qp_lambda : c.row_lambda;
+        const Eigen::SparseMatrix<double> hessian =
+            LagrangianHessian(probe, rows, lambda);
+        std::vector<double> gradient(rows.columns.size(), 0.0);
+        if (rows.objective_column >= 0)
+          gradient[rows.objective_column] =
+              rows.columns[rows.objective_column].scale / objective_scale;
+        SqpStepSettings qp_settings;
+        qp_settings.delta = delta;
+        qp_settings.active_tolerance = settings.tangent.multipliers.active_tolerance;
+        qp = SolveQpStep(rows, hessian, gradient, qp_settings);
+        finish_qp_iterations += qp.iterations;
+        if (!qp.converged || !(qp.model_change < 0)) {
+          delta *= 10;  // a more convex model: a shorter step, a smaller QP
+          continue;
+        }
+        MoveAlongStep(c, qp.d, qp.model_change * objective_scale);
         corrected = CorrectOntoActiveConstraints(probe, spec, layout, correction,
                                                  settings.tangent.corrections,
                                                  settings.tangent.correction_backtracks);
@@ -672,9 +692,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
           corrected.after = released.after;
         }
       } catch (const std::exception&) {
-        // A point that cannot be evaluated: a shorter step.
+        // A point, Hessian or QP that cannot be evaluated: a shorter step.
         std::copy(best.begin(), best.end(), values);
-        finish_radius *= 0.25;
+        delta *= 10;
         continue;
       }
       target = objective() + settings.violation_tolerance;
@@ -683,12 +703,19 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
           std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count(),
           corrected.tried);
       if (s.feasible && s.objective < hi) {
+        // Trust-region rule on the ratio of the decrease to the model's.
+        const double ratio = (hi - s.objective) / (-qp.model_change * objective_scale);
+        if (ratio > 0.75) {
+          delta = std::max(0.3 * delta, settings.tangent.finish_min_delta);
+        } else if (ratio < 0.25) {
+          delta *= 3;
+        }
         hi = s.objective;
         best.assign(values, values + n);
+        qp_lambda = qp.lambda;
         ++finish_accepted;
-        if (newton.on_boundary || newton.negative_curvature) finish_radius *= 2;
       } else {
-        finish_radius *= 0.25;
+        delta *= 10;
       }
     }
     // A finish that moved below the predictor's failed bound leaves no bracket: the
@@ -823,9 +850,10 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       tangent_note += nt;
     }
     if (settings.tangent.finish_steps > 0) {
-      char fn[120];
-      std::snprintf(fn, sizeof fn, "; working-set Newton finish: %d of %d steps kept",
-                    finish_accepted, std::max(finish_estimates - (certified ? 1 : 0), 0));
+      char fn[160];
+      std::snprintf(fn, sizeof fn,
+                    "; SQP finish: %d of %d steps kept (%d active-set QP iterations)",
+                    finish_accepted, finish_tried, finish_qp_iterations);
       tangent_note += fn;
     }
     if (settings.tangent.quasi_newton_memory > 0) {

@@ -73,15 +73,19 @@ struct TangentStepSettings {
   double newton_initial_radius = 0.3;  // trust region, scaled variables, 2-norm
   double newton_cg_tolerance = 0.1;    // relative projected residual to stop CG
   // After the predictor stops uncertified (bracketed or at its step limit): up to this
-  // many steps of the working-set Newton finish (0: none). Each is a truncated Newton
-  // step on the tangent space of the certificate's sign-consistent active set, the
-  // Gauss-Newton corrections onto the constraints with V(T) held at the model's
-  // prediction, and no Levenberg-Marquardt corrector: a step is kept when that point is
-  // feasible and lower, else the trust radius shrinks. Why: near the optimum the
+  // many SQP steps (src/solve/sqp_step.h; 0: none). Each solves the inequality QP of
+  // the Lagrangian's Hessian (plus delta I) and the linearized rows, moves by its step,
+  // then makes the Gauss-Newton corrections onto the constraints with V(T) held at the
+  // model's prediction (released if they do not reach them), with no
+  // Levenberg-Marquardt corrector; a step is kept when feasible and lower (delta then
+  // follows the trust-region rule on the ratio of the decrease to the model's), else
+  // delta grows tenfold. Stops on the certificate. Why: near the optimum the
   // predictor's LM corrector meets each lowered V(T) bound by giving up the least
-  // weighted active row, so it brackets uncertified (docs/optimality-chain.md).
+  // weighted active row, so it brackets uncertified, and its tangent-space steps do not
+  // see the dozens of nearly active rows they cross (docs/optimality-chain.md).
   int finish_steps = 0;
-  int finish_cg_iterations = 50;
+  double finish_initial_delta = 1;  // scaled units
+  double finish_min_delta = 1e-8;
   MultiplierOptions multipliers;
 };
 
