@@ -14,6 +14,11 @@
 #include "src/transcription/collocation_weights.h"
 
 namespace ttc {
+
+bool IsConstraintKind(const std::string& kind) {
+  return kind == "defect" || kind == "path" || kind == "terminal" || kind == "bound";
+}
+
 namespace {
 
 using QrMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
@@ -22,10 +27,6 @@ using QrMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, SuiteSparse_long>;
 struct RowBounds {
   double lower, upper;
 };
-
-bool IsConstraint(const std::string& kind) {
-  return kind == "defect" || kind == "path" || kind == "terminal" || kind == "bound";
-}
 
 // The scaled bounds of every row of every constraint block, in block order.
 std::vector<std::vector<RowBounds>> RowBoundsOf(const Transcription& t,
@@ -51,7 +52,7 @@ std::vector<std::vector<RowBounds>> RowBoundsOf(const Transcription& t,
   std::vector<std::vector<RowBounds>> out;
   size_t next_bound = 0;
   for (const ResidualLabel& label : t.residuals) {
-    if (!IsConstraint(label.kind)) continue;
+    if (!IsConstraintKind(label.kind)) continue;
     std::vector<RowBounds> rows;
     if (label.kind == "defect") {
       rows.assign(label.rows.size(), {0.0, 0.0});
@@ -199,7 +200,7 @@ void EvaluateConstraintRows(const Transcription& t, std::vector<double>* residua
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = VariableBlocks(t);
   for (const ResidualLabel& l : t.residuals)
-    if (IsConstraint(l.kind)) evaluate.residual_blocks.push_back(l.id);
+    if (IsConstraintKind(l.kind)) evaluate.residual_blocks.push_back(l.id);
   if (!t.problem->Evaluate(evaluate, nullptr, residuals, nullptr, jacobian))
     throw std::runtime_error("multipliers: the Jacobian could not be evaluated");
 }
@@ -243,7 +244,7 @@ MultiplierEstimate EstimateAtTolerance(const Transcription& t, const ProblemSpec
 
   // Rows and the Jacobian at the point.
   for (const ResidualLabel& l : t.residuals) {
-    if (!IsConstraint(l.kind)) continue;
+    if (!IsConstraintKind(l.kind)) continue;
     BlockMultipliers b;
     b.kind = l.kind;
     b.group = l.group;
@@ -483,7 +484,7 @@ ActiveConstraints ActiveConstraintsAt(const Transcription& t, const ProblemSpec&
   ceres::Problem::EvaluateOptions evaluate;
   evaluate.parameter_blocks = variable_blocks;
   for (const ResidualLabel& l : t.residuals)
-    if (IsConstraint(l.kind)) evaluate.residual_blocks.push_back(l.id);
+    if (IsConstraintKind(l.kind)) evaluate.residual_blocks.push_back(l.id);
   std::vector<double> residuals;
   ceres::CRSMatrix jacobian;
   if (!t.problem->Evaluate(evaluate, nullptr, &residuals, nullptr, &jacobian))
@@ -519,7 +520,7 @@ ActiveConstraints ActiveConstraintsAt(const Transcription& t, const ProblemSpec&
     }
   }
   for (const ResidualLabel& l : t.residuals) {
-    if (!IsConstraint(l.kind)) continue;
+    if (!IsConstraintKind(l.kind)) continue;
     for (const std::string& r : l.rows) a.names.push_back(l.Name() + ":" + r);
   }
   if (static_cast<int>(a.names.size()) != a.rows || row != a.rows)

@@ -189,6 +189,10 @@ std::vector<double> LagrangianGradientAt(const Transcription& probe,
                                          const ProblemSpec& spec,
                                          const MultiplierEstimate& estimate);
 
+// Whether a residual block of this kind (ResidualLabel::kind) holds constraint rows: the
+// rows, in the probe's order, that the estimates and ActiveConstraints cover.
+bool IsConstraintKind(const std::string& kind);
+
 // The constraint rows of the probe at the point, linearized in the scaled variables
 // y = x / s_x (the same columns, rows and active set as EstimateMultipliers before any
 // row is dropped for its multiplier's sign): the Jacobian J (CRS), each row's value and

@@ -54,8 +54,8 @@ struct NullSpaceSmoothingSettings {
   double correction_damping = 1e-2;
   // The objective state's final value held by the steps and corrections (the V(T)
   // bound stays where the homotopy left it). Off: it moves with the minimum-norm
-  // correction (the homotopy's working-set Newton finish, which keeps a step only if
-  // V(T) fell).
+  // correction (the homotopy's SQP finish, which keeps a step only if V(T)
+  // fell).
   bool hold_objective = true;
 };
 

@@ -9,10 +9,6 @@
 namespace ttc {
 namespace {
 
-bool IsConstraintRow(const std::string& kind) {
-  return kind == "defect" || kind == "path" || kind == "terminal" || kind == "bound";
-}
-
 // cbrt(eps) in units of each entry's scale, as IPOPT's exact Hessian
 // (src/solve/ipopt_solver.cc).
 constexpr double kHessianStep = 6e-6;
@@ -35,7 +31,7 @@ Eigen::SparseMatrix<double> LagrangianHessian(const Transcription& probe,
   std::vector<double> residuals, plus, minus;
   int first_row = 0;
   for (const ResidualLabel& label : probe.residuals) {
-    if (!IsConstraintRow(label.kind)) continue;
+    if (!IsConstraintKind(label.kind)) continue;
     const ceres::CostFunction* cost = p.GetCostFunctionForResidualBlock(label.id);
     const int num_rows = cost->num_residuals();
     const double* weights = row_lambda.data() + first_row;
@@ -92,8 +88,9 @@ Eigen::SparseMatrix<double> LagrangianHessian(const Transcription& probe,
       for (size_t k = 0; k < column.size(); ++k) {
         const double value =
             (plus[k] - minus[k]) / (2 * h) * scale_a * rows.columns[column[k]].scale;
-        if (value != 0.0) entries.emplace_back(column[k], column[a], 0.5 * value);
-        if (value != 0.0) entries.emplace_back(column[a], column[k], 0.5 * value);
+        if (value == 0.0) continue;
+        entries.emplace_back(column[k], column[a], 0.5 * value);
+        entries.emplace_back(column[a], column[k], 0.5 * value);
       }
     }
   }
