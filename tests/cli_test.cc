@@ -108,12 +108,12 @@ TEST(Cli, BadInputExitsWithTwo) {
   }
 }
 
-// The tangent predictor's options without the tangent predictor: a usage error naming
-// the option, before any solve.
+// The tangent predictor's options without the tangent predictor (--finish-steps: nor
+// sqp): a usage error naming the option, before any solve.
 TEST(Cli, TangentOptionsNeedTheTangentPredictor) {
   const std::string out_dir = testing::TempDir() + "cli_tangent_options";
-  for (const char* option :
-       {"--newton-cg 20", "--quasi-newton 5", "--corrector-iterations 50"}) {
+  for (const char* option : {"--newton-cg 20", "--quasi-newton 5",
+                             "--corrector-iterations 50", "--finish-steps 5"}) {
     const ProcessResult r =
         RunTtc(std::string("solve ") + TTC_SOURCE_DIR +
                    "/problems/hl20/hl20.json --fixed-mesh --segments 2 "

@@ -205,13 +205,13 @@ TEST(Homotopy, NullSpaceSmoothingReachesTheSmoothOptimumWithEveryStepFeasible) {
 // converges to it when given a tight bracket and the iterations.
 class MinimumEnergy {
  public:
-  MinimumEnergy() {
+  explicit MinimumEnergy(double v_max = 1.4) {
     spec_.name = "minimum energy";
     spec_.groups = {
         {"motion",
          {{"x", {-10, 10}, 1.0}, {"v", {-10, 10}, 1.0}, {"E", {0, 100}, 10.0}}}};
     spec_.controls = {{"u", {-20, 20}, 1.0}};
-    spec_.path_constraints = {{"v_max", {-kUnbounded, 1.4}, 1.0}};
+    spec_.path_constraints = {{"v_max", {-kUnbounded, v_max}, 1.0}};
     spec_.terminal_constraints = {{"x_end", {1.0, 1.0}, 1.0}};
     spec_.initial_conditions = {{0, 0.0}, {1, 0.0}, {2, 0.0}};
     spec_.final_conditions = {{1, 0.0}};
@@ -594,6 +594,84 @@ TEST(Homotopy, SqpFinishCertifiesWhereThePredictorStopped) {
   EXPECT_GT(finish_steps, 0);
   EXPECT_LE(finish_steps, 30);
   EXPECT_DOUBLE_EQ(kept, finished.result.objective);  // the lowest feasible one kept
+}
+
+// kSqp: the first stage, then SQP steps alone (no predictor). On the energy problem
+// they reach the reference optimum, certified, and every Levenberg-Marquardt iteration
+// is the first stage's.
+TEST(Homotopy, SqpStepsFromTheFirstFeasiblePointCertifyTheOptimum) {
+  const EnergyRun& reference = ReferenceRun();
+  ASSERT_TRUE(reference.result.converged) << reference.result.message;
+  HomotopySettings settings;
+  settings.objective_step = ObjectiveStepKind::kSqp;
+  settings.tangent.finish_steps = 30;
+  const EnergyRun run = SolveEnergy(settings);
+  PrintSteps(run.result);
+  ASSERT_TRUE(run.feasible_afresh) << run.result.message;
+  EXPECT_TRUE(run.result.converged) << run.result.message;
+  EXPECT_NE(run.result.message.find("stationary to"), std::string::npos)
+      << run.result.message;
+  EXPECT_NEAR(run.result.objective, reference.result.objective,
+              1e-4 * reference.result.objective);
+  ASSERT_FALSE(run.result.steps.empty());
+  EXPECT_EQ(run.result.steps.front().stage, "feasibility");
+  int sqp_steps = 0;
+  for (size_t k = 1; k < run.result.steps.size(); ++k) {
+    EXPECT_EQ(run.result.steps[k].stage, "finish") << k;
+    EXPECT_EQ(run.result.steps[k].iterations, 0) << k;
+    ++sqp_steps;
+  }
+  EXPECT_GT(sqp_steps, 0);
+  EXPECT_EQ(run.result.solver_iterations, run.result.steps.front().iterations);
+
+  // With no steps allowed it is the first feasible point, whose certificate fails.
+  settings.tangent.finish_steps = 0;
+  const EnergyRun none = SolveEnergy(settings);
+  ASSERT_TRUE(none.feasible_afresh) << none.result.message;
+  EXPECT_FALSE(none.result.converged) << none.result.message;
+  EXPECT_EQ(none.result.steps.size(), 1u) << none.result.message;
+  EXPECT_NE(none.result.message.find("not stationary"), std::string::npos)
+      << none.result.message;
+  EXPECT_GT(none.result.objective, run.result.objective + 1e-3);
+}
+
+// A start feasible on a nearby model (HomotopySettings::first_stage_bound finite, as
+// the model continuation sets it) is projected onto the problem's constraints by
+// Gauss-Newton corrections before the SQP steps: here the optimum for v <= 1.41, whose
+// v rows are then up to 0.01 past v <= 1.4. No Levenberg-Marquardt iteration at all.
+TEST(Homotopy, SqpProjectsAStartFromANearbyModelWithoutLevenbergMarquardt) {
+  const MinimumEnergy nearby(1.41);
+  auto layout = MakeLayout(nearby.spec(), StandardScheme(1, 8));
+  auto map = MakeCrossGridMap(*layout);
+  FillEnergyGuess(nearby, layout.get());
+  HomotopySettings settings;
+  settings.objective_step = ObjectiveStepKind::kSqp;
+  settings.tangent.finish_steps = 30;
+  const HomotopyResult there = RunHomotopy(nearby, *map, layout.get(), settings, nullptr);
+  ASSERT_TRUE(there.converged) << there.message;
+  const MinimumEnergy problem;
+  {
+    TranscriptionOptions options;
+    const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
+    ASSERT_GT(CheckFeasibility(t).path.value, 1e-3);  // the start is not feasible here
+  }
+  settings.first_stage_bound = there.objective + settings.violation_tolerance;
+  const HomotopyResult r = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
+  std::cout << r.message << "\n";
+  ASSERT_FALSE(r.steps.empty());
+  EXPECT_EQ(r.steps[0].stage, "projection");
+  EXPECT_TRUE(r.steps[0].feasible);
+  EXPECT_GT(r.steps[0].corrections, 0);
+  EXPECT_EQ(r.solver_iterations, 0);
+  EXPECT_TRUE(r.converged) << r.message;
+  const EnergyRun& reference = ReferenceRun();
+  EXPECT_NEAR(r.objective, reference.result.objective, 1e-4 * reference.result.objective);
+  double bound = r.objective + settings.violation_tolerance;
+  TranscriptionOptions options;
+  options.objective_upper_bound = &bound;
+  const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
+  EXPECT_TRUE(CheckFeasibility(t).feasible_under_bound(settings.defect_tolerance,
+                                                       settings.violation_tolerance));
 }
 
 // A warm start at an interior-point optimum: IPOPT stopped on the barrier problem of mu

@@ -67,6 +67,10 @@ struct SolveOptions {
 // The smoothing stage's weight when --smooth is not given (docs/smoothing.md).
 constexpr double kDefaultSmoothingWeight = 0;
 
+// --objective-step sqp's step limit when --finish-steps is not given: HL-20 smoothed
+// 6/24 from the guess was certified in 91 steps, 12/48 in ... (docs/objective-step.md).
+constexpr int kDefaultSqpSteps = 300;
+
 // The scheme to solve: the problem file's (or the warm start's), with the command
 // line's overrides.
 Scheme ChooseScheme(const SolveOptions& o, const Scheme& from_file) {
@@ -234,19 +238,23 @@ int Run(const SolveOptions& o) {
     settings.objective_step = ObjectiveStepKind::kAugmentedLagrangian;
   if (o.objective_step == "tangent")
     settings.objective_step = ObjectiveStepKind::kTangentPredictor;
+  if (o.objective_step == "sqp") settings.objective_step = ObjectiveStepKind::kSqp;
   const std::pair<const char*, int> tangent_only[] = {
       {"--quasi-newton", o.quasi_newton_memory},
       {"--newton-cg", o.newton_cg},
-      {"--corrector-iterations", o.corrector_iterations},
-      {"--finish-steps", o.finish_steps}};
+      {"--corrector-iterations", o.corrector_iterations}};
   for (const auto& [option, value] : tangent_only)
     if (value > 0 && o.objective_step != "tangent")
       throw std::invalid_argument(std::string(option) +
                                   " needs --objective-step tangent");
+  if (o.finish_steps > 0 && o.objective_step != "tangent" && o.objective_step != "sqp")
+    throw std::invalid_argument("--finish-steps needs --objective-step tangent or sqp");
   settings.tangent.quasi_newton_memory = o.quasi_newton_memory;
   settings.tangent.newton_cg_iterations = o.newton_cg;
   settings.tangent.corrector_iterations = o.corrector_iterations;
   settings.tangent.finish_steps = o.finish_steps;
+  if (o.objective_step == "sqp" && o.finish_steps == 0)
+    settings.tangent.finish_steps = kDefaultSqpSteps;
   const double smoothing_weight =
       o.solver == "ipopt" ? 0 : (o.smooth >= 0 ? o.smooth : kDefaultSmoothingWeight);
   settings.smoothing_weight = smoothing_weight;
@@ -560,9 +568,13 @@ void RegisterSolveCommand(CLI::App& app) {
                   "bisection (of an upper bound, the default), tangent (the same "
                   "bound steps, each from the last feasible point moved along the "
                   "projected objective gradient; stops on the first-order certificate) "
-                  "or al (augmented Lagrangian with V(tf) as the objective, then a "
-                  "polish under the bound reached); docs/objective-step.md")
-      ->check(CLI::IsMember({"bisection", "tangent", "al"}));
+                  "al (augmented Lagrangian with V(tf) as the objective, then a "
+                  "polish under the bound reached) or sqp (from the first feasible "
+                  "point, the SQP steps of --finish-steps alone, default " +
+                      std::to_string(kDefaultSqpSteps) +
+                      "; stops on the first-order certificate); "
+                      "docs/objective-step.md")
+      ->check(CLI::IsMember({"bisection", "tangent", "al", "sqp"}));
   cmd->add_option("--quasi-newton", options->quasi_newton_memory,
                   "with --objective-step tangent: steps of a limited-memory BFGS model "
                   "of the reduced Hessian with this many pairs, each aiming at the "
@@ -576,7 +588,8 @@ void RegisterSolveCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--finish-steps", options->finish_steps,
                   "with --objective-step tangent: after the predictor stops "
-                  "uncertified, up to this many SQP steps (an active-set QP of the "
+                  "uncertified (with sqp: from the first feasible point), up to this "
+                  "many SQP steps (an active-set QP of the "
                   "Lagrangian's Hessian and the linearized rows, then Gauss-Newton "
                   "corrections; no Levenberg-Marquardt corrector), each kept when "
                   "feasible and lower; stops certified when the first-order error is "

@@ -33,6 +33,12 @@ enum class ObjectiveStepKind {
   // The bound step with a predictor along the projected objective gradient
   // (src/solve/tangent_step.h), stopping on the first-order certificate or the bracket.
   kTangentPredictor,
+  // From the first feasible point straight to the SQP steps (src/solve/sqp_step.h; the
+  // tangent predictor's finish, TangentStepSettings::finish_steps of them), stopping on
+  // the certificate. Measured on HL-20 smoothed 6/24 from the guess: certified in 91
+  // steps after 53 Levenberg-Marquardt iterations, where the predictor first spent
+  // 7,000 (docs/objective-step.md).
+  kSqp,
 };
 
 struct HomotopySettings {
@@ -56,7 +62,7 @@ struct HomotopySettings {
   double first_stage_bound = std::numeric_limits<double>::infinity();
   ObjectiveStepKind objective_step = ObjectiveStepKind::kBoundBisection;
   ObjectiveStepSettings augmented_lagrangian;  // for kAugmentedLagrangian
-  TangentStepSettings tangent;                 // for kTangentPredictor
+  TangentStepSettings tangent;                 // for kTangentPredictor and kSqp
   bool ceres_reports = false;  // print Ceres' FullReport of every step to stderr
   // When the first stage does not reach feasibility from the guess: tries another start,
   // says what it was and whether it refilled the layout; if so, the first stage runs
@@ -106,8 +112,10 @@ struct HomotopySettings {
 
 struct HomotopyStep {
   int step = 0;
-  // "feasibility", "seeded", "bound", "polish", "tangent" (a predicted bound step), "al
-  // <weight>" (an augmented-Lagrangian subproblem), "smooth <weight>" or "smooth-polish"
+  // "feasibility", "projection" (a start from a nearby model projected by Gauss-Newton),
+  // "seeded", "bound", "polish", "tangent" (a predicted bound step), "finish" (an SQP
+  // step), "al <weight>" (an augmented-Lagrangian subproblem), "smooth <weight>" or
+  // "smooth-polish"
   std::string stage;
   double target = 0;  // objective upper bound (inf in the first stage)
   double cost = 0, max_scaled_defect = 0, max_path_violation = 0;
@@ -290,9 +298,43 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       s = solve("polish", settings.step_iterations);
     return s;
   };
+  HomotopyStep first;
+  bool projected = false;
+  if (std::isfinite(settings.first_stage_bound) &&
+      (settings.objective_step == ObjectiveStepKind::kTangentPredictor ||
+       settings.objective_step == ObjectiveStepKind::kSqp)) {
+    // A start feasible on a nearby model, for the steps that move along the objective:
+    // first the minimum-norm move onto this model's constraints (Gauss-Newton
+    // corrections with V(T) free); the LM stages below only if that is not feasible.
+    // Measured on HL-20 6/24 with the SQP steps through e = 1, 0.25, 0.0625: the LM
+    // stage under the bound failed in 800 iterations at each model change and the
+    // unbounded one restarted 0.3-0.6 m/s higher (docs/objective-step.md).
+    const auto from = std::chrono::steady_clock::now();
+    TranscriptionOptions probe_options;
+    probe_options.constraint_functions = true;
+    const Transcription probe = BuildTranscription(problem, map, layout, probe_options);
+    NullSpaceSmoothingSettings projection;
+    projection.active_tolerance = settings.tangent.multipliers.active_tolerance;
+    projection.hold_objective = false;
+    CorrectionOutcome c;
+    try {
+      c = CorrectOntoActiveConstraints(probe, spec, layout, projection,
+                                       settings.tangent.projection_corrections,
+                                       settings.tangent.correction_backtracks);
+    } catch (const std::exception&) {
+      c.tried = std::max(c.tried, 1);
+    }
+    target = std::numeric_limits<double>::infinity();
+    first = record(
+        t, "projection", 0,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - from).count(),
+        c.tried);
+    projected = first.feasible;
+    if (!projected) std::copy(best.begin(), best.end(), values);  // the start, as given
+  }
   target = settings.first_stage_bound;
-  HomotopyStep first = first_stage("feasibility");
-  if (!first.feasible && std::isfinite(settings.first_stage_bound) &&
+  if (!projected) first = first_stage("feasibility");
+  if (!projected && !first.feasible && std::isfinite(settings.first_stage_bound) &&
       !result.interrupted) {
     std::copy(best.begin(), best.end(), values);  // the start, as given
     target = std::numeric_limits<double>::infinity();
@@ -387,7 +429,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     }
     std::copy(best.begin(), best.end(), values);
   }
-  const bool tangent = settings.objective_step == ObjectiveStepKind::kTangentPredictor;
+  const bool predictor = settings.objective_step == ObjectiveStepKind::kTangentPredictor;
+  const bool sqp_only = settings.objective_step == ObjectiveStepKind::kSqp;
+  const bool tangent = predictor || sqp_only;  // the SQP steps follow both
   while (!augmented_lagrangian && !tangent && !result.interrupted &&
          static_cast<int>(result.steps.size()) < settings.max_steps) {
     if (std::isfinite(lo) && hi - lo <= settings.bracket) break;
@@ -424,6 +468,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   int certificates = 0;     // certificate estimates (their tolerances tried)
   int finish_accepted = 0;  // the SQP finish's steps kept
   int finish_qp_iterations = 0, finish_tried = 0;
+  bool finish_stalled = false;  // stopped by TangentStepSettings::finish_max_rejections
   double certificate_tolerance = 0;  // > 0: certified by the certificate at this one
   std::string tangent_note;
   if (tangent) {
@@ -458,7 +503,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       step *= 0.5;
       return false;
     };
-    while (!result.interrupted &&
+    while (predictor && !result.interrupted &&
            static_cast<int>(result.steps.size()) < settings.max_steps) {
       std::copy(best.begin(), best.end(), values);
       if (!estimate_current) {
@@ -633,9 +678,12 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         settings.tangent.certificate_max_active_tolerance;
     double delta = settings.tangent.finish_initial_delta;
     std::vector<double> qp_lambda;  // the last kept step's QP multipliers
+    int rejections = 0;             // tries in a row not kept
     // The certificate is taken before each step and once after the last one.
-    for (int k = 0;
-         settings.tangent.finish_steps > 0 && !certified && !result.interrupted; ++k) {
+    // kSqp with no steps allowed still takes the certificate of its first point.
+    for (int k = 0; (settings.tangent.finish_steps > 0 || sqp_only) && !certified &&
+                    !result.interrupted;
+         ++k) {
       std::copy(best.begin(), best.end(), values);
       MultiplierEstimate c;
       ActiveConstraints rows;
@@ -655,7 +703,12 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         break;
       }
       if (k == settings.tangent.finish_steps) break;
+      if (rejections >= settings.tangent.finish_max_rejections) {
+        finish_stalled = true;
+        break;
+      }
       ++finish_tried;
+      ++rejections;
       const auto from = std::chrono::steady_clock::now();
       SqpStep qp;
       CorrectionOutcome corrected;
@@ -714,6 +767,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         best.assign(values, values + n);
         qp_lambda = qp.lambda;
         ++finish_accepted;
+        rejections = 0;
       } else {
         delta *= 10;
       }
@@ -809,12 +863,23 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   const bool bracketed = std::isfinite(lo) && hi - lo <= settings.bracket;
   result.converged = result.feasible && !result.interrupted &&
                      (augmented_lagrangian ? al.converged && al_polished
+                      : sqp_only           ? certified
                       : tangent            ? certified || tangent_bracketed
                                            : bracketed);
   char buffer[300];
   if (tangent) {
     const char* name = spec.state(spec.objective_state).name.c_str();
-    if (certified) {
+    if (sqp_only && certified) {
+      std::snprintf(buffer, sizeof buffer,
+                    "%s(T) stationary to %.2e (SQP from the first feasible point, %d "
+                    "Gauss-Newton corrections): feasible at %.4f",
+                    name, stationarity, result.corrections, hi);
+    } else if (sqp_only) {
+      std::snprintf(buffer, sizeof buffer,
+                    "SQP stopped after %d steps (%d Gauss-Newton corrections), not "
+                    "stationary: feasible at %.4f, first-order error %.2e",
+                    finish_tried, result.corrections, hi, stationarity);
+    } else if (certified) {
       std::snprintf(buffer, sizeof buffer,
                     "%s(T) stationary to %.2e (tangent predictor, %d multiplier "
                     "estimates, %d Gauss-Newton corrections): feasible at %.4f",
@@ -842,21 +907,23 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                     certificates, certificate_tolerance);
       tangent_note += ct;
     }
-    if (settings.tangent.newton_cg_iterations > 0) {
+    if (predictor && settings.tangent.newton_cg_iterations > 0) {
       char nt[100];
       std::snprintf(nt, sizeof nt,
                     "; %d truncated Newton steps of %d (%d Hessian products)",
                     newton_steps, static_cast<int>(result.steps.size()), newton_products);
       tangent_note += nt;
     }
-    if (settings.tangent.finish_steps > 0) {
+    if (settings.tangent.finish_steps > 0 || sqp_only) {
       char fn[160];
       std::snprintf(fn, sizeof fn,
-                    "; SQP finish: %d of %d steps kept (%d active-set QP iterations)",
-                    finish_accepted, finish_tried, finish_qp_iterations);
+                    "; SQP %s: %d of %d steps kept (%d active-set QP iterations)%s",
+                    sqp_only ? "steps" : "finish", finish_accepted, finish_tried,
+                    finish_qp_iterations,
+                    finish_stalled ? ", stopped after tries in a row not kept" : "");
       tangent_note += fn;
     }
-    if (settings.tangent.quasi_newton_memory > 0) {
+    if (predictor && settings.tangent.quasi_newton_memory > 0) {
       char qn[80];
       std::snprintf(qn, sizeof qn, "; %d quasi-Newton steps of %d", quasi_newton_steps,
                     static_cast<int>(result.steps.size()));

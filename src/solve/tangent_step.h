@@ -86,6 +86,14 @@ struct TangentStepSettings {
   int finish_steps = 0;
   double finish_initial_delta = 1;  // scaled units
   double finish_min_delta = 1e-8;
+  // The SQP steps stop (uncertified) after this many tries in a row that were not kept
+  // (a QP that did not converge, a step not feasible or not lower). Why: on HL-20's exact
+  // model the steps stall at the |x| kinks; measured on 6/24, 274 of 300 tries after
+  // the last kept one were not kept (docs/objective-step.md).
+  int finish_max_rejections = 20;
+  // Gauss-Newton corrections (V(T) free) that project a start feasible on a nearby model
+  // onto this one (HomotopySettings::first_stage_bound finite).
+  int projection_corrections = 20;
   MultiplierOptions multipliers;
 };
 
