@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -85,6 +86,66 @@ TEST(SolveQpStep, DegenerateRowsAndEqualitiesKeepTheAnswer) {
   EXPECT_GE(s.lambda[0], -1e-9);
   EXPECT_GE(s.lambda[1], -1e-9);
   EXPECT_GE(s.lambda[2], -1e-9);
+}
+
+// A QP whose active set changes many times (40 random box-and-pair rows over 30
+// columns, a random convex Hessian): carrying the changes by the Schur complement gives
+// the answer of a KKT matrix factorized at every iteration (max_schur_changes 0), with
+// fewer factorizations.
+TEST(SolveQpStep, SchurComplementUpdatesGiveTheRefactorizedAnswer) {
+  constexpr int kColumns = 30;
+  std::vector<double> values(kColumns, 0.0);
+  ActiveConstraints rows;
+  for (double& v : values) rows.columns.push_back({&v, 1.0, -kInf, kInf});
+  rows.row_start = {0};
+  unsigned state = 12345;
+  const auto uniform = [&state] {  // in [-1, 1)
+    state = state * 1664525u + 1013904223u;
+    return static_cast<double>(state >> 8) / (1u << 23) - 1.0;
+  };
+  for (int r = 0; r < 40; ++r) {
+    const int a = r % kColumns, b = (7 * r + 3) % kColumns;
+    rows.column.insert(rows.column.end(), {a, b});
+    rows.value.insert(rows.value.end(), {1.0, 0.5 * uniform()});
+    rows.row_start.push_back(static_cast<int>(rows.column.size()));
+    rows.residual.push_back(0.0);
+    const double width = 0.05 + 0.1 * std::abs(uniform());
+    rows.lower.push_back(r % 3 == 0 ? 0.0 : -width);  // every third active at d = 0
+    rows.upper.push_back(width);
+    rows.active.push_back(r % 3 == 0 ? -1 : 0);
+    rows.names.push_back("row " + std::to_string(rows.rows++));
+  }
+  std::vector<Eigen::Triplet<double>> entries;
+  for (int c = 0; c < kColumns; ++c) {
+    entries.emplace_back(c, c, 1.0 + std::abs(uniform()));
+    if (c + 1 < kColumns) {
+      const double off = 0.2 * uniform();
+      entries.emplace_back(c, c + 1, off);
+      entries.emplace_back(c + 1, c, off);
+    }
+  }
+  Eigen::SparseMatrix<double> hessian(kColumns, kColumns);
+  hessian.setFromTriplets(entries.begin(), entries.end());
+  std::vector<double> gradient(kColumns);
+  for (double& g : gradient) g = 2 * uniform();
+  SqpStepSettings refactorized;
+  refactorized.delta = 0.1;
+  refactorized.max_schur_changes = 0;
+  SqpStepSettings updated = refactorized;
+  updated.max_schur_changes = 100;
+  const SqpStep a = SolveQpStep(rows, hessian, gradient, refactorized);
+  const SqpStep b = SolveQpStep(rows, hessian, gradient, updated);
+  ASSERT_TRUE(a.converged) << a.stopped_by;
+  ASSERT_TRUE(b.converged) << b.stopped_by;
+  EXPECT_GT(a.added + a.dropped, 5);  // the active set did change
+  EXPECT_EQ(a.iterations, b.iterations);
+  for (int c = 0; c < kColumns; ++c) EXPECT_NEAR(a.d[c], b.d[c], 1e-10) << c;
+  for (int r = 0; r < rows.rows; ++r) EXPECT_NEAR(a.lambda[r], b.lambda[r], 1e-9) << r;
+  EXPECT_NEAR(a.model_change, b.model_change, 1e-12);
+  EXPECT_EQ(a.factorizations, a.iterations + 1);  // one per working set
+  EXPECT_LT(b.factorizations, a.factorizations);
+  std::printf("%d iterations (%d added, %d dropped): %d factorizations, %d with updates\n",
+              a.iterations, a.added, a.dropped, a.factorizations, b.factorizations);
 }
 
 // H v against the central difference of the Lagrangian's gradient along v, at a point

@@ -68,7 +68,8 @@ struct SolveOptions {
 constexpr double kDefaultSmoothingWeight = 0;
 
 // --objective-step sqp's step limit when --finish-steps is not given: HL-20 smoothed
-// 6/24 from the guess was certified in 91 steps, 12/48 in ... (docs/objective-step.md).
+// 6/24 from the guess was certified after 118 tries; 12/48 was still falling, not
+// certified, after 300 (docs/objective-step.md).
 constexpr int kDefaultSqpSteps = 300;
 
 // The scheme to solve: the problem file's (or the warm start's), with the command

@@ -35,9 +35,9 @@ enum class ObjectiveStepKind {
   kTangentPredictor,
   // From the first feasible point straight to the SQP steps (src/solve/sqp_step.h; the
   // tangent predictor's finish, TangentStepSettings::finish_steps of them), stopping on
-  // the certificate. Measured on HL-20 smoothed 6/24 from the guess: certified in 91
-  // steps after 53 Levenberg-Marquardt iterations, where the predictor first spent
-  // 7,000 (docs/objective-step.md).
+  // the certificate. Measured on HL-20 smoothed 6/24 from the guess: certified after
+  // 118 SQP tries and 53 Levenberg-Marquardt iterations (the first stage's), where the
+  // predictor before the finish spent 7,375 (docs/objective-step.md).
   kSqp,
 };
 
@@ -322,7 +322,8 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
                                        settings.tangent.projection_corrections,
                                        settings.tangent.correction_backtracks);
     } catch (const std::exception&) {
-      c.tried = std::max(c.tried, 1);
+      // A point the corrections cannot evaluate: the check below fails it, and the LM
+      // stages start from the start as given.
     }
     target = std::numeric_limits<double>::infinity();
     first = record(

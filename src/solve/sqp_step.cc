@@ -1,5 +1,6 @@
 #include "src/solve/sqp_step.h"
 
+#include <Eigen/LU>
 #include <Eigen/SparseLU>
 #include <algorithm>
 #include <cmath>
@@ -12,6 +13,158 @@ namespace {
 // cbrt(eps) in units of each entry's scale, as IPOPT's exact Hessian
 // (src/solve/ipopt_solver.cc).
 constexpr double kHessianStep = 6e-6;
+
+// The working set's KKT system [H + delta I, J_W'; J_W, -eps I] [x; lambda] = [-g; t_W]
+// from one sparse LU per QP, by the Schur-complement method (Gill, Murray, Saunders &
+// Wright, "A Schur-complement method for sparse quadratic programming", 1990): the LU is
+// of K0, the system of a reference working set W0. A row added since is a bordering
+// column (J_a' over the primal rows, -eps on the diagonal); a row of W0 dropped since is
+// a unit column on its multiplier's row, which holds that multiplier at 0 and frees its
+// equation. With Y = K0^-1 U and S = C - U'Y (dense, one row and column per change):
+// w = S^-1 (r1 - U' K0^-1 r0), z = K0^-1 r0 - Y w. K0 is factorized again when the
+// changes exceed `max_changes` or a row of W0 changes side. Why: the QP's iterations
+// each refactorized their working set's KKT matrix, about 45% of an SQP run on HL-20
+// (perf, docs/objective-step.md).
+class SchurKkt {
+ public:
+  SchurKkt(const ActiveConstraints& rows, const std::vector<Eigen::Triplet<double>>& base,
+           const std::vector<double>& gradient, double regularization, int max_changes)
+      : rows_(rows),
+        base_(base),
+        gradient_(gradient),
+        eps_(regularization),
+        max_changes_(max_changes),
+        n_(static_cast<int>(rows.columns.size())) {}
+
+  // x, and the multipliers of the rows of `working` (those with side != 0, ascending).
+  // `target(r)`: row r's right-hand side at its side. False: a singular system.
+  template <typename Target>
+  bool Solve(const std::vector<int>& side, const std::vector<int>& working,
+             const Target& target, Eigen::VectorXd* x, Eigen::VectorXd* lambda) {
+    std::vector<int> changes;
+    bool refactor = !factorized_;
+    if (!refactor) {
+      for (int r = 0; r < rows_.rows && !refactor; ++r) {
+        if ((side[r] != 0) != (reference_side_[r] != 0)) {
+          changes.push_back(r);
+        } else if (side[r] != reference_side_[r]) {
+          refactor = true;  // a row of W0 on its other bound: another right-hand side
+        }
+      }
+      if (static_cast<int>(changes.size()) > max_changes_) refactor = true;
+    }
+    if (refactor) {
+      changes.clear();
+      if (!Factorize(side, working, target)) return false;
+    }
+    const int k = static_cast<int>(changes.size());
+    Eigen::VectorXd w;
+    if (k > 0) {
+      for (int r : changes)
+        if (y_.find(r) == y_.end() && !ColumnSolve(r)) return false;
+      Eigen::MatrixXd schur(k, k);
+      Eigen::VectorXd rhs(k);
+      for (int i = 0; i < k; ++i) {
+        const int r = changes[i];
+        const bool added = position_[r] < 0;
+        for (int j = 0; j < k; ++j)
+          schur(i, j) = (i == j && added ? -eps_ : 0.0) - BorderDot(r, y_[changes[j]]);
+        rhs[i] = (added ? target(r) : 0.0) - BorderDot(r, v0_);
+      }
+      w = schur.fullPivLu().solve(rhs);
+      if (!w.allFinite()) return false;
+    }
+    Eigen::VectorXd z = v0_;
+    for (int i = 0; i < k; ++i) z -= w[i] * y_[changes[i]];
+    if (!z.allFinite()) return false;
+    *x = z.head(n_);
+    lambda->resize(static_cast<int>(working.size()));
+    for (size_t i = 0; i < working.size(); ++i) {
+      const int r = working[i];
+      if (position_[r] >= 0) {
+        (*lambda)[i] = z[n_ + position_[r]];
+      } else {
+        const int at = static_cast<int>(std::find(changes.begin(), changes.end(), r) -
+                                        changes.begin());
+        (*lambda)[i] = w[at];
+      }
+    }
+    ++solves_;
+    return true;
+  }
+  int factorizations() const { return factorizations_; }
+
+ private:
+  template <typename Target>
+  bool Factorize(const std::vector<int>& side, const std::vector<int>& working,
+                 const Target& target) {
+    factorized_ = false;
+    y_.clear();
+    reference_side_ = side;
+    position_.assign(rows_.rows, -1);
+    const int w = static_cast<int>(working.size());
+    std::vector<Eigen::Triplet<double>> entries = base_;
+    Eigen::VectorXd rhs(n_ + w);
+    for (int c = 0; c < n_; ++c) rhs[c] = -gradient_[c];
+    for (int i = 0; i < w; ++i) {
+      const int r = working[i];
+      position_[r] = i;
+      for (int e = rows_.row_start[r]; e < rows_.row_start[r + 1]; ++e) {
+        if (rows_.value[e] == 0.0) continue;
+        entries.emplace_back(n_ + i, rows_.column[e], rows_.value[e]);
+        entries.emplace_back(rows_.column[e], n_ + i, rows_.value[e]);
+      }
+      entries.emplace_back(n_ + i, n_ + i, -eps_);
+      rhs[n_ + i] = target(r);
+    }
+    Eigen::SparseMatrix<double> kkt(n_ + w, n_ + w);
+    kkt.setFromTriplets(entries.begin(), entries.end());
+    kkt.makeCompressed();
+    lu_.compute(kkt);
+    ++factorizations_;
+    if (lu_.info() != Eigen::Success) return false;
+    v0_ = lu_.solve(rhs);
+    if (lu_.info() != Eigen::Success || !v0_.allFinite()) return false;
+    size_ = n_ + w;
+    factorized_ = true;
+    return true;
+  }
+  // K0^-1 u_r for a row changed since the factorization.
+  bool ColumnSolve(int r) {
+    Eigen::VectorXd u = Eigen::VectorXd::Zero(size_);
+    if (position_[r] >= 0) {
+      u[n_ + position_[r]] = 1;
+    } else {
+      for (int e = rows_.row_start[r]; e < rows_.row_start[r + 1]; ++e)
+        u[rows_.column[e]] += rows_.value[e];
+    }
+    Eigen::VectorXd y = lu_.solve(u);
+    if (lu_.info() != Eigen::Success || !y.allFinite()) return false;
+    y_[r] = std::move(y);
+    return true;
+  }
+  // u_r' v.
+  double BorderDot(int r, const Eigen::VectorXd& v) const {
+    if (position_[r] >= 0) return v[n_ + position_[r]];
+    double sum = 0;
+    for (int e = rows_.row_start[r]; e < rows_.row_start[r + 1]; ++e)
+      sum += rows_.value[e] * v[rows_.column[e]];
+    return sum;
+  }
+
+  const ActiveConstraints& rows_;
+  const std::vector<Eigen::Triplet<double>>& base_;
+  const std::vector<double>& gradient_;
+  const double eps_;
+  const int max_changes_;
+  const int n_;
+  bool factorized_ = false;
+  int size_ = 0, factorizations_ = 0, solves_ = 0;
+  std::vector<int> reference_side_, position_;
+  Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
+  Eigen::VectorXd v0_;
+  std::unordered_map<int, Eigen::VectorXd> y_;
+};
 
 }  // namespace
 
@@ -148,40 +301,17 @@ SqpStep SolveQpStep(const ActiveConstraints& rows,
   std::vector<bool> pinned(m, false);
   int last_dropped = -1;
   std::vector<int> drops(m, 0);
+  SchurKkt kkt(rows, base, gradient, settings.regularization, settings.max_schur_changes);
   for (out.iterations = 0; out.iterations < settings.max_iterations; ++out.iterations) {
     working.clear();
     for (int r = 0; r < m; ++r)
       if (side[r] != 0) working.push_back(r);
-    const int w = static_cast<int>(working.size());
-    std::vector<Eigen::Triplet<double>> entries = base;
-    Eigen::VectorXd rhs(n + w);
-    for (int c = 0; c < n; ++c) rhs[c] = -gradient[c];
-    for (int i = 0; i < w; ++i) {
-      const int r = working[i];
-      for (int k = rows.row_start[r]; k < rows.row_start[r + 1]; ++k) {
-        if (rows.value[k] == 0.0) continue;
-        entries.emplace_back(n + i, rows.column[k], rows.value[k]);
-        entries.emplace_back(rows.column[k], n + i, rows.value[k]);
-      }
-      entries.emplace_back(n + i, n + i, -settings.regularization);
-      rhs[n + i] = target(r);
-    }
-    Eigen::SparseMatrix<double> kkt(n + w, n + w);
-    kkt.setFromTriplets(entries.begin(), entries.end());
-    kkt.makeCompressed();
-    Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu;
-    lu.compute(kkt);
-    if (lu.info() != Eigen::Success) {
+    Eigen::VectorXd x;
+    if (!kkt.Solve(side, working, target, &x, &lambda_w)) {
       out.stopped_by = "the KKT matrix could not be factorized";
       break;
     }
-    const Eigen::VectorXd solution = lu.solve(rhs);
-    if (lu.info() != Eigen::Success || !solution.allFinite()) {
-      out.stopped_by = "the KKT solve failed";
-      break;
-    }
-    const Eigen::VectorXd step = solution.head(n) - d;
-    lambda_w = solution.tail(w);
+    const Eigen::VectorXd step = x - d;
     // Along the step from d: the first free inequality it crosses.
     double alpha = 1;
     int blocking = -1, blocking_side = 0;
@@ -219,7 +349,7 @@ SqpStep SolveQpStep(const ActiveConstraints& rows,
         settings.sign_tolerance * std::max(1.0, lambda_w.lpNorm<Eigen::Infinity>());
     double worst = noise;
     int leaving = -1;
-    for (int i = 0; i < w; ++i) {
+    for (int i = 0; i < static_cast<int>(working.size()); ++i) {
       const int r = working[i];
       if (pinned[r]) continue;
       const double wrong = side[r] == 1 ? -lambda_w[i] : side[r] == -1 ? lambda_w[i] : 0;
@@ -238,6 +368,7 @@ SqpStep SolveQpStep(const ActiveConstraints& rows,
     ++out.dropped;
   }
   if (!out.converged && out.stopped_by.empty()) out.stopped_by = "iteration limit";
+  out.factorizations = kkt.factorizations();
   out.d.assign(d.data(), d.data() + n);
   out.lambda.assign(m, 0.0);
   for (size_t i = 0; i < working.size() && static_cast<int>(i) < lambda_w.size(); ++i)

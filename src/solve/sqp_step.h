@@ -7,14 +7,14 @@
 // with H the Hessian of the Lagrangian sum_i lambda_i c_i (the multipliers of an
 // estimate at the point), solved by the primal active-set method (Nocedal & Wright,
 // Algorithm 16.3) from d = 0 with the working set of the rows at their bounds: each
-// iteration solves the equality-constrained QP of the working set by a sparse LU of
-// its KKT matrix, then either moves to the first inequality its step would cross (and
-// adds it) or, at that QP's minimum, drops the inequality of the most wrong-signed
-// multiplier; it stops when none is wrong-signed. delta > 0 makes the model convex
-// (a trust region). Why: the tangent-space Newton step sees only the working set it
-// starts with, and near HL-20's optimum dozens of nearly active rows (gamma_rate, the
-// surfaces' bounds) are crossed by it, so its steps stay short and the working set
-// changes at each one.
+// iteration solves the equality-constrained QP of the working set (a sparse LU of one
+// working set's KKT matrix, the changes since by its Schur complement), then either moves
+// to the first inequality its step would cross (and adds it) or, at that QP's minimum,
+// drops the inequality of the most wrong-signed multiplier; it stops when none is
+// wrong-signed. delta > 0 makes the model convex (a trust region). Why: the tangent-space
+// Newton step sees only the working set it starts with, and near HL-20's optimum dozens
+// of nearly active rows (gamma_rate, the surfaces' bounds) are crossed by it, so its
+// steps stay short and the working set changes at each one.
 #ifndef TTC_SRC_SOLVE_SQP_STEP_H_
 #define TTC_SRC_SOLVE_SQP_STEP_H_
 
@@ -45,6 +45,9 @@ struct SqpStepSettings {
   double regularization = 1e-10;  // -eps I in the KKT matrix's constraint block
   // A multiplier is wrong-signed beyond this times max(1, the largest |lambda|).
   double sign_tolerance = 1e-8;
+  // Working-set changes carried by the Schur complement before the KKT matrix is
+  // factorized again (src/solve/sqp_step.cc, SchurKkt).
+  int max_schur_changes = 100;
 };
 
 struct SqpStep {
@@ -52,7 +55,8 @@ struct SqpStep {
   std::vector<double> lambda;  // per row, at the QP's solution (0 off the working set)
   double model_change = 0;     // g.d + d.(H + delta I) d / 2, scaled objective
   int iterations = 0, added = 0, dropped = 0;
-  int working_rows = 0;  // at the end
+  int working_rows = 0;    // at the end
+  int factorizations = 0;  // sparse LUs of a KKT matrix
   bool converged = false;
   std::string stopped_by;  // why it did not converge ("" when it did)
 };
