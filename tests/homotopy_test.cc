@@ -258,6 +258,19 @@ void FillEnergyGuess(const MinimumEnergy& problem, VariableLayout* layout) {
   ApplyBoundaryConditions(problem.spec(), layout);
 }
 
+// The point the layout holds, feasible by a transcription built afresh under the bound
+// the result reached.
+bool FeasibleAfresh(const MinimumEnergy& problem, const CrossGridMap& map,
+                    VariableLayout* layout, const HomotopyResult& result,
+                    const HomotopySettings& settings) {
+  double bound = result.objective + settings.violation_tolerance;
+  TranscriptionOptions options;
+  options.objective_upper_bound = &bound;
+  const Transcription t = BuildTranscription(problem, map, layout, options);
+  return CheckFeasibility(t).feasible_under_bound(settings.defect_tolerance,
+                                                  settings.violation_tolerance);
+}
+
 EnergyRun SolveEnergy(const HomotopySettings& settings) {
   const MinimumEnergy problem;
   auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
@@ -265,12 +278,7 @@ EnergyRun SolveEnergy(const HomotopySettings& settings) {
   FillEnergyGuess(problem, layout.get());
   EnergyRun run;
   run.result = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
-  double bound = run.result.objective + settings.violation_tolerance;
-  TranscriptionOptions options;
-  options.objective_upper_bound = &bound;
-  const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
-  run.feasible_afresh = CheckFeasibility(t).feasible_under_bound(
-      settings.defect_tolerance, settings.violation_tolerance);
+  run.feasible_afresh = FeasibleAfresh(problem, *map, layout.get(), run.result, settings);
   std::cout << run.result.message << "\n  E(1) " << run.result.objective << " in "
             << run.result.solver_iterations << " iterations\n";
   return run;
@@ -292,6 +300,19 @@ const EnergyRun& ReferenceRun() {
 const EnergyRun& DefaultBisectionRun() {
   static const EnergyRun run = SolveEnergy(HomotopySettings{});
   return run;
+}
+
+// A run feasible afresh, converged on the certificate ("stationary to"), at the
+// reference optimum to 1e-4 relative.
+void ExpectCertifiedAtTheReference(const EnergyRun& run) {
+  const EnergyRun& reference = ReferenceRun();
+  ASSERT_TRUE(reference.result.converged) << reference.result.message;
+  ASSERT_TRUE(run.feasible_afresh) << run.result.message;
+  EXPECT_TRUE(run.result.converged) << run.result.message;
+  EXPECT_NE(run.result.message.find("stationary to"), std::string::npos)
+      << run.result.message;
+  EXPECT_NEAR(run.result.objective, reference.result.objective,
+              1e-4 * reference.result.objective);
 }
 
 // A first stage cut short just before feasibility (cost below
@@ -563,8 +584,6 @@ TEST(Homotopy, SecondOrderTangentStepsReachTheOptimumInFewerSteps) {
 // reference's optimum, feasible, returning the lowest feasible point it reached
 // (measured: 12 steps, the reference's bisection 3,674 LM iterations).
 TEST(Homotopy, SqpFinishCertifiesWhereThePredictorStopped) {
-  const EnergyRun& reference = ReferenceRun();
-  ASSERT_TRUE(reference.result.converged) << reference.result.message;
   HomotopySettings settings;
   settings.objective_step = ObjectiveStepKind::kTangentPredictor;
   settings.tangent.newton_cg_iterations = 20;
@@ -576,13 +595,8 @@ TEST(Homotopy, SqpFinishCertifiesWhereThePredictorStopped) {
   settings.tangent.finish_steps = 30;
   const EnergyRun finished = SolveEnergy(settings);
   PrintSteps(finished.result);
-  ASSERT_TRUE(finished.feasible_afresh) << finished.result.message;
-  EXPECT_TRUE(finished.result.converged) << finished.result.message;
-  EXPECT_NE(finished.result.message.find("stationary to"), std::string::npos)
-      << finished.result.message;
+  ExpectCertifiedAtTheReference(finished);
   EXPECT_LT(finished.result.objective, cut.result.objective);
-  EXPECT_NEAR(finished.result.objective, reference.result.objective,
-              1e-4 * reference.result.objective);
   int finish_steps = 0;
   double kept = cut.result.objective;
   for (const HomotopyStep& s : finished.result.steps) {
@@ -600,19 +614,12 @@ TEST(Homotopy, SqpFinishCertifiesWhereThePredictorStopped) {
 // they reach the reference optimum, certified, and every Levenberg-Marquardt iteration
 // is the first stage's.
 TEST(Homotopy, SqpStepsFromTheFirstFeasiblePointCertifyTheOptimum) {
-  const EnergyRun& reference = ReferenceRun();
-  ASSERT_TRUE(reference.result.converged) << reference.result.message;
   HomotopySettings settings;
   settings.objective_step = ObjectiveStepKind::kSqp;
   settings.tangent.finish_steps = 30;
   const EnergyRun run = SolveEnergy(settings);
   PrintSteps(run.result);
-  ASSERT_TRUE(run.feasible_afresh) << run.result.message;
-  EXPECT_TRUE(run.result.converged) << run.result.message;
-  EXPECT_NE(run.result.message.find("stationary to"), std::string::npos)
-      << run.result.message;
-  EXPECT_NEAR(run.result.objective, reference.result.objective,
-              1e-4 * reference.result.objective);
+  ExpectCertifiedAtTheReference(run);
   ASSERT_FALSE(run.result.steps.empty());
   EXPECT_EQ(run.result.steps.front().stage, "feasibility");
   int sqp_steps = 0;
@@ -666,12 +673,7 @@ TEST(Homotopy, SqpProjectsAStartFromANearbyModelWithoutLevenbergMarquardt) {
   EXPECT_TRUE(r.converged) << r.message;
   const EnergyRun& reference = ReferenceRun();
   EXPECT_NEAR(r.objective, reference.result.objective, 1e-4 * reference.result.objective);
-  double bound = r.objective + settings.violation_tolerance;
-  TranscriptionOptions options;
-  options.objective_upper_bound = &bound;
-  const Transcription t = BuildTranscription(problem, *map, layout.get(), options);
-  EXPECT_TRUE(CheckFeasibility(t).feasible_under_bound(settings.defect_tolerance,
-                                                       settings.violation_tolerance));
+  EXPECT_TRUE(FeasibleAfresh(problem, *map, layout.get(), r, settings));
 }
 
 // A warm start at an interior-point optimum: IPOPT stopped on the barrier problem of mu

@@ -89,7 +89,6 @@ class SchurKkt {
         (*lambda)[i] = w[at];
       }
     }
-    ++solves_;
     return true;
   }
   int factorizations() const { return factorizations_; }
@@ -159,7 +158,7 @@ class SchurKkt {
   const int max_changes_;
   const int n_;
   bool factorized_ = false;
-  int size_ = 0, factorizations_ = 0, solves_ = 0;
+  int size_ = 0, factorizations_ = 0;
   std::vector<int> reference_side_, position_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>, Eigen::COLAMDOrdering<int>> lu_;
   Eigen::VectorXd v0_;
