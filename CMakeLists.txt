@@ -80,6 +80,7 @@ add_library(ttc_core STATIC
   src/check/jacobian_structure.cc
   src/check/normal_equations.cc
   src/check/multipliers.cc
+  src/check/second_order.cc
   src/check/smoothness.cc
   src/check/stiffness.cc
   src/check/verify.cc

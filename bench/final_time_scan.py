@@ -1,21 +1,28 @@
 #!/usr/bin/env python3
-"""A scan in the free final time: which basin our homotopy ends in depends on its start
-(docs/optimality-chain.md), and on the smoothed HL-20 6/24 the final time tells the
-basins apart (KKT points at T = 107.5, 119.6 and 97.9 s). For each T in --times the
-homotopy is solved from the guess with the final time held in [T, T + --width] (the
+"""A scan in the free final time: which KKT point our homotopy ends at depends on its
+start (docs/optimality-chain.md), and on the smoothed HL-20 6/24 the final time tells
+them apart (KKT points at T = 105.4, 109.2, 118.8 and 119.6 s). For each T in --times the
+problem is solved from the guess with the final time held in [T, T + --width] (the
 guess's final time at the window's centre), then released: warm-started from that file
 on the problem as given. One Markdown row per T; the lowest released V(tf) is the scan's
-answer.
+answer. Then, from that file, unless switched off:
+  exact   the exact model (abs_smoothing_deg 0) through --abs-continuation
+          0.25,0.0625, the same objective step (--no-exact: skip)
+  ipopt   IPOPT, exact Hessian, warm-started with the certificate's duals
+          (--no-ipopt: skip)
 
   bench/final_time_scan.py --ttc build/ttc [--problem P] [--smoothing 1]
                            [--times 95,100,105,110,115,120] [--segments 6 --ratio 4]
+                           [--step sqp] [--jobs 2]
 
-Every solve is `ttc solve ... --fixed-mesh --objective-step tangent --newton-cg 50`
-(plus --extra). CPU s is each solve's user + system time. A fixed 6/24 mesh fails
-verify's local-error and dense-path checks (docs/mesh-refinement.md), so the files are
-not run through `ttc verify` here.
+Every solve is `ttc solve ... --fixed-mesh --objective-step STEP` (sqp by default;
+tangent adds --newton-cg 50), plus --extra. --jobs windows run at once (CPU s is each
+solve's own user + system time, which sharing the machine changes far less than the
+wall time). A fixed 6/24 mesh fails verify's local-error and dense-path checks
+(docs/mesh-refinement.md), so the files are not run through `ttc verify` here.
 """
 import argparse
+import concurrent.futures
 import copy
 import json
 import os
@@ -26,9 +33,12 @@ from ttc_run import run_logged, solution_summary
 
 def solve(args, problem, out, extra):
     os.makedirs(out, exist_ok=True)
+    step = ["--objective-step", args.step]
+    if args.step == "tangent":
+        step += ["--newton-cg", "50"]
     cmd = [args.ttc, "solve", problem, "--segments", str(args.segments), "--ratio",
-           str(args.ratio), "--fixed-mesh", "--objective-step", "tangent", "--newton-cg",
-           "50", *args.extra.split(), "--out", out, *extra]
+           str(args.ratio), "--fixed-mesh", *step, *args.extra.split(), "--out", out,
+           *extra]
     code, cpu = run_logged(cmd, os.path.join(out, "solve.log"))
     r = {"exit": code, "cpu": cpu, "file": os.path.join(out, "solution.json")}
     r.update(solution_summary(r["file"]) or {"feasible": False})
@@ -54,6 +64,11 @@ def main():
     a.add_argument("--width", type=float, default=1.0)
     a.add_argument("--segments", type=int, default=6)
     a.add_argument("--ratio", type=int, default=4)
+    a.add_argument("--step", default="sqp", choices=["sqp", "tangent"],
+                   help="--objective-step of every solve")
+    a.add_argument("--jobs", type=int, default=1, help="windows solved at once")
+    a.add_argument("--no-exact", action="store_true")
+    a.add_argument("--no-ipopt", action="store_true")
     a.add_argument("--extra", default="", help="more ttc solve options, space-separated")
     a.add_argument("--out", default="final_time_scan_out")
     args = a.parse_args()
@@ -76,8 +91,8 @@ def main():
     print("| T window s | held: V(tf) m/s | T s | iterations | CPU s | released: V(tf) "
           "m/s | T s | iterations | CPU s | released first-order error |")
     print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
-    best = None
-    for t in times:
+
+    def window(t):
         held = copy.deepcopy(base)
         held["final_time"]["lower"] = t
         held["final_time"]["upper"] = t + args.width
@@ -86,21 +101,65 @@ def main():
         with open(held_path, "w") as f:
             json.dump(held, f, indent=1)
         h = solve(args, held_path, os.path.join(args.out, f"T{t:g}_held"), [])
-        row = f"| [{t:g}, {t + args.width:g}] | {cell(h)} "
+        r = None
         if h.get("feasible"):
             r = solve(args, released_path, os.path.join(args.out, f"T{t:g}_released"),
                       ["--warm-start", h["file"]])
-            row += f"{cell(r)} {r.get('first_order', float('nan')):.1e} |"
-            if r.get("feasible") and (best is None or r["v_tf"] < best[1]["v_tf"]):
-                best = (t, r)
-        else:
-            row += "not run | | | | |"
-        print(row, flush=True)
+        return t, h, r
+
+    best = None
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        for t, h, r in pool.map(window, times):
+            row = f"| [{t:g}, {t + args.width:g}] | {cell(h)} "
+            if r is None:
+                row += "not run | | | | |"
+            else:
+                row += f"{cell(r)} {r.get('first_order', float('nan')):.1e} |"
+                if r.get("feasible") and (best is None or r["v_tf"] < best[1]["v_tf"]):
+                    best = (t, r)
+            print(row, flush=True)
     if best is None:
         print("no window gave a feasible released point")
         return 1
     print(f"lowest released: {best[1]['v_tf']:.4f} m/s from the window at {best[0]:g} s "
-          f"({best[1]['file']})")
+          f"({best[1]['file']}), first-order error {best[1]['first_order']:.1e}")
+    follow = []
+    if not args.no_exact:
+        exact = copy.deepcopy(base)
+        exact["vehicle"]["abs_smoothing_deg"] = 0
+        exact_path = os.path.join(args.out, "exact.json")
+        with open(exact_path, "w") as f:
+            json.dump(exact, f, indent=1)
+        follow.append(("exact, --abs-continuation 0.25,0.0625", exact_path,
+                       ["--warm-start", best[1]["file"], "--abs-continuation",
+                        "0.25,0.0625"], "exact"))
+    if not args.no_ipopt:
+        follow.append(("IPOPT warm, exact Hessian", released_path,
+                       ["--warm-start", best[1]["file"], "--solver", "ipopt",
+                        "--ipopt-hessian", "exact"], "ipopt"))
+    if follow:
+        print("| from the lowest | V(tf) m/s | T s | iterations | CPU s | converged | "
+              "first-order error |")
+        print("|---|---:|---:|---:|---:|---|---:|")
+
+    def follow_on(item):
+        name, problem, extra, folder = item
+        out = os.path.join(args.out, folder)
+        if folder == "ipopt":  # IPOPT solves the start's mesh; no homotopy options
+            os.makedirs(out, exist_ok=True)
+            cmd = [args.ttc, "solve", problem, "--fixed-mesh", *extra, "--out", out]
+            code, cpu = run_logged(cmd, os.path.join(out, "solve.log"))
+            r = {"exit": code, "cpu": cpu, "file": os.path.join(out, "solution.json")}
+            r.update(solution_summary(r["file"]) or {"feasible": False})
+        else:
+            r = solve(args, problem, out, extra)
+        return name, r
+
+    with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
+        for name, r in pool.map(follow_on, follow):
+            converged = r.get("converged")
+            print(f"| {name} | {cell(r)} {converged} | "
+                  f"{r.get('first_order', float('nan')):.1e} |", flush=True)
     return 0
 
 

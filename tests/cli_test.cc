@@ -131,4 +131,26 @@ TEST(Cli, TangentOptionsNeedTheTangentPredictor) {
   }
 }
 
+// IPOPT's warm-start barrier without an IPOPT warm start: a usage error naming the
+// option, before any solve.
+TEST(Cli, IpoptWarmMuNeedsAnIpoptWarmStart) {
+  const std::string out_dir = testing::TempDir() + "cli_ipopt_warm_mu";
+  for (const char* options :
+       {"--ipopt-warm-mu 1e-7", "--solver ipopt --ipopt-warm-mu 1e-7"}) {
+    const ProcessResult r =
+        RunTtc(std::string("solve ") + TTC_SOURCE_DIR +
+                   "/problems/hl20/hl20.json --fixed-mesh --segments 2 "
+                   "--ratio 2 --out " +
+                   out_dir + " " + options,
+               true);
+    EXPECT_EQ(r.exit_code, 2) << options << ": " << r.out;
+    EXPECT_NE(r.out.find("--ipopt-warm-mu needs --solver ipopt and --warm-start"),
+              std::string::npos)
+        << r.out;
+    FILE* written = std::fopen((out_dir + "/solution.json").c_str(), "r");
+    EXPECT_EQ(written, nullptr) << options;
+    if (written) std::fclose(written);
+  }
+}
+
 }  // namespace

@@ -12,9 +12,13 @@
 #include <vector>
 
 #include "problems/hl20/hl20_problem_file.h"
+#include "src/io/solution_file.h"
+#include "src/io/solution_reader.h"
 #include "src/solve/feasibility.h"
 #include "src/transcription/cross_grid_map.h"
+#include "src/transcription/scheme.h"
 #include "src/transcription/transcription.h"
+#include "src/transcription/variable_layout.h"
 
 namespace ttc::hl20 {
 namespace {
@@ -135,6 +139,37 @@ void ExpectConvergedAndFeasibleAfresh(const FamilyRun& run) {
 // smoothed model's, is feasible for the exact model (afresh), and is well below the
 // exact model's own homotopy from the guess (measured 97.87 against 98.95 m/s, f316600;
 // the margin asserted is half that gap).
+// A warm start of another mesh is carried onto the mesh to solve by the file's own
+// interpolants: at the nodes the two meshes share the values are the file's (the
+// quintic Hermite weights are 1 and 0 there), and so is T.
+TEST(MakeStartLayout, CarriesAFileOfAnotherMeshOntoTheMeshToSolve) {
+  Hl20Setup setup = PaperSetup();
+  setup.scheme = TwoTimescaleScheme(2, 3, 2);
+  const std::unique_ptr<VariableLayout> coarse = MakeStartLayout(setup, {});  // the guess
+  const SolutionData file = ParseSolution(SolutionJson(
+      setup.problem.spec(), setup.scheme, *coarse, false, "touchdown_velocity", {}, {}));
+  setup.scheme = TwoTimescaleScheme(2, 6, 2);
+  const std::unique_ptr<VariableLayout> fine =
+      MakeStartLayout(setup, Hl20Start{&file, "coarse"}, true);
+  EXPECT_EQ(fine->grid(1).num_nodes(), 2 * 12 + 1);
+  EXPECT_DOUBLE_EQ(*fine->final_time(), *coarse->final_time());
+  int shared = 0;
+  for (int g = 0; g < coarse->num_groups(); ++g) {
+    for (int n = 0; n < coarse->grid(g).num_nodes(); ++n) {
+      const double tau = coarse->grid(g).node_tau[n];
+      for (int m = 0; m < fine->grid(g).num_nodes(); ++m) {
+        if (std::abs(fine->grid(g).node_tau[m] - tau) > 1e-12) continue;
+        ++shared;
+        for (int i = 0; i < coarse->num_states(g); ++i)
+          EXPECT_NEAR(fine->state(g, m)[i], coarse->state(g, n)[i],
+                      1e-12 * std::max(1.0, std::abs(coarse->state(g, n)[i])))
+              << "group " << g << " node " << n << " state " << i;
+      }
+    }
+  }
+  EXPECT_EQ(shared, 7 + 13);  // every node of 3/6
+}
+
 TEST(Hl20ModelContinuation, ThroughE1LowersVtfOfThePapersCaseOn6x24) {
   const FamilyRun alone = SolveFamilyVariant(PaperSetup(), 6, 4);
   ExpectConvergedAndFeasibleAfresh(alone);

@@ -258,6 +258,18 @@ void FillEnergyGuess(const MinimumEnergy& problem, VariableLayout* layout) {
   ApplyBoundaryConditions(problem.spec(), layout);
 }
 
+// The energy problem's guess on the 8-segment standard mesh, with its map.
+struct EnergyStart {
+  std::unique_ptr<VariableLayout> layout;
+  std::unique_ptr<CrossGridMap> map;
+};
+EnergyStart EnergyGuess(const MinimumEnergy& problem) {
+  EnergyStart s{MakeLayout(problem.spec(), StandardScheme(1, 8)), nullptr};
+  s.map = MakeCrossGridMap(*s.layout);
+  FillEnergyGuess(problem, s.layout.get());
+  return s;
+}
+
 // The point the layout holds, feasible by a transcription built afresh under the bound
 // the result reached.
 bool FeasibleAfresh(const MinimumEnergy& problem, const CrossGridMap& map,
@@ -273,12 +285,11 @@ bool FeasibleAfresh(const MinimumEnergy& problem, const CrossGridMap& map,
 
 EnergyRun SolveEnergy(const HomotopySettings& settings) {
   const MinimumEnergy problem;
-  auto layout = MakeLayout(problem.spec(), StandardScheme(1, 8));
-  auto map = MakeCrossGridMap(*layout);
-  FillEnergyGuess(problem, layout.get());
+  EnergyStart start = EnergyGuess(problem);
   EnergyRun run;
-  run.result = RunHomotopy(problem, *map, layout.get(), settings, nullptr);
-  run.feasible_afresh = FeasibleAfresh(problem, *map, layout.get(), run.result, settings);
+  run.result = RunHomotopy(problem, *start.map, start.layout.get(), settings, nullptr);
+  run.feasible_afresh =
+      FeasibleAfresh(problem, *start.map, start.layout.get(), run.result, settings);
   std::cout << run.result.message << "\n  E(1) " << run.result.objective << " in "
             << run.result.solver_iterations << " iterations\n";
   return run;
@@ -640,6 +651,28 @@ TEST(Homotopy, SqpStepsFromTheFirstFeasiblePointCertifyTheOptimum) {
   EXPECT_NE(none.result.message.find("not stationary"), std::string::npos)
       << none.result.message;
   EXPECT_GT(none.result.objective, run.result.objective + 1e-3);
+}
+
+// A stop request during the SQP steps (no LM solve, so no Ceres callback polls it)
+// ends them at the next recorded step, interrupted and with the last kept point.
+TEST(Homotopy, SqpStepsStopAtTheNextStepWhenAStopIsRequested) {
+  const MinimumEnergy problem;
+  EnergyStart start = EnergyGuess(problem);
+  HomotopySettings settings;
+  settings.objective_step = ObjectiveStepKind::kSqp;
+  settings.tangent.finish_steps = 30;
+  bool stop = false;
+  settings.stop_requested = [&stop] { return stop; };
+  const auto progress = [&stop](const HomotopyStep& s) {
+    if (s.stage == "finish") stop = true;
+  };
+  const HomotopyResult r =
+      RunHomotopy(problem, *start.map, start.layout.get(), settings, progress);
+  EXPECT_TRUE(r.interrupted) << r.message;
+  EXPECT_FALSE(r.converged) << r.message;
+  int finish_steps = 0;
+  for (const HomotopyStep& s : r.steps) finish_steps += s.stage == "finish";
+  EXPECT_EQ(finish_steps, 1) << r.message;
 }
 
 // A start feasible on a nearby model (HomotopySettings::first_stage_bound finite, as

@@ -611,6 +611,30 @@ TEST(Solve, WarmStartFromAHandWrittenSolutionFileForEitherSolver) {
   EXPECT_EQ(ipopt["scheme"], cold["scheme"]);
 }
 
+// A file of another mesh is carried onto the mesh asked for by its own interpolants
+// (mesh continuation; the values in tests/hl20_solve_test.cc): the 3/6 point starts a
+// 6/12 solve, for either solver.
+TEST(Solve, WarmStartFromAnotherMeshIsCarriedOntoIt) {
+  const std::string dir = FreshDir("warm_start_other_mesh");
+  const std::string solve = "solve " + DefaultProblem() + " --fixed-mesh --quiet ";
+  const int coarse =
+      RunTtc(solve + "--max-steps 1 --segments 3 --ratio 2 --out " + dir + "/coarse");
+  ASSERT_TRUE(coarse == 0 || coarse == 3) << coarse;
+  const std::string from = " --warm-start " + dir + "/coarse/solution.json";
+  const int carried = RunTtc(solve + "--max-steps 1 --segments 6 --ratio 2" + from +
+                             " --out " + dir + "/carried");
+  ASSERT_TRUE(carried == 0 || carried == 3) << carried;
+  const nlohmann::json c = ReadJson(dir + "/carried/solution.json");
+  EXPECT_EQ(c["scheme"]["groups"][0]["segments"].get<int>(), 6);
+  EXPECT_EQ(c["scheme"]["groups"][1]["segments"].get<int>(), 12);
+  EXPECT_TRUE(c["status"]["feasible"].get<bool>());
+  const int ipopt =
+      RunTtc(solve + "--solver ipopt --ipopt-max-iterations 5 --segments 6 --ratio 2" +
+             from + " --out " + dir + "/ipopt");
+  EXPECT_TRUE(ipopt == 0 || ipopt == 3) << ipopt;
+  EXPECT_EQ(ReadJson(dir + "/ipopt/solution.json")["scheme"], c["scheme"]);
+}
+
 TEST(Solve, BadWarmStartFilesExitWithTwoNameTheFieldAndWriteNothing) {
   const std::string dir = FreshDir("bad_warm_start");
   RunTtc("solve " + DefaultProblem() +
@@ -627,12 +651,6 @@ TEST(Solve, BadWarmStartFilesExitWithTwoNameTheFieldAndWriteNothing) {
       {"missing", "--warm-start " + dir + "/none.json", "none.json"},
       {"bad_field", "--warm-start " + dir + "/bad_field.json",
        "nodes.rotational.x[0][2]"},
-      {"other_scheme",
-       "--warm-start " + dir + "/start/solution.json --segments 6 --ratio 2", "scheme"},
-      {"other_scheme_ipopt",
-       "--solver ipopt --fixed-mesh --warm-start " + dir +
-           "/start/solution.json --scheme standard",
-       "scheme"},
   };
   for (const Case& c : cases) {
     const std::string out = dir + "/out_" + c.name, err = dir + "/" + c.name + ".err";

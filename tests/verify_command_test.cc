@@ -64,6 +64,24 @@ TEST(VerifyCommand, ReportsEveryCheckOfTheSolvedFile) {
   }
 }
 
+// --second-order: the reduced Hessian's eigenvalues beside the first-order figures.
+TEST(VerifyCommand, SecondOrderReportsTheReducedHessiansEigenvalues) {
+  const std::string report = Scratch("second_order.json");
+  const int code = RunTtc("verify " + kSolution + " --json --second-order > " + report);
+  ASSERT_TRUE(code == 0 || code == 3) << code;
+  const json r = ReadJson(report);
+  ASSERT_TRUE(r["optimality"].contains("second_order")) << r["optimality"].dump();
+  const json& s = r["optimality"]["second_order"];
+  EXPECT_GT(s["dimension"].get<int>(), 0);
+  EXPECT_LE(s["smallest_eigenvalue"].get<double>(),
+            s["largest_eigenvalue"].get<double>());
+  EXPECT_GE(s["negative_eigenvalues"].get<int>(), 0);
+  EXPECT_LE(s["negative_eigenvalues"].get<int>(), s["dimension"].get<int>());
+  const std::string plain = Scratch("first_order_only.json");
+  ASSERT_EQ(RunTtc("verify " + kSolution + " --json > " + plain), code);
+  EXPECT_FALSE(ReadJson(plain)["optimality"].contains("second_order"));
+}
+
 // The stiffness report (docs/stiffness.md) beside the local error: every segment of
 // each group, |lambda| h the largest |lambda| at its nodes times its length.
 TEST(VerifyCommand, StiffnessPerSegmentOfEachGroup) {

@@ -9,6 +9,8 @@
 #include <string>
 #include <utility>
 
+#include "src/transcription/mesh_resample.h"
+
 namespace ttc::hl20 {
 
 namespace {
@@ -122,15 +124,25 @@ std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
   if (start.warm_start == nullptr)
     return GuessLayout(MakeStagedProblem(setup), setup.scheme);
   const Scheme file_scheme = start.warm_start->scheme();
-  if (file_scheme.segments != setup.scheme.segments ||
-      file_scheme.edges != setup.scheme.edges) {
-    throw std::invalid_argument("--warm-start " + start.warm_start_name +
-                                ": its scheme (" + file_scheme.Describe() +
-                                ") is not the one to solve (" + setup.scheme.Describe() +
-                                ")");
-  }
   std::unique_ptr<VariableLayout> layout = MakeLayout(setup.problem.spec(), setup.scheme);
-  LoadIntoLayout(*start.warm_start, setup.problem.spec(), layout.get());
+  if (file_scheme.segments == setup.scheme.segments &&
+      file_scheme.edges == setup.scheme.edges) {
+    LoadIntoLayout(*start.warm_start, setup.problem.spec(), layout.get());
+  } else {
+    // Another mesh: the file's point carried onto this one by its own interpolants
+    // (mesh continuation, src/transcription/mesh_resample.h).
+    std::unique_ptr<VariableLayout> file_layout =
+        MakeLayout(setup.problem.spec(), file_scheme);
+    LoadIntoLayout(*start.warm_start, setup.problem.spec(), file_layout.get());
+    const std::unique_ptr<CrossGridMap> file_map = MakeCrossGridMap(*file_layout);
+    try {
+      ResampleLayout(setup.problem, *file_layout, *file_map, layout.get());
+    } catch (const std::invalid_argument& e) {
+      throw std::invalid_argument("--warm-start " + start.warm_start_name + " (" +
+                                  file_scheme.Describe() + ") cannot be carried onto " +
+                                  setup.scheme.Describe() + ": " + e.what());
+    }
+  }
   // The problem file's boundary values are what is solved, whatever the file held.
   if (!keep_file_boundary_values)
     ApplyBoundaryConditions(setup.problem.spec(), layout.get());

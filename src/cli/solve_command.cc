@@ -44,6 +44,7 @@ struct SolveOptions {
   int ipopt_max_iterations = 3000;               // IPOPT's own default
   std::string ipopt_hessian = "limited-memory";  // or exact
   bool ipopt_primal_only = false;  // a warm start without the multiplier estimate
+  double ipopt_warm_mu = 0;        // 0: WarmStartBarrier's rule
   double time_limit = 0;           // s, 0: none
   double mesh_tolerance = 0;       // > 0: refine to it (overrides the file)
   double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
@@ -213,6 +214,8 @@ int Run(const SolveOptions& o) {
   if (o.ipopt_primal_only && (o.solver != "ipopt" || o.warm_start.empty()))
     throw std::invalid_argument(
         "--ipopt-primal-only needs --solver ipopt and --warm-start");
+  if (o.ipopt_warm_mu > 0 && (o.solver != "ipopt" || o.warm_start.empty()))
+    throw std::invalid_argument("--ipopt-warm-mu needs --solver ipopt and --warm-start");
   if (setup.refine_mesh && o.solver == "ipopt")
     throw std::invalid_argument("--solver ipopt solves one mesh: add --fixed-mesh");
   if (!setup.abs_continuation_deg.empty() && o.solver == "ipopt")
@@ -306,6 +309,7 @@ int Run(const SolveOptions& o) {
     ipopt.print_level = o.ipopt_print_level;
     ipopt.stop_requested = settings.stop_requested;
     ipopt.max_iterations = o.ipopt_max_iterations;
+    ipopt.warm_mu_fixed = o.ipopt_warm_mu;
     ipopt.hessian =
         o.ipopt_hessian == "exact" ? IpoptHessian::kExact : IpoptHessian::kLimitedMemory;
     solved = hl20::SolveHl20WithIpopt(setup, ipopt, from);
@@ -502,8 +506,9 @@ void RegisterSolveCommand(CLI::App& app) {
       ->check(CLI::IsMember({"ceres", "ipopt"}));
   cmd->add_option("--warm-start", options->warm_start,
                   "start from this solution file instead of the guess; its scheme is "
-                  "solved unless --scheme/--segments/--ratio say otherwise (they must "
-                  "then agree with it)");
+                  "solved unless --scheme/--segments/--ratio say otherwise, and then "
+                  "its point is carried onto that mesh by its own interpolants (mesh "
+                  "continuation)");
   cmd->add_option("--ipopt-print-level", options->ipopt_print_level,
                   "IPOPT's own log on stdout (0-12, 5 = a line per iteration)")
       ->check(CLI::Range(0, 12));
@@ -519,6 +524,10 @@ void RegisterSolveCommand(CLI::App& app) {
                 "with --warm-start: start IPOPT from the file's point only; by default "
                 "its multipliers start from the least-squares estimate at that point "
                 "(docs/optimality.md)");
+  cmd->add_option("--ipopt-warm-mu", options->ipopt_warm_mu,
+                  "with --warm-start: IPOPT's mu_init (default: 1e-9 from a certified "
+                  "start, 1e-6 otherwise)")
+      ->check(CLI::Range(1e-14, 1.0));
   cmd->add_option("--time-limit", options->time_limit,
                   "stop either solver after this many seconds of wall time, saving the "
                   "point reached (exit 3, not converged)")

@@ -10,9 +10,11 @@
 
 #include "problems/hl20/hl20_problem_file.h"
 #include "src/check/multipliers.h"
+#include "src/check/second_order.h"
 #include "src/check/verify.h"
 #include "src/cli/commands.h"
 #include "src/cli/hl20_solution.h"
+#include "src/solve/sqp_step.h"
 
 namespace ttc::cli {
 namespace {
@@ -26,6 +28,7 @@ struct VerifyOptions {
   // section), else VerifyTolerances' default.
   double local_error_tolerance = 0;
   PropagationOptions propagation;
+  bool second_order = false;  // the reduced Hessian's eigenvalues (dense)
 };
 
 int Run(const VerifyOptions& o) {
@@ -54,10 +57,28 @@ int Run(const VerifyOptions& o) {
   std::string optimality_line;
   try {
     const MultiplierOptions multiplier_options = CertificateMultiplierOptions();
+    TranscriptionOptions probe_options;
+    probe_options.constraint_functions = true;
+    Transcription probe =
+        BuildTranscription(s.problem, *s.map, s.layout.get(), probe_options);
     const MultiplierEstimate m =
-        EstimateMultipliersAt(s.problem, *s.map, s.layout.get(), multiplier_options);
+        EstimateMultipliers(probe, s.problem.spec(), *s.layout, multiplier_options);
     optimality = OptimalitySectionJson(m, multiplier_options);
     optimality_line = DescribeOptimality(m);
+    if (o.second_order) {
+      const ActiveConstraints rows =
+          ActiveConstraintsAt(probe, s.problem.spec(), *s.layout, m.active_tolerance);
+      std::vector<int> active;
+      for (const BlockMultipliers& b : m.blocks)
+        active.insert(active.end(), b.active.begin(), b.active.end());
+      const ReducedCurvature c = ReducedHessianCurvature(
+          rows, active, LagrangianHessian(probe, rows, m.row_lambda));
+      optimality["second_order"] = {{"dimension", c.dimension},
+                                    {"smallest_eigenvalue", c.smallest},
+                                    {"largest_eigenvalue", c.largest},
+                                    {"negative_eigenvalues", c.negative}};
+      optimality_line += "\n" + DescribeCurvature(c);
+    }
     if (s.data.has_optimality) {
       char b[160];
       std::snprintf(b, sizeof b,
@@ -99,6 +120,9 @@ void RegisterVerifyCommand(CLI::App& app) {
                   "problem file the solution was solved with (default: "
                   "problems/hl20/hl20.json)");
   cmd->add_flag("--json", o->json, "print the report as JSON");
+  cmd->add_flag("--second-order", o->second_order,
+                "also the eigenvalues of the Lagrangian's Hessian on the tangent space "
+                "of the active constraints (dense: small meshes)");
   cmd->add_option("--points", o->propagation.points_per_segment,
                   "dense points per finest segment (even, >= 20; default 20)")
       ->check(CLI::Range(20, 10000));

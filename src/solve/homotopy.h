@@ -256,6 +256,9 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     result.solver_iterations += step.iterations;
     result.steps.push_back(step);
     if (progress) progress(step);
+    // Stages without an LM solve (projection, the SQP and tangent finish steps) have no
+    // Ceres callback to notice a stop request: every recorded step checks.
+    if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
     return step;
   };
   auto solve_on = [&](const Transcription& t, const std::string& stage,

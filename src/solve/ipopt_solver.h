@@ -43,6 +43,8 @@ struct IpoptSettings {
   // With `warm`: IPOPT's `mu_init` (monotone barrier). 1e-6 for a start that is not a
   // KKT point; WarmStartBarrier (src/check/multipliers.h) picks a start's own.
   double warm_mu_init = 1e-6;
+  // With `warm`, when > 0: the barrier mu_init, instead of WarmStartBarrier's rule.
+  double warm_mu_fixed = 0;
   // IPOPT `mu_target` when > 0: it converges to the barrier problem's solution for that
   // mu, an interior point whose active inequalities sit about mu / z inside their
   // bounds, as any interior-point optimum does at a finite mu (tests of the certificate).

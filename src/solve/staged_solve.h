@@ -540,7 +540,9 @@ StagedSolution SolveStagedWithIpopt(const StagedProblem<Problem>& p,
         m = EstimateMultipliersAt(p.problem, *solution.map, solution.layout.get(),
                                   CertificateMultiplierOptions());
         with_duals.warm_mu_init =
-            WarmStartBarrier(m, settings.tolerance, settings.warm_mu_init);
+            settings.warm_mu_fixed > 0
+                ? settings.warm_mu_fixed
+                : WarmStartBarrier(m, settings.tolerance, settings.warm_mu_init);
         start_error = m.first_order_error();
       } catch (const std::exception& e) {
         if (settings.start_duals_from_estimate) throw;
