@@ -8,6 +8,15 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# TTC_REFERENCE_BLAS (below): Ceres' FindSuiteSparse links the BLAS that CMake's FindBLAS
+# picks, ATLAS's libf77blas when it is installed, and a direct NEEDED libf77blas.so.3
+# comes before libblas.so.3 in the load order, so the rpath alone left CHOLMOD's, SPQR's
+# and MUMPS's BLAS calls on ATLAS (LD_DEBUG=bindings, docs/determinism.md). The generic
+# vendor is libblas.so.3, which the rpath then resolves to the reference library.
+option(TTC_REFERENCE_BLAS "Run on Debian's reference BLAS and LAPACK (libblas3, liblapack3)" OFF)
+if(TTC_REFERENCE_BLAS)
+  set(BLA_VENDOR Generic)
+endif()
 find_package(Ceres 2.1 REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(CLI11 REQUIRED)
@@ -44,7 +53,6 @@ endif()
 # libraries it loads. Off by default: on it, MUMPS's numerics move IPOPT's bang-bang
 # control 1.04e-6 off its bound in the sanitizer build, past a test's 1e-6, and the suite
 # has not been re-checked on it (docs/determinism.md).
-option(TTC_REFERENCE_BLAS "Run on Debian's reference BLAS and LAPACK (libblas3, liblapack3)" OFF)
 if(TTC_REFERENCE_BLAS)
   set(TTC_BLAS_DIRS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/blas
                     /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/lapack)
