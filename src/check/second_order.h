@@ -24,7 +24,7 @@ struct ReducedCurvature {
   int rank = 0;                      // of J_A
   int dimension = 0;                 // of the tangent space, columns - rank
   double smallest = 0, largest = 0;  // eigenvalues of Z^T H Z, scaled
-  int negative = 0;  // eigenvalues below -negative_tolerance * max(1, |largest|)
+  int negative = 0;  // below -negative_tolerance * max(1, the largest |eigenvalue|)
   std::vector<double> direction;  // Z v of the smallest eigenvalue, unit, per column
   double seconds = 0;
 };
