@@ -31,18 +31,23 @@ import sys
 from ttc_run import run_logged, solution_summary
 
 
-def solve(args, problem, out, extra):
+def run(cmd, out):
+    """cmd (its --out is `out`) with its log in out; the exit, CPU s and the file's
+    figures."""
     os.makedirs(out, exist_ok=True)
-    step = ["--objective-step", args.step]
-    if args.step == "tangent":
-        step += ["--newton-cg", "50"]
-    cmd = [args.ttc, "solve", problem, "--segments", str(args.segments), "--ratio",
-           str(args.ratio), "--fixed-mesh", *step, *args.extra.split(), "--out", out,
-           *extra]
     code, cpu = run_logged(cmd, os.path.join(out, "solve.log"))
     r = {"exit": code, "cpu": cpu, "file": os.path.join(out, "solution.json")}
     r.update(solution_summary(r["file"]) or {"feasible": False})
     return r
+
+
+def solve(args, problem, out, extra):
+    step = ["--objective-step", args.step]
+    if args.step == "tangent":
+        step += ["--newton-cg", "50"]
+    return run([args.ttc, "solve", problem, "--segments", str(args.segments), "--ratio",
+                str(args.ratio), "--fixed-mesh", *step, *args.extra.split(), "--out",
+                out, *extra], out)
 
 
 def cell(r):
@@ -146,11 +151,8 @@ def main():
         name, problem, extra, folder = item
         out = os.path.join(args.out, folder)
         if folder == "ipopt":  # IPOPT solves the start's mesh; no homotopy options
-            os.makedirs(out, exist_ok=True)
-            cmd = [args.ttc, "solve", problem, "--fixed-mesh", *extra, "--out", out]
-            code, cpu = run_logged(cmd, os.path.join(out, "solve.log"))
-            r = {"exit": code, "cpu": cpu, "file": os.path.join(out, "solution.json")}
-            r.update(solution_summary(r["file"]) or {"feasible": False})
+            r = run([args.ttc, "solve", problem, "--fixed-mesh", *extra, "--out", out],
+                    out)
         else:
             r = solve(args, problem, out, extra)
         return name, r
