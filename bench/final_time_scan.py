@@ -10,10 +10,13 @@ answer. Then, from that file, unless switched off:
           0.25,0.0625, the same objective step (--no-exact: skip)
   ipopt   IPOPT, exact Hessian, warm-started with the certificate's duals
           (--no-ipopt: skip)
+With --carry-to S the lowest file is also carried onto the finer mesh S/(S * ratio)
+(`--warm-start` of another mesh: its own interpolants) and solved there with the same
+steps, T free; the exact and IPOPT stages then run from that file too, on that mesh.
 
   bench/final_time_scan.py --ttc build/ttc [--problem P] [--smoothing 1]
                            [--times 95,100,105,110,115,120] [--segments 6 --ratio 4]
-                           [--step sqp] [--jobs 2]
+                           [--step sqp] [--jobs 2] [--carry-to 12]
 
 Every solve is `ttc solve ... --fixed-mesh --objective-step STEP` (sqp by default;
 tangent adds --newton-cg 50), plus --extra. --jobs windows run at once (CPU s is each
@@ -41,11 +44,12 @@ def run(cmd, out):
     return r
 
 
-def solve(args, problem, out, extra):
+def solve(args, problem, out, extra, segments=None):
     step = ["--objective-step", args.step]
     if args.step == "tangent":
         step += ["--newton-cg", "50"]
-    return run([args.ttc, "solve", problem, "--segments", str(args.segments), "--ratio",
+    segments = segments or args.segments
+    return run([args.ttc, "solve", problem, "--segments", str(segments), "--ratio",
                 str(args.ratio), "--fixed-mesh", *step, *args.extra.split(), "--out",
                 out, *extra], out)
 
@@ -74,6 +78,9 @@ def main():
     a.add_argument("--jobs", type=int, default=1, help="windows solved at once")
     a.add_argument("--no-exact", action="store_true")
     a.add_argument("--no-ipopt", action="store_true")
+    a.add_argument("--carry-to", type=int, default=0, metavar="S",
+                   help="also solve on S coarse segments (same ratio) from the lowest "
+                        "file, and run the stages after the scan from there too")
     a.add_argument("--extra", default="", help="more ttc solve options, space-separated")
     a.add_argument("--out", default="final_time_scan_out")
     args = a.parse_args()
@@ -83,6 +90,8 @@ def main():
         a.error("--times: comma-separated numbers")
     if not times or any(not (t > 0) for t in times) or not (args.width > 0):
         a.error("--times must be positive and --width positive")
+    if args.carry_to < 0:
+        a.error("--carry-to must be a positive number of coarse segments")
     os.makedirs(args.out, exist_ok=True)
     with open(args.problem) as f:
         base = json.load(f)
@@ -128,33 +137,55 @@ def main():
         return 1
     print(f"lowest released: {best[1]['v_tf']:.4f} m/s from the window at {best[0]:g} s "
           f"({best[1]['file']}), first-order error {best[1]['first_order']:.1e}")
+    starts = [(f"{args.segments}/{args.segments * args.ratio}", args.segments,
+               best[1]["file"], "")]
+    if args.carry_to:
+        mesh = f"{args.carry_to}/{args.carry_to * args.ratio}"
+        c = solve(args, released_path, os.path.join(args.out, "carried"),
+                  ["--warm-start", best[1]["file"]], segments=args.carry_to)
+        if not c.get("feasible"):
+            print(f"carried onto {mesh}: not feasible (exit {c['exit']}, "
+                  f"{c['cpu']:.0f} CPU s)")
+            return 1
+        print(f"carried onto {mesh}: {c['v_tf']:.4f} m/s, T {c['final_time']:.1f} s, "
+              f"{c['iterations']} iterations, {c['cpu']:.0f} CPU s, first-order error "
+              f"{c['first_order']:.1e} ({c['file']})", flush=True)
+        starts.append((mesh, args.carry_to, c["file"], "carried_"))
+    follow_stages(args, base, released_path, starts)
+    return 0
+
+
+def follow_stages(args, base, released_path, starts):
+    """The exact-model and IPOPT stages from each (mesh name, coarse segments, file,
+    folder prefix) in starts."""
+    exact_path = os.path.join(args.out, "exact.json")
+    exact = copy.deepcopy(base)
+    exact["vehicle"]["abs_smoothing_deg"] = 0
+    with open(exact_path, "w") as f:
+        json.dump(exact, f, indent=1)
     follow = []
-    if not args.no_exact:
-        exact = copy.deepcopy(base)
-        exact["vehicle"]["abs_smoothing_deg"] = 0
-        exact_path = os.path.join(args.out, "exact.json")
-        with open(exact_path, "w") as f:
-            json.dump(exact, f, indent=1)
-        follow.append(("exact, --abs-continuation 0.25,0.0625", exact_path,
-                       ["--warm-start", best[1]["file"], "--abs-continuation",
-                        "0.25,0.0625"], "exact"))
-    if not args.no_ipopt:
-        follow.append(("IPOPT warm, exact Hessian", released_path,
-                       ["--warm-start", best[1]["file"], "--solver", "ipopt",
-                        "--ipopt-hessian", "exact"], "ipopt"))
+    for mesh, segments, start, prefix in starts:
+        if not args.no_exact:
+            follow.append((f"{mesh} exact, --abs-continuation 0.25,0.0625", exact_path,
+                           ["--warm-start", start, "--abs-continuation",
+                            "0.25,0.0625"], prefix + "exact", segments))
+        if not args.no_ipopt:
+            follow.append((f"{mesh} IPOPT warm, exact Hessian", released_path,
+                           ["--warm-start", start, "--solver", "ipopt",
+                            "--ipopt-hessian", "exact"], prefix + "ipopt", segments))
     if follow:
         print("| from the lowest | V(tf) m/s | T s | iterations | CPU s | converged | "
               "first-order error |")
         print("|---|---:|---:|---:|---:|---|---:|")
 
     def follow_on(item):
-        name, problem, extra, folder = item
+        name, problem, extra, folder, segments = item
         out = os.path.join(args.out, folder)
-        if folder == "ipopt":  # IPOPT solves the start's mesh; no homotopy options
+        if folder.endswith("ipopt"):  # IPOPT solves the start's mesh; no homotopy options
             r = run([args.ttc, "solve", problem, "--fixed-mesh", *extra, "--out", out],
                     out)
         else:
-            r = solve(args, problem, out, extra)
+            r = solve(args, problem, out, extra, segments=segments)
         return name, r
 
     with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs)) as pool:
@@ -162,7 +193,6 @@ def main():
             converged = r.get("converged")
             print(f"| {name} | {cell(r)} {converged} | "
                   f"{r.get('first_order', float('nan')):.1e} |", flush=True)
-    return 0
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@
 //   ./build/bench/race_bench [--runs 3] [--meshes 12/48,std48,...] [--time-limit 1800]
 //                            [--ipopt-time-limit 900] [--solvers ours,ipopt-cold,...]
 //                            [--csv race.csv] [--markdown race.md] [--work DIR]
-//                            [--ipopt-hessian limited-memory|exact]
+//                            [--ipopt-hessian limited-memory|exact] [--ours-options "..."]
 //   ./build/bench/race_bench --tabulate a.csv b.csv [--markdown race.md]
 //
 // Meshes: std48 (standard 48), 12/48 (the paper's), the ladder 24/96, 48/192, 96/384,
@@ -72,6 +72,14 @@ struct Run {
   bool two_timescale = false;
   int fine_segments = 0, ratio = 1;
 };
+
+// "a b  c" -> {"a", "b", "c"}.
+std::vector<std::string> SplitWords(const std::string& text) {
+  std::istringstream in(text);
+  std::vector<std::string> words;
+  for (std::string w; in >> w;) words.push_back(w);
+  return words;
+}
 
 // Least-squares slope of log(y) against log(x); NaN with fewer than two distinct x.
 double LogLogSlope(const std::vector<std::pair<double, double>>& xy) {
@@ -219,6 +227,7 @@ int main(int argc, char** argv) {
   std::string problem = TTC_SOURCE_DIR "/problems/hl20/hl20.json";
   std::vector<std::string> only = {"ours", "ipopt cold", "ipopt warm"};
   std::string ipopt_hessian = "limited-memory";
+  std::string ours_options;
   app.add_option("--runs", runs, "runs per mesh and solver (median)")
       ->check(CLI::Range(1, 100));
   app.add_option("--meshes", meshes, "meshes: std48, 12/48, 24/96, ...")->delimiter(',');
@@ -238,6 +247,9 @@ int main(int argc, char** argv) {
       });
   app.add_option("--ipopt-hessian", ipopt_hessian, "passed to ttc solve")
       ->check(CLI::IsMember({"limited-memory", "exact"}));
+  app.add_option("--ours-options", ours_options,
+                 "more ttc solve options for ours, space-separated (for instance "
+                 "\"--objective-step sqp\"); IPOPT warm starts from the file they give");
   std::vector<std::string> tabulate;
   app.add_option("--tabulate", tabulate,
                  "run nothing: the table (and exponents) of the runs in these CSV files "
@@ -269,7 +281,7 @@ int main(int argc, char** argv) {
         std::vector<std::string> extra;
       };
       const std::vector<Solver> solvers = {
-          {"ours", ours_dir, {}},
+          {"ours", ours_dir, SplitWords(ours_options)},
           {"ipopt cold",
            base + "_ipopt_cold",
            {"--solver", "ipopt", "--ipopt-hessian", ipopt_hessian}},
