@@ -145,7 +145,9 @@ double Median(std::vector<double> v) {
 std::string ShortStatus(const Run& r) {
   if (r.solver == "ours") {
     if (r.status.rfind("stopped at the time limit", 0) == 0) return "time limit";
-    return r.converged ? "bracketed" : "not converged";
+    if (!r.converged) return "not converged";
+    // The SQP steps stop on the first-order certificate, the bisection on its bracket.
+    return r.status.rfind("V(T) stationary", 0) == 0 ? "stationary" : "bracketed";
   }
   const size_t at = r.status.find("IPOPT ");
   if (at == std::string::npos) return "exit " + std::to_string(r.exit_code);
