@@ -297,6 +297,27 @@ TEST(ModelContinuation, SolvesFromTheEasierModelsPoint) {
   EXPECT_TRUE(CheckFeasibility(t).feasible(1e-6, 1e-6));
 }
 
+// A stop requested during an easier model's solve ends the continuation there and
+// returns that model's point (a crash before: the feasible point had been moved out of
+// the solution returned), not feasible for the problem, and says so.
+TEST(ModelContinuation, AStopDuringAnEasierModelReturnsItsPoint) {
+  StagedProblem<Car> p{kWeave, LinearGuess(kWeave), kScheme};
+  p.easier_models = {{"slip=0.5", std::make_shared<Car>(4.0, 0.0, 0.0, 0.5)},
+                     {"slip=0.1", std::make_shared<Car>(4.0, 0.0, 0.0, 0.1)}};
+  int steps = 0;
+  HomotopySettings settings = FirstStageSettings();
+  settings.stop_requested = [&steps] { return steps >= 1; };
+  const StagedSolution s =
+      SolveStaged(p, nullptr, settings, [&steps](const HomotopyStep&) { ++steps; });
+  ASSERT_NE(s.layout, nullptr);
+  EXPECT_FALSE(s.result.feasible);
+  EXPECT_EQ(s.result.message.rfind("model continuation interrupted at slip=0.5; ", 0), 0u)
+      << s.result.message;
+  EXPECT_EQ(steps, 1);
+  // The slipping car's feasible point, on the problem's scheme.
+  EXPECT_NEAR(FinalState(*s.layout)[0], 4.0, 1e-6);
+}
+
 // An easier model that finds no feasible point ends the continuation: the problem is
 // solved from the last feasible point, here the guess (and so stalls, as alone).
 TEST(ModelContinuation, AnEasierModelWithoutAFeasiblePointEndsIt) {

@@ -319,6 +319,8 @@ StagedSolution SolveThroughEasierModels(
     }
     path += text;
     if (s.result.interrupted || (settings.stop_requested && settings.stop_requested())) {
+      // The returned solution carries the last point (moved into `point` when feasible).
+      if (!s.layout) s.layout = std::move(point);
       s.result.message =
           "model continuation interrupted at " + name + "; " + s.result.message;
       s.result.solver_iterations = iterations;
