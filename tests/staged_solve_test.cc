@@ -314,8 +314,12 @@ TEST(ModelContinuation, AStopDuringAnEasierModelReturnsItsPoint) {
   EXPECT_EQ(s.result.message.rfind("model continuation interrupted at slip=0.5; ", 0), 0u)
       << s.result.message;
   EXPECT_EQ(steps, 1);
-  // The slipping car's feasible point, on the problem's scheme.
-  EXPECT_NEAR(FinalState(*s.layout)[0], 4.0, 1e-6);
+  // The slipping car's feasible point, checked on a transcription of that car.
+  VariableLayout l = *s.layout;
+  const std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(l);
+  const Transcription t =
+      BuildTranscription(*p.easier_models[0].problem, *map, &l, TranscriptionOptions{});
+  EXPECT_TRUE(CheckFeasibility(t).feasible(1e-6, 1e-6));
 }
 
 // An easier model that finds no feasible point ends the continuation: the problem is

@@ -312,22 +312,20 @@ StagedSolution SolveThroughEasierModels(
     if (s.result.feasible) {
       std::snprintf(text, sizeof text, "%s%s %s(T) %.4f", path.empty() ? "" : ", ",
                     name.c_str(), objective.c_str(), s.result.objective);
-      point = std::move(s.layout);
     } else {
       std::snprintf(text, sizeof text, "%s%s no feasible point", path.empty() ? "" : ", ",
                     name.c_str());
     }
     path += text;
     if (s.result.interrupted || (settings.stop_requested && settings.stop_requested())) {
-      // The returned solution carries the last point (moved into `point` when feasible).
-      if (!s.layout) s.layout = std::move(point);
       s.result.message =
           "model continuation interrupted at " + name + "; " + s.result.message;
       s.result.solver_iterations = iterations;
       s.result.feasible = false;  // of an easier model, not of the problem
-      return s;
+      return s;  // with its own point, which the next model would have started from
     }
     if (!s.result.feasible) break;
+    point = std::move(s.layout);
   }
   StagedProblem<Problem> plain = p;
   plain.easier_models.clear();
