@@ -685,21 +685,27 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     int rejections = 0;             // tries in a row not kept
     // The certificate is taken before each step and once after the last one.
     // kSqp with no steps allowed still takes the certificate of its first point.
+    // A try not kept leaves the point and the multipliers as they were, so its
+    // certificate, rows and Hessian serve the next try, which differs only in delta.
+    MultiplierEstimate c;
+    ActiveConstraints rows;
+    Eigen::SparseMatrix<double> hessian;
+    bool point_current = false, hessian_current = false;
     for (int k = 0; (settings.tangent.finish_steps > 0 || sqp_only) && !certified &&
                     !result.interrupted;
          ++k) {
       std::copy(best.begin(), best.end(), values);
-      MultiplierEstimate c;
-      ActiveConstraints rows;
-      try {
-        c = EstimateMultipliersAt(problem, map, layout, finish_options);
-        rows = ActiveConstraintsAt(probe, spec, *layout,
-                                   settings.tangent.multipliers.active_tolerance);
-      } catch (const std::exception& e) {
-        tangent_note = std::string("; the finish's certificate failed: ") + e.what();
-        break;
-      }
-      ++certificates;
+      if (!point_current) try {
+          c = EstimateMultipliersAt(problem, map, layout, finish_options);
+          rows = ActiveConstraintsAt(probe, spec, *layout,
+                                     settings.tangent.multipliers.active_tolerance);
+          point_current = true;
+          hessian_current = false;
+          ++certificates;
+        } catch (const std::exception& e) {
+          tangent_note = std::string("; the finish's certificate failed: ") + e.what();
+          break;
+        }
       stationarity = c.first_order_error();
       if (stationarity <= settings.tangent.stationarity_tolerance) {
         certificate_tolerance = c.active_tolerance;
@@ -722,8 +728,10 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         // 96.7512 with the certificate's at every step.
         const std::vector<double>& lambda =
             static_cast<int>(qp_lambda.size()) == rows.rows ? qp_lambda : c.row_lambda;
-        const Eigen::SparseMatrix<double> hessian =
-            LagrangianHessian(probe, rows, lambda);
+        if (!hessian_current) {
+          hessian = LagrangianHessian(probe, rows, lambda);
+          hessian_current = true;
+        }
         std::vector<double> gradient(rows.columns.size(), 0.0);
         if (rows.objective_column >= 0)
           gradient[rows.objective_column] =
@@ -770,6 +778,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
         hi = s.objective;
         best.assign(values, values + n);
         qp_lambda = qp.lambda;
+        point_current = false;
         ++finish_accepted;
         rejections = 0;
       } else {
