@@ -495,6 +495,8 @@ TEST(Homotopy, GaussNewtonCorrectionsProjectAMovedPointBackQuadratically) {
   const Transcription probe =
       BuildTranscription(problem, *map, layout.get(), probe_options);
   NullSpaceSmoothingSettings settings;
+  settings.chord_rate = 0;           // full corrections only: each a Newton step...
+  settings.converged_violation = 0;  // ... down to the rounding floor
   std::vector<double> violations = {ActiveViolation(probe, problem.spec(), *layout)};
   for (int k = 0; k < 6; ++k) {
     const CorrectionOutcome c =
@@ -509,6 +511,45 @@ TEST(Homotopy, GaussNewtonCorrectionsProjectAMovedPointBackQuadratically) {
   // Faster than linear: the second correction gains more, in ratio, than the first.
   ASSERT_GT(violations[1], 0.0);
   EXPECT_LT(violations[2] / violations[1], violations[1] / violations[0]);
+}
+
+// Chord corrections (the factorization of a full correction reused with new residuals)
+// reach the same tolerance from the same moved point with fewer factorizations than
+// full corrections alone, and each one kept lowered the violation.
+TEST(Homotopy, ChordCorrectionsReachTheToleranceWithFewerFactorizations) {
+  FeasibleEnergyStart start;
+  const MinimumEnergy& problem = start.problem;
+  auto& layout = start.layout;
+  ASSERT_TRUE(start.first.feasible) << start.first.message;
+  for (int p = 0; p < layout->num_control_points(); ++p)
+    layout->control(p)[0] += 0.05 * std::sin(3.0 * p);
+  for (int n = 1; n + 1 < layout->grid(0).num_nodes(); ++n)
+    layout->state(0, n)[0] += 0.01;
+  const std::vector<double> moved(layout->state(0, 0),
+                                  layout->state(0, 0) + layout->num_parameters());
+
+  TranscriptionOptions probe_options;
+  probe_options.constraint_functions = true;
+  const Transcription probe =
+      BuildTranscription(problem, *start.map, layout.get(), probe_options);
+  NullSpaceSmoothingSettings full;
+  full.chord_rate = 0;
+  const CorrectionOutcome newton =
+      CorrectOntoActiveConstraints(probe, problem.spec(), layout.get(), full, 10, 0);
+  std::copy(moved.begin(), moved.end(), layout->state(0, 0));
+  const CorrectionOutcome chord = CorrectOntoActiveConstraints(
+      probe, problem.spec(), layout.get(), NullSpaceSmoothingSettings{}, 10, 0);
+  std::cout << "full: " << newton.factorizations << " factorizations, violation "
+            << newton.after << "; chord: " << chord.factorizations << " factorizations, "
+            << chord.chord_kept << " chord corrections kept, violation " << chord.after
+            << "\n";
+  EXPECT_GT(chord.before, 1e-3);
+  EXPECT_LT(newton.after, 1e-9);
+  EXPECT_LT(chord.after, 1e-9);
+  EXPECT_EQ(newton.chord_kept, 0);
+  EXPECT_GT(chord.chord_kept, 0);
+  EXPECT_LT(chord.factorizations, newton.factorizations);
+  EXPECT_EQ(chord.after, ActiveViolation(probe, problem.spec(), *layout));
 }
 
 }  // namespace

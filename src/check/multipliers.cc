@@ -451,7 +451,7 @@ std::vector<double> LagrangianGradientAt(const Transcription& probe,
 
 ActiveConstraints ActiveConstraintsAt(const Transcription& t, const ProblemSpec& spec,
                                       const VariableLayout& layout,
-                                      double active_tolerance) {
+                                      double active_tolerance, bool with_jacobian) {
   const std::vector<double*> variable_blocks = VariableBlocks(t);
   const double* base = layout.state(0, 0);
   const std::vector<double> parameter_scales = ParameterScales(spec, layout);
@@ -486,17 +486,21 @@ ActiveConstraints ActiveConstraintsAt(const Transcription& t, const ProblemSpec&
   for (const ResidualLabel& l : t.residuals)
     if (IsConstraintKind(l.kind)) evaluate.residual_blocks.push_back(l.id);
   std::vector<double> residuals;
-  ceres::CRSMatrix jacobian;
-  if (!t.problem->Evaluate(evaluate, nullptr, &residuals, nullptr, &jacobian))
-    throw std::runtime_error("active constraints: the Jacobian could not be evaluated");
-  if (jacobian.num_cols != static_cast<int>(a.columns.size()))
-    throw std::invalid_argument("active constraints: columns do not match the layout");
-  a.rows = jacobian.num_rows;
-  a.row_start = jacobian.rows;
-  a.column = jacobian.cols;
-  a.value.resize(jacobian.values.size());
-  for (size_t k = 0; k < jacobian.values.size(); ++k)
-    a.value[k] = jacobian.values[k] * a.columns[jacobian.cols[k]].scale;
+  if (with_jacobian) {
+    ceres::CRSMatrix jacobian;
+    if (!t.problem->Evaluate(evaluate, nullptr, &residuals, nullptr, &jacobian))
+      throw std::runtime_error("active constraints: the Jacobian could not be evaluated");
+    if (jacobian.num_cols != static_cast<int>(a.columns.size()))
+      throw std::invalid_argument("active constraints: columns do not match the layout");
+    a.row_start = jacobian.rows;
+    a.column = jacobian.cols;
+    a.value.resize(jacobian.values.size());
+    for (size_t k = 0; k < jacobian.values.size(); ++k)
+      a.value[k] = jacobian.values[k] * a.columns[jacobian.cols[k]].scale;
+  } else if (!t.problem->Evaluate(evaluate, nullptr, &residuals, nullptr, nullptr)) {
+    throw std::runtime_error("active constraints: the rows could not be evaluated");
+  }
+  a.rows = static_cast<int>(residuals.size());
   a.residual = residuals;
   int row = 0;
   for (const std::vector<RowBounds>& block : RowBoundsOf(t, spec, layout)) {

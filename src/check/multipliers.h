@@ -209,9 +209,10 @@ struct ActiveConstraints {
   std::vector<int> active;
   std::vector<std::string> names;  // block name and row, for messages
 };
+// Without `with_jacobian` the rows' values only (row_start, column and value empty).
 ActiveConstraints ActiveConstraintsAt(const Transcription& probe, const ProblemSpec& spec,
                                       const VariableLayout& layout,
-                                      double active_tolerance);
+                                      double active_tolerance, bool with_jacobian = true);
 
 // Costate estimates of one state group at its collocation points (two per segment).
 struct GroupCostates {

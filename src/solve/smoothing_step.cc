@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "src/check/jacobian_structure.h"
@@ -61,7 +62,7 @@ double SmoothingMeasure(const Transcription& probe,
 
 double ActiveViolation(const Transcription& probe, const ProblemSpec& spec,
                        const VariableLayout& layout, std::string* where) {
-  const ActiveConstraints a = ActiveConstraintsAt(probe, spec, layout, 0.0);
+  const ActiveConstraints a = ActiveConstraintsAt(probe, spec, layout, 0.0, false);
   double worst = 0;
   for (int r = 0; r < a.rows; ++r) {
     const double v = std::max(a.residual[r] - a.upper[r], a.lower[r] - a.residual[r]);
@@ -73,11 +74,72 @@ double ActiveViolation(const Transcription& probe, const ProblemSpec& spec,
   return worst;
 }
 
+namespace {
+
+// A correction's least squares, kept for the chord corrections after it: its QR, the
+// rows it held (each at the bound it was held at) and the free columns.
+struct CorrectionFactor {
+  std::unique_ptr<Eigen::SPQR<QrMatrix>> qr;
+  std::vector<int> rows;
+  std::vector<int> side;  // ActiveConstraints::active of each held row
+  int stacked_rows = 0;   // rows of the factorized matrix
+  double root_rho = 0;
+  std::vector<MultiplierEstimate::Column> columns;
+};
+
+// Moves the layout's free columns by the scaled step d, each clipped to its bounds;
+// returns how many were clipped.
+int MoveClipped(const std::vector<MultiplierEstimate::Column>& columns,
+                const Eigen::VectorXd& d) {
+  int clipped = 0;
+  for (size_t c = 0; c < columns.size(); ++c) {
+    const MultiplierEstimate::Column& column = columns[c];
+    const double moved = *column.value + d[c] * column.scale;
+    const double value = std::min(std::max(moved, column.lower), column.upper);
+    if (value != moved) ++clipped;
+    *column.value = value;
+  }
+  return clipped;
+}
+
+SmoothingStepRecord TakeStep(const Transcription& probe, const ProblemSpec& spec,
+                             const VariableLayout& layout,
+                             const NullSpaceSmoothingSettings& settings, double damping,
+                             bool with_smoothing, CorrectionFactor* keep);
+
+// A chord correction: the kept factorization's step for the rows' values at the point
+// the layout holds (no Jacobian, no QR), applied as a full correction is.
+void TakeChordStep(const Transcription& probe, const ProblemSpec& spec,
+                   const VariableLayout& layout, const CorrectionFactor& f) {
+  const ActiveConstraints a = ActiveConstraintsAt(probe, spec, layout, 0.0, false);
+  std::vector<double> rhs(f.stacked_rows, 0.0);  // the objective and damping rows: 0
+  for (size_t i = 0; i < f.rows.size(); ++i) {
+    const int r = f.rows[i];
+    rhs[i] = f.root_rho * ((f.side[i] == 1 ? a.upper[r] : a.lower[r]) - a.residual[r]);
+  }
+  const Eigen::VectorXd d =
+      f.qr->solve(Eigen::Map<const Eigen::VectorXd>(rhs.data(), rhs.size()));
+  if (f.qr->info() != Eigen::Success || !d.allFinite())
+    throw std::runtime_error("chord correction: the least squares solve failed");
+  MoveClipped(f.columns, d);
+}
+
+}  // namespace
+
 SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
                                                const ProblemSpec& spec,
                                                const VariableLayout& layout,
                                                const NullSpaceSmoothingSettings& settings,
                                                double damping, bool with_smoothing) {
+  return TakeStep(probe, spec, layout, settings, damping, with_smoothing, nullptr);
+}
+
+namespace {
+
+SmoothingStepRecord TakeStep(const Transcription& probe, const ProblemSpec& spec,
+                             const VariableLayout& layout,
+                             const NullSpaceSmoothingSettings& settings, double damping,
+                             bool with_smoothing, CorrectionFactor* keep) {
   const auto start = std::chrono::steady_clock::now();
   SmoothingStepRecord record;
   record.damping = damping;
@@ -103,6 +165,9 @@ SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
   const double root_rho = std::sqrt(settings.constraint_weight);
   const double root_mu = std::sqrt(damping);
   Eigen::VectorXd d;
+  auto qr = std::make_unique<Eigen::SPQR<QrMatrix>>();
+  std::vector<int> held_rows;
+  int stacked_rows = 0;
   for (record.passes = 1;; ++record.passes) {
     std::vector<Eigen::Triplet<double, SuiteSparse_long>> entries;
     std::vector<double> rhs;
@@ -139,13 +204,14 @@ SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
     QrMatrix m(static_cast<SuiteSparse_long>(rhs.size()), columns);
     m.setFromTriplets(entries.begin(), entries.end());
     m.makeCompressed();
-    Eigen::SPQR<QrMatrix> qr;
-    qr.compute(m);
-    if (qr.info() != Eigen::Success)
+    qr->compute(m);
+    if (qr->info() != Eigen::Success)
       throw std::runtime_error("smoothing step: SuiteSparseQR failed");
-    d = qr.solve(Eigen::Map<const Eigen::VectorXd>(rhs.data(), rhs.size()));
-    if (qr.info() != Eigen::Success || !d.allFinite())
+    d = qr->solve(Eigen::Map<const Eigen::VectorXd>(rhs.data(), rhs.size()));
+    if (qr->info() != Eigen::Success || !d.allFinite())
       throw std::runtime_error("smoothing step: the least squares solve failed");
+    held_rows = active_rows;
+    stacked_rows = static_cast<int>(rhs.size());
 
     // The linear model's S and how well it holds the active rows.
     const Eigen::VectorXd md = m * d;
@@ -181,18 +247,22 @@ SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
   for (int r = 0; r < a.rows; ++r)
     if (active[r] == 1 || active[r] == -1) ++record.active_inequalities;
   record.step_norm = d.lpNorm<Eigen::Infinity>();
-  for (int c = 0; c < columns; ++c) {
-    const MultiplierEstimate::Column& column = a.columns[c];
-    const double moved = *column.value + d[c] * column.scale;
-    const double clipped = std::min(std::max(moved, column.lower), column.upper);
-    if (clipped != moved) ++record.clipped;
-    *column.value = clipped;
+  record.clipped = MoveClipped(a.columns, d);
+  if (keep != nullptr && !with_smoothing) {
+    keep->qr = std::move(qr);
+    keep->rows = held_rows;
+    keep->side.clear();
+    for (int r : held_rows) keep->side.push_back(active[r]);
+    keep->stacked_rows = stacked_rows;
+    keep->root_rho = root_rho;
+    keep->columns = a.columns;
   }
   record.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return record;
 }
 
+}  // namespace
 }  // namespace ttc
 
 namespace ttc {
@@ -207,22 +277,53 @@ CorrectionOutcome CorrectOntoActiveConstraints(const Transcription& probe,
   CorrectionOutcome out;
   out.before = out.after = ActiveViolation(probe, spec, *layout);
   std::vector<double> before, full;
-  for (int c = 0; c < max_corrections; ++c) {
+  CorrectionFactor factor;  // of the last full correction; no qr: none to reuse
+  int chord_steps = 0;      // since that factorization
+  for (int c = 0;;) {
+    const bool chord =
+        factor.qr && settings.chord_rate > 0 && chord_steps < settings.max_chord_steps;
+    if ((!chord && c >= max_corrections) || out.after <= settings.converged_violation)
+      break;
     before.assign(values, values + n);
+    if (chord) {
+      ++chord_steps;
+      bool moved = true;
+      try {
+        TakeChordStep(probe, spec, *layout, factor);
+      } catch (const std::exception&) {
+        moved = false;
+      }
+      const double v = moved ? ActiveViolation(probe, spec, *layout) : out.after;
+      if (moved) ++out.tried;
+      if (v < settings.chord_rate * out.after) {
+        out.after = v;
+        ++out.kept;
+        ++out.chord_kept;
+        continue;
+      }
+      // Not converging fast enough on the old Jacobian: a full correction from here.
+      std::copy(before.begin(), before.end(), values);
+      factor.qr.reset();
+      continue;
+    }
+    ++c;
     try {
-      TakeNullSpaceSmoothingStep(probe, spec, *layout, settings,
-                                 settings.correction_damping, false);
+      TakeStep(probe, spec, *layout, settings, settings.correction_damping, false,
+               &factor);
+      chord_steps = 0;
     } catch (const std::exception& e) {
       std::copy(before.begin(), before.end(), values);
       out.stopped_by = e.what();
       break;
     }
     ++out.tried;
+    ++out.factorizations;
     double v = ActiveViolation(probe, spec, *layout);
     // Far from the constraints the full step can overshoot (the linearization is
     // poor); a shorter step along it often still lowers the violation. Both ends are
     // within the variables' bounds, so every point between them is.
     if (!(v < out.after) && backtracks > 0) {
+      factor.qr.reset();  // its point was not kept
       full.assign(values, values + n);
       double fraction = 1;
       for (int b = 0; b < backtracks && !(v < out.after); ++b) {

@@ -52,6 +52,17 @@ struct NullSpaceSmoothingSettings {
   // back along the normal space and leave the smoothing mostly alone.
   int corrections = 3;
   double correction_damping = 1e-2;
+  // Chord corrections (simplified Newton): after a correction's factorization, the next
+  // ones reuse it with the new residuals (no Jacobian, no QR) as long as each lowers the
+  // violation to at most `chord_rate` of the one before; one that does not is undone and
+  // a full correction (a new Jacobian and QR) is taken from there. They do not count
+  // against `corrections`; at most `max_chord_steps` per factorization. 0: off.
+  double chord_rate = 0.25;
+  int max_chord_steps = 20;
+  // The corrections stop once the violation is at most this (scaled). Measured on HL-20:
+  // the rounding floor is ~1e-11, where further full corrections only wander (each a
+  // Jacobian and a QR); the homotopy's tolerances are 1e-6. 0: none.
+  double converged_violation = 1e-10;
   // The objective state's final value held by the steps and corrections (the V(T)
   // bound stays where the homotopy left it). Off: it moves with the minimum-norm
   // correction (the homotopy's SQP finish, which keeps a step only if V(T)
@@ -116,14 +127,18 @@ SmoothingStepRecord TakeNullSpaceSmoothingStep(const Transcription& probe,
 // settings.correction_damping, the objective state's final value held), at most
 // `max_corrections`, each kept only if it lowers ActiveViolation; one that does not is
 // tried again at half its length, up to `backtracks` times, before the corrections stop.
+// Between full corrections, chord corrections (settings.chord_rate) reuse the last
+// factorization while they converge at that rate.
 // The probe needs constraint_functions = true; smoothing rows are not used. Near the
 // constraints each correction is a Newton step of the minimum-norm projection, so the
 // violation falls quadratically (measured on HL-20: 2.7 to 7e-12 in 5,
 // docs/objective-step.md).
 struct CorrectionOutcome {
   double before = 0, after = 0;  // ActiveViolation at the start and at the end
-  int tried = 0;                 // corrections computed (each a Jacobian and a QR)
+  int tried = 0;                 // corrections computed, full and chord
   int kept = 0;
+  int factorizations = 0;  // full corrections (each a Jacobian and a QR)
+  int chord_kept = 0;      // chord corrections kept
   std::string stopped_by;  // a correction whose linear algebra threw ("" if none)
 };
 CorrectionOutcome CorrectOntoActiveConstraints(const Transcription& probe,
