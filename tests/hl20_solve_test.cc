@@ -170,6 +170,40 @@ TEST(MakeStartLayout, CarriesAFileOfAnotherMeshOntoTheMeshToSolve) {
   EXPECT_EQ(shared, 7 + 13);  // every node of 3/6
 }
 
+// A carried start with the SQP steps (a 3/12 file onto 6/24, the mesh as given): the
+// first stage is the minimum-norm move onto the new mesh's constraints, then, if that is
+// not feasible, the Levenberg-Marquardt stage under the file's V(tf) plus the margin
+// (kCarriedStartMargin, 2 m/s); the first feasible point is below that bound. Without
+// the rule the first stage is the unbounded LM stage.
+TEST(SolveHl20, ACarriedSqpStartsFirstStageIsHeldUnderTheFilesVtfPlusAMargin) {
+  Hl20Setup setup = PaperSetup();
+  setup.scheme = TwoTimescaleScheme(2, 3, 4);
+  setup.refine_mesh = false;
+  HomotopySettings sqp;
+  sqp.objective_step = ObjectiveStepKind::kSqp;
+  sqp.tangent.finish_steps = 5;
+  const Hl20Solution coarse = SolveHl20(setup, sqp, nullptr);
+  ASSERT_TRUE(coarse.result.feasible) << coarse.result.message;
+  const SolutionData file =
+      ParseSolution(SolutionJson(setup.problem.spec(), setup.scheme, *coarse.layout, false,
+                                 "touchdown_velocity", {}, {}));
+  setup.scheme = TwoTimescaleScheme(2, 6, 4);
+  sqp.tangent.finish_steps = 1;
+  std::vector<HomotopyStep> steps;
+  SolveHl20(setup, sqp, [&steps](const HomotopyStep& s) { steps.push_back(s); },
+            Hl20Start{&file, "3/12"});
+  ASSERT_FALSE(steps.empty());
+  EXPECT_EQ(steps[0].stage, "projection");
+  const double bound = coarse.result.objective + 2.0;
+  const auto first_feasible = std::find_if(steps.begin(), steps.end(),
+                                           [](const HomotopyStep& s) { return s.feasible; });
+  ASSERT_NE(first_feasible, steps.end());
+  EXPECT_LE(first_feasible->objective, bound + 1e-6)
+      << first_feasible->stage << " from " << coarse.result.objective;
+  for (auto s = steps.begin(); s != first_feasible; ++s)
+    if (s->stage == "feasibility") EXPECT_NEAR(s->target, bound, 1e-9) << "the first";
+}
+
 TEST(Hl20ModelContinuation, ThroughE1LowersVtfOfThePapersCaseOn6x24) {
   const FamilyRun alone = SolveFamilyVariant(PaperSetup(), 6, 4);
   ExpectConvergedAndFeasibleAfresh(alone);

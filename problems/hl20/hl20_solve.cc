@@ -1,5 +1,6 @@
 #include "problems/hl20/hl20_solve.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -160,6 +161,17 @@ std::unique_ptr<VariableLayout> WarmLayout(const Hl20Setup& setup, const Hl20Sta
 
 }  // namespace
 
+// A carried start's first stage (a warm start of another mesh, --fixed-mesh, with the
+// objective steps that start from a feasible point: sqp, tangent) is solved under the
+// file's V(tf) plus this, in m/s, first by the minimum-norm move onto the mesh's
+// constraints (HomotopySettings::first_stage_bound); unbounded only if that fails.
+// Measured on the smoothed 6/24 -> 12/48 carry of bench/final_time_scan.py (file 96.82
+// m/s): unbounded, the first stage ended at 101.63 and 300 SQP tries reached 97.1117;
+// under 98.5 it was feasible at 98.50 in 328 iterations and 300 tries reached 97.0914,
+// 97.13 after 100 tries instead of 200; under 97.6 it failed in 800 iterations
+// (docs/objective-step.md).
+constexpr double kCarriedStartMargin = 2.0;
+
 Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
                        const std::function<void(const HomotopyStep&)>& progress,
                        const Hl20Start& start, MeshOutcome* mesh,
@@ -169,8 +181,23 @@ Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
   settings.diagnosis.format_value = FormatHl20Value;
   // The warm start's own boundary values: SolveStaged continues from them.
   if (!setup.refine_mesh) {
-    return SolveStaged(MakeStagedProblem(setup), WarmLayout(setup, start, true), settings,
-                       progress);
+    std::unique_ptr<VariableLayout> warm = WarmLayout(setup, start, true);
+    const bool from_feasible_point =
+        settings.objective_step == ObjectiveStepKind::kSqp ||
+        settings.objective_step == ObjectiveStepKind::kTangentPredictor;
+    if (warm != nullptr && from_feasible_point) {
+      const Scheme file_scheme = start.warm_start->scheme();
+      const bool carried = file_scheme.segments != setup.scheme.segments ||
+                           file_scheme.edges != setup.scheme.edges;
+      const ProblemSpec& spec = setup.problem.spec();
+      const auto [group, component] = warm->LocateState(spec.objective_state);
+      const double carried_objective =
+          warm->state(group, warm->grid(group).num_nodes() - 1)[component];
+      if (carried)
+        settings.first_stage_bound = std::min(settings.first_stage_bound,
+                                              carried_objective + kCarriedStartMargin);
+    }
+    return SolveStaged(MakeStagedProblem(setup), std::move(warm), settings, progress);
   }
   RefinedSolution refined =
       SolveRefined(MakeStagedProblem(setup), WarmLayout(setup, start, true), settings,

@@ -296,8 +296,9 @@ StagedSolution SolveThroughEasierModels(
   int iterations = 0;
   std::string path;
   // Each next model's first stage is held at the last feasible V(T) (tracking the
-  // optimum as the model changes); HomotopySettings::first_stage_bound.
-  double tracked = std::numeric_limits<double>::infinity();
+  // optimum as the model changes); HomotopySettings::first_stage_bound. The first
+  // model's, at the caller's (a carried start's: problems/hl20/hl20_solve.cc).
+  double tracked = settings.first_stage_bound;
   for (const EasierModel<Problem>& model : p.easier_models) {
     easier_settings.first_stage_bound = tracked;
     const StagedProblem<Problem> easier{*model.problem, p.guess, p.scheme, p.alternatives,
