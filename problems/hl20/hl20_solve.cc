@@ -119,6 +119,17 @@ std::string FormatHl20Value(const std::string& quantity, double value) {
   return b;
 }
 
+namespace {
+
+// A warm start of another mesh is carried onto the one to solve (MakeStartLayout).
+bool CarriedFromAnotherMesh(const Hl20Setup& setup, const Hl20Start& start) {
+  const Scheme file_scheme = start.warm_start->scheme();
+  return file_scheme.segments != setup.scheme.segments ||
+         file_scheme.edges != setup.scheme.edges;
+}
+
+}  // namespace
+
 std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
                                                 const Hl20Start& start,
                                                 bool keep_file_boundary_values) {
@@ -126,8 +137,7 @@ std::unique_ptr<VariableLayout> MakeStartLayout(const Hl20Setup& setup,
     return GuessLayout(MakeStagedProblem(setup), setup.scheme);
   const Scheme file_scheme = start.warm_start->scheme();
   std::unique_ptr<VariableLayout> layout = MakeLayout(setup.problem.spec(), setup.scheme);
-  if (file_scheme.segments == setup.scheme.segments &&
-      file_scheme.edges == setup.scheme.edges) {
+  if (!CarriedFromAnotherMesh(setup, start)) {
     LoadIntoLayout(*start.warm_start, setup.problem.spec(), layout.get());
   } else {
     // Another mesh: the file's point carried onto this one by its own interpolants
@@ -185,17 +195,13 @@ Hl20Solution SolveHl20(const Hl20Setup& setup, HomotopySettings settings,
     const bool from_feasible_point =
         settings.objective_step == ObjectiveStepKind::kSqp ||
         settings.objective_step == ObjectiveStepKind::kTangentPredictor;
-    if (warm != nullptr && from_feasible_point) {
-      const Scheme file_scheme = start.warm_start->scheme();
-      const bool carried = file_scheme.segments != setup.scheme.segments ||
-                           file_scheme.edges != setup.scheme.edges;
-      const ProblemSpec& spec = setup.problem.spec();
-      const auto [group, component] = warm->LocateState(spec.objective_state);
+    if (warm != nullptr && from_feasible_point && CarriedFromAnotherMesh(setup, start)) {
+      const auto [group, component] =
+          warm->LocateState(setup.problem.spec().objective_state);
       const double carried_objective =
           warm->state(group, warm->grid(group).num_nodes() - 1)[component];
-      if (carried)
-        settings.first_stage_bound = std::min(settings.first_stage_bound,
-                                              carried_objective + kCarriedStartMargin);
+      settings.first_stage_bound = std::min(settings.first_stage_bound,
+                                            carried_objective + kCarriedStartMargin);
     }
     return SolveStaged(MakeStagedProblem(setup), std::move(warm), settings, progress);
   }
