@@ -113,7 +113,7 @@ target_link_libraries(ttc_core PUBLIC ttc_aero Ceres::ceres nlohmann_json::nlohm
                       Boost::headers PRIVATE PkgConfig::IPOPT)
 # SuiteSparseQR for the multiplier estimates (src/check/multipliers.cc); the targets come
 # with Ceres' own find_dependency(SuiteSparse).
-target_link_libraries(ttc_core PRIVATE SuiteSparse::SPQR SuiteSparse::CHOLMOD)
+target_link_libraries(ttc_core PRIVATE SuiteSparse::SPQR SuiteSparse::CHOLMOD ${CMAKE_DL_LIBS})
 
 # problems/hl20: the HL-20 vehicle, its attitude conventions and 6DOF equations, its
 # trim, guess and problem file, on top of the library.

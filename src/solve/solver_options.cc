@@ -1,8 +1,21 @@
 #include "src/solve/solver_options.h"
 
+#include <dlfcn.h>
+
 namespace ttc {
 
+void LimitLinearAlgebraThreads(int threads) {
+  if (threads != 1) return;
+  // Looked up rather than linked: ttc itself is not built with OpenMP, and linking the
+  // runtime directly would tie it to the OpenMP that CHOLMOD happens to use.
+  using SetMaxActiveLevels = void (*)(int);
+  const auto set_max_active_levels = reinterpret_cast<SetMaxActiveLevels>(
+      dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
+  if (set_max_active_levels != nullptr) set_max_active_levels(0);
+}
+
 ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings) {
+  LimitLinearAlgebraThreads(settings.threads);
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;

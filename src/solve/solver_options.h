@@ -23,7 +23,18 @@ struct SolverSettings {
 // Levenberg-Marquardt on SPARSE_NORMAL_CHOLESKY, with non-monotonic steps: on the HL-20
 // problem the monotonic variant stalled at cost ~0.5 near touchdown (hinge kinks) where
 // this one reached 1e-20 from the same guess.
+// Also limits the linear algebra's own threads to settings.threads (see
+// LimitLinearAlgebraThreads).
 ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings);
+
+// CHOLMOD's supernodal factorization (Debian's SuiteSparse 5, built with OpenMP) opens a
+// team of 4 threads on every factorization whatever OMP_NUM_THREADS says; on this 2-core
+// machine their wake-ups cost 10% of a fixed 12/48 solve idle (docs/sparsity.md). With
+// threads == 1 this makes every OpenMP region of the process inactive (OpenMP's
+// max-active-levels 0: a team of one), which CHOLMOD's regions, plain data-parallel
+// loops, compute the same way. A process-wide setting; nothing happens where the
+// process has no OpenMP runtime loaded, or for threads > 1.
+void LimitLinearAlgebraThreads(int threads);
 
 }  // namespace ttc
 
