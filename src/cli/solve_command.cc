@@ -508,7 +508,9 @@ void RegisterSolveCommand(CLI::App& app) {
                   "start from this solution file instead of the guess; its scheme is "
                   "solved unless --scheme/--segments/--ratio say otherwise, and then "
                   "its point is carried onto that mesh by its own interpolants (mesh "
-                  "continuation)");
+                  "continuation); carried so with --fixed-mesh and --objective-step "
+                  "sqp or tangent, the first stage is held under the file's V(tf) + 2 "
+                  "m/s (unbounded only if that fails; docs/objective-step.md)");
   cmd->add_option("--ipopt-print-level", options->ipopt_print_level,
                   "IPOPT's own log on stdout (0-12, 5 = a line per iteration)")
       ->check(CLI::Range(0, 12));
