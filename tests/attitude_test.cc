@@ -2,6 +2,7 @@
 // alpha, beta, sigma from the states, and the signs a person can check by hand.
 #include "problems/hl20/attitude.h"
 
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -148,6 +149,35 @@ void ExpectSameRotation(const Eigen::Vector4d& e, const Eigen::Vector4d& back) {
       << e.transpose() << " vs " << back.transpose();
   EXPECT_NEAR(back.norm(), 1.0, 1e-14);
   EXPECT_GE(back(3), 0.0);
+}
+
+// A wide Jet goes through AnglesFromStates on a 6-wide one (its own inputs), then the
+// chain rule: the same values as the wide evaluation (internal::AnglesFromStatesAt),
+// bit for bit, and its derivatives to rounding, with every input depending on several
+// directions so that the chain rule's sums are used. (Double values differ from either
+// in the last bits: Eigen vectorizes the double 3x3 products.)
+TEST(AttitudeTest, WideJetAnglesAreTheWideEvaluationsToRounding) {
+  constexpr int kWidth = 24;
+  using J = ceres::Jet<double, kWidth>;
+  double e0[4];
+  QuaternionFromAngles(-0.2, 0.7, 0.21, 0.03, 0.4, e0);
+  const double x0[6] = {-0.2, 0.7, e0[0], e0[1], e0[2], e0[3]};
+  J in[6];
+  for (int i = 0; i < 6; ++i) {
+    in[i] = J(x0[i]);
+    for (int k = 0; k < kWidth; ++k) in[i].v[k] = ((i * 5 + k * 3) % 7 - 3) * 0.1;
+  }
+  const AerodynamicAngles<J> narrow = AnglesFromStates(in[0], in[1], in + 2);
+  const AerodynamicAngles<J> wide = internal::AnglesFromStatesAt(in[0], in[1], in + 2);
+  const J n[3] = {narrow.alpha, narrow.beta, narrow.sigma};
+  const J w[3] = {wide.alpha, wide.beta, wide.sigma};
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_EQ(n[c].a, w[c].a) << "angle " << c;
+    for (int k = 0; k < kWidth; ++k)
+      EXPECT_NEAR(n[c].v[k], w[c].v[k], 1e-13 * (1 + std::abs(w[c].v[k])))
+          << "angle " << c << ", direction " << k;
+  }
+  EXPECT_GT(w[1].v.norm(), 0.1);  // the derivatives checked are not all zero
 }
 
 TEST(AttitudeTest, QuaternionFromAttitudeMatrixRoundTrips) {

@@ -12,6 +12,9 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <tuple>
+
+#include "aero/scalar.h"
 
 namespace ttc::hl20 {
 
@@ -112,10 +115,13 @@ inline void QuaternionFromAttitudeMatrix(const Mat3<double>& a, double* e) {
 template <typename T>
 struct AerodynamicAngles {
   T alpha, beta, sigma;
+  auto Tie() { return std::tie(alpha, beta, sigma); }
+  auto Tie() const { return std::tie(alpha, beta, sigma); }
 };
 
+namespace internal {
 template <typename T>
-AerodynamicAngles<T> AnglesFromStates(const T& gamma, const T& psi, const T* e) {
+AerodynamicAngles<T> AnglesFromStatesAt(const T& gamma, const T& psi, const T* e) {
   using std::asin;
   using std::atan2;
   using std::cos;
@@ -130,6 +136,25 @@ AerodynamicAngles<T> AnglesFromStates(const T& gamma, const T& psi, const T* e) 
   const Mat3<T> c_wn = R3(out.beta) * R2(T(-out.alpha)) * a;
   out.sigma = atan2(c_wn(1, 2), c_wn(2, 2));
   return out;
+}
+}  // namespace internal
+
+// For a Jet argument, evaluated on a Jet over its own 6 inputs and carried to the
+// caller's width by the chain rule (aero/scalar.h's NarrowJet), as the aero tables are:
+// the same values, the derivatives to rounding.
+template <typename T>
+AerodynamicAngles<T> AnglesFromStates(const T& gamma, const T& psi, const T* e) {
+  if constexpr (NarrowJet<T, 6>::kIsJet) {
+    using Six = typename NarrowJet<T, 6>::type;
+    const Six e6[4] = {Six(e[0].a, 2), Six(e[1].a, 3), Six(e[2].a, 4), Six(e[3].a, 5)};
+    const AerodynamicAngles<Six> n =
+        internal::AnglesFromStatesAt(Six(gamma.a, 0), Six(psi.a, 1), e6);
+    AerodynamicAngles<T> out;
+    LiftMembers(n, &out, gamma, psi, e[0], e[1], e[2], e[3]);
+    return out;
+  } else {
+    return internal::AnglesFromStatesAt(gamma, psi, e);
+  }
 }
 
 // The quaternion of the attitude with the given flight-path and aerodynamic angles:
