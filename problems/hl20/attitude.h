@@ -140,8 +140,9 @@ AerodynamicAngles<T> AnglesFromStatesAt(const T& gamma, const T& psi, const T* e
 }  // namespace internal
 
 // For a Jet argument, evaluated on a Jet over its own 6 inputs and carried to the
-// caller's width by the chain rule (aero/scalar.h's NarrowJet), as the aero tables are:
-// the same values, the derivatives to rounding.
+// caller's width by the chain rule (aero/scalar.h's NarrowJet): the same values as the
+// wide evaluation, the derivatives to rounding, at a quarter of the width (the rates'
+// local Jets are 24 wide).
 template <typename T>
 AerodynamicAngles<T> AnglesFromStates(const T& gamma, const T& psi, const T* e) {
   if constexpr (NarrowJet<T, 6>::kIsJet) {
