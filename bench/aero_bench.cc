@@ -32,8 +32,11 @@ void BM_StateRatesDouble(benchmark::State& state) {
 }
 BENCHMARK(BM_StateRatesDouble);
 
-void BM_StateRatesJet20(benchmark::State& state) {
-  using J = ceres::Jet<double, 20>;
+// With Jets of width N: 20 is the states and controls alone, 24 the width of the
+// transcription's local Jets (the states, controls and time, rounded up).
+template <int N>
+void BM_StateRatesJet(benchmark::State& state) {
+  using J = ceres::Jet<double, N>;
   const ttc::hl20::Vehicle vehicle;
   const double x0[13] = {3000, 0.35, 0.35, 150, -0.1, 0.5, 0.01,
                          0.02, 0.01, 0.05, 0.1, 0.2,  0.97};
@@ -46,7 +49,8 @@ void BM_StateRatesJet20(benchmark::State& state) {
     benchmark::DoNotOptimize(f);
   }
 }
-BENCHMARK(BM_StateRatesJet20);
+BENCHMARK_TEMPLATE(BM_StateRatesJet, 20);
+BENCHMARK_TEMPLATE(BM_StateRatesJet, 24);
 
 // The aero model alone as the dynamics call it inside a 24-wide local Jet (13 states,
 // 7 controls and the transcription's extra inputs): alpha and beta carry a derivative
@@ -69,22 +73,6 @@ void BM_BodyCoefficientsJet24(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_BodyCoefficientsJet24);
-
-void BM_StateRatesJet24(benchmark::State& state) {
-  using J = ceres::Jet<double, 24>;
-  const ttc::hl20::Vehicle vehicle;
-  const double x0[13] = {3000, 0.35, 0.35, 150, -0.1, 0.5, 0.01,
-                         0.02, 0.01, 0.05, 0.1, 0.2,  0.97};
-  const double u0[7] = {-0.2, -0.2, 0.3, 0.3, 0.05, 0.0, 0.01};
-  J x[13], u[7], f[13];
-  for (int i = 0; i < 13; ++i) x[i] = J(x0[i], i);
-  for (int i = 0; i < 7; ++i) u[i] = J(u0[i], 13 + i);
-  for (auto _ : state) {
-    ttc::hl20::StateRates(vehicle, x, u, f);
-    benchmark::DoNotOptimize(f);
-  }
-}
-BENCHMARK(BM_StateRatesJet24);
 
 }  // namespace
 

@@ -7,9 +7,10 @@ namespace ttc {
 void LimitLinearAlgebraThreads(int threads) {
   if (threads != 1) return;
   // Looked up rather than linked: ttc itself is not built with OpenMP, and linking the
-  // runtime directly would tie it to the OpenMP that CHOLMOD happens to use.
+  // runtime directly would tie it to the OpenMP that CHOLMOD happens to use. Once per
+  // process: every homotopy stage builds its options.
   using SetMaxActiveLevels = void (*)(int);
-  const auto set_max_active_levels = reinterpret_cast<SetMaxActiveLevels>(
+  static const auto set_max_active_levels = reinterpret_cast<SetMaxActiveLevels>(
       dlsym(RTLD_DEFAULT, "omp_set_max_active_levels"));
   if (set_max_active_levels != nullptr) set_max_active_levels(0);
 }
