@@ -16,6 +16,7 @@
 
 #include <array>
 #include <cmath>
+#include <tuple>
 
 #include "aero/natural_cubic_spline.h"
 #include "aero/scalar.h"
@@ -216,6 +217,8 @@ void QuarticBasis(const T& a, T (&basis)[5]) {
 template <typename T>
 struct BasicConfiguration {
   T cx_o, cz_o, cm_o, cn_o;
+  auto Tie() { return std::tie(cx_o, cz_o, cm_o, cn_o); }
+  auto Tie() const { return std::tie(cx_o, cz_o, cm_o, cn_o); }
 };
 
 template <typename T>
@@ -262,6 +265,8 @@ BasicConfiguration<T> BasicCoefficients(const T& alpha_in, const T& beta_in,
 template <typename T>
 struct ElevatorDerivatives {
   T cx, cz, cm;
+  auto Tie() { return std::tie(cx, cz, cm); }
+  auto Tie() const { return std::tie(cx, cz, cm); }
 };
 template <typename T>
 ElevatorDerivatives<T> ElevatorEffect(const T& alpha_deg) {
@@ -275,6 +280,8 @@ ElevatorDerivatives<T> ElevatorEffect(const T& alpha_deg) {
 template <typename T>
 struct AileronDerivatives {
   T cx_abs, cy, cm_abs, cl, cn;
+  auto Tie() { return std::tie(cx_abs, cy, cm_abs, cl, cn); }
+  auto Tie() const { return std::tie(cx_abs, cy, cm_abs, cl, cn); }
 };
 template <typename T>
 AileronDerivatives<T> AileronEffect(const T& alpha_deg) {
@@ -289,6 +296,8 @@ AileronDerivatives<T> AileronEffect(const T& alpha_deg) {
 template <typename T>
 struct PitchPlaneDerivatives {
   T cx, cz, cm;
+  auto Tie() { return std::tie(cx, cz, cm); }
+  auto Tie() const { return std::tie(cx, cz, cm); }
 };
 template <typename T>
 PitchPlaneDerivatives<T> PositiveFlapEffect(const T& alpha_deg) {
@@ -314,6 +323,8 @@ PitchPlaneDerivatives<T> NegativeFlapEffect(const T& alpha_deg) {
 template <typename T>
 struct LateralDerivatives {
   T cx_abs, cy, cl, cn;
+  auto Tie() { return std::tie(cx_abs, cy, cl, cn); }
+  auto Tie() const { return std::tie(cx_abs, cy, cl, cn); }
 };
 template <typename T>
 LateralDerivatives<T> DifferentialFlapEffect(const T& alpha_deg) {
@@ -339,6 +350,8 @@ LateralDerivatives<T> RudderEffect(const T& alpha_deg) {
 template <typename T>
 struct DampingDerivatives {
   T cmq, cnp, clp, cnr, clr;
+  auto Tie() { return std::tie(cmq, cnp, clp, cnr, clr); }
+  auto Tie() const { return std::tie(cmq, cnp, clp, cnr, clr); }
 };
 template <typename T>
 DampingDerivatives<T> DampingDerivativesAt(const T& alpha_deg) {
@@ -347,6 +360,65 @@ DampingDerivatives<T> DampingDerivativesAt(const T& alpha_deg) {
   return {spline.Evaluate(kCmq, alpha_deg), spline.Evaluate(kCnp, alpha_deg),
           spline.Evaluate(kClp, alpha_deg), spline.Evaluate(kCnr, alpha_deg),
           spline.Evaluate(kClr, alpha_deg)};
+}
+
+// The terms of eqs. (1)-(6) that depend on alpha alone (Tables A4-A11).
+template <typename T>
+struct AlphaTerms {
+  ElevatorDerivatives<T> e;
+  AileronDerivatives<T> a;
+  PitchPlaneDerivatives<T> fp, fm;
+  LateralDerivatives<T> df, r;
+  DampingDerivatives<T> k;  // with damping only
+};
+
+template <typename T>
+AlphaTerms<T> AlphaTermsAt(const T& alpha_deg, bool damping) {
+  AlphaTerms<T> t{ElevatorEffect(alpha_deg),         AileronEffect(alpha_deg),
+                  PositiveFlapEffect(alpha_deg),      NegativeFlapEffect(alpha_deg),
+                  DifferentialFlapEffect(alpha_deg), RudderEffect(alpha_deg),
+                  {}};
+  if (damping) t.k = DampingDerivativesAt(alpha_deg);
+  return t;
+}
+
+// For a Jet argument, the alpha-only terms and the basic configuration are evaluated on
+// Jets as wide as their own inputs (1 and 2) and carried to the caller's width by the
+// chain rule (NarrowJet, aero/scalar.h): a 24-wide Jet through every table cost about
+// half of a 6DOF right-hand side's derivatives (bench/aero_bench). Values are those of
+// the double evaluation either way; derivatives equal the wide ones to rounding.
+template <typename T>
+AlphaTerms<T> AlphaTermsOf(const T& alpha_deg, bool damping) {
+  if constexpr (NarrowJet<T, 1>::kIsJet) {
+    using One = typename NarrowJet<T, 1>::type;
+    const AlphaTerms<One> n = AlphaTermsAt(One(alpha_deg.a, 0), damping);
+    AlphaTerms<T> t;
+    LiftMembers(n.e, &t.e, alpha_deg);
+    LiftMembers(n.a, &t.a, alpha_deg);
+    LiftMembers(n.fp, &t.fp, alpha_deg);
+    LiftMembers(n.fm, &t.fm, alpha_deg);
+    LiftMembers(n.df, &t.df, alpha_deg);
+    LiftMembers(n.r, &t.r, alpha_deg);
+    if (damping) LiftMembers(n.k, &t.k, alpha_deg);
+    return t;
+  } else {
+    return AlphaTermsAt(alpha_deg, damping);
+  }
+}
+
+template <typename T>
+BasicConfiguration<T> BasicCoefficientsOf(const T& alpha_deg, const T& beta_deg,
+                                          double abs_smoothing_deg) {
+  if constexpr (NarrowJet<T, 2>::kIsJet) {
+    using Two = typename NarrowJet<T, 2>::type;
+    const BasicConfiguration<Two> n =
+        BasicCoefficients(Two(alpha_deg.a, 0), Two(beta_deg.a, 1), abs_smoothing_deg);
+    BasicConfiguration<T> c;
+    LiftMembers(n, &c, alpha_deg, beta_deg);
+    return c;
+  } else {
+    return BasicCoefficients(alpha_deg, beta_deg, abs_smoothing_deg);
+  }
 }
 
 // Total body-axis coefficients, eqs. (1)-(6). Deflections in degrees in the order of
@@ -360,13 +432,14 @@ AeroCoefficients<T> BodyCoefficients(const T& alpha_deg, const T& beta_deg,
   using tm4302::ModelAbs;
   const SurfaceCombinations<T> d = CombineSurfaces(deflections_deg);
   const BasicConfiguration<T> basic =
-      BasicCoefficients(alpha_deg, beta_deg, abs_smoothing_deg);
-  const ElevatorDerivatives<T> e = ElevatorEffect(alpha_deg);
-  const AileronDerivatives<T> a = AileronEffect(alpha_deg);
-  const PitchPlaneDerivatives<T> fp = PositiveFlapEffect(alpha_deg);
-  const PitchPlaneDerivatives<T> fm = NegativeFlapEffect(alpha_deg);
-  const LateralDerivatives<T> df = DifferentialFlapEffect(alpha_deg);
-  const LateralDerivatives<T> r = RudderEffect(alpha_deg);
+      BasicCoefficientsOf(alpha_deg, beta_deg, abs_smoothing_deg);
+  const AlphaTerms<T> terms = AlphaTermsOf(alpha_deg, rates != nullptr);
+  const ElevatorDerivatives<T>& e = terms.e;
+  const AileronDerivatives<T>& a = terms.a;
+  const PitchPlaneDerivatives<T>& fp = terms.fp;
+  const PitchPlaneDerivatives<T>& fm = terms.fm;
+  const LateralDerivatives<T>& df = terms.df;
+  const LateralDerivatives<T>& r = terms.r;
   const T beta = Clamp(beta_deg, tm4302::kBetaMinDeg, tm4302::kBetaMaxDeg);
   const T abs_da = ModelAbs(d.aileron, abs_smoothing_deg);
   const T abs_ddf = ModelAbs(d.differential_flap, abs_smoothing_deg);
@@ -386,7 +459,7 @@ AeroCoefficients<T> BodyCoefficients(const T& alpha_deg, const T& beta_deg,
   c.cn = basic.cn_o + a.cn * d.aileron + df.cn * d.differential_flap + r.cn * d.rudder;
 
   if (rates != nullptr) {
-    const DampingDerivatives<T> k = DampingDerivativesAt(alpha_deg);
+    const DampingDerivatives<T>& k = terms.k;
     const T p_hat = rates->p * rates->span / (2.0 * rates->airspeed);
     const T q_hat = rates->q * rates->chord / (2.0 * rates->airspeed);
     const T r_hat = rates->r * rates->span / (2.0 * rates->airspeed);

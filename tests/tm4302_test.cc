@@ -7,6 +7,7 @@
 // reason, and the test asserts that they do disagree, so a change is noticed either way.
 #include "aero/tm4302.h"
 
+#include <ceres/jet.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -424,6 +425,51 @@ TEST(Tm4302Model, SideslipDerivativesOfEquations15And16) {
   const AeroCoefficients<double> c = BodyCoefficients(8.0, 4.0, zero);
   EXPECT_NEAR(c.cy, -0.01242 * 4.0, 1e-15);
   EXPECT_NEAR(c.cl, -0.00787 * 4.0, 1e-15);
+}
+
+// A wide Jet goes through the tables on narrow ones (AlphaTermsOf, BasicCoefficientsOf):
+// its values must be the double evaluation's, bit for bit, and its derivatives the
+// model's, here against central differences along each of the Jet's directions, with
+// every input depending on several directions so that the chain rule's sums are used.
+TEST(Tm4302Model, WideJetsGiveTheDoubleValuesAndTheModelsDerivatives) {
+  constexpr int kWidth = 24;
+  using J = ceres::Jet<double, kWidth>;
+  constexpr int kInputs = 2 + kNumSurfaces + 4;  // alpha, beta, surfaces, p, q, r, V
+  const double x0[kInputs] = {12.3, 1.7, -11, -9, 21, 18, 5, -3, 2, 0.03, -0.02, 0.04, 140};
+  // d input_i / d direction_k, a fixed dense-ish pattern.
+  auto slope = [](int i, int k) { return ((i * 7 + k * 3) % 11 - 5) * 0.1; };
+  auto evaluate = [&](auto scalar, double step, int direction, double smoothing) {
+    using T = decltype(scalar);
+    T in[kInputs];
+    for (int i = 0; i < kInputs; ++i) {
+      if constexpr (std::is_same_v<T, double>) {
+        in[i] = x0[i] + step * slope(i, direction);
+      } else {
+        in[i] = T(x0[i]);
+        for (int k = 0; k < kWidth; ++k) in[i].v[k] = slope(i, k);
+      }
+    }
+    std::array<T, kNumSurfaces> d;
+    for (int s = 0; s < kNumSurfaces; ++s) d[s] = in[2 + s];
+    const BodyRates<T> rates{in[9], in[10], in[11], in[12], 4.2, 8.6};
+    const AeroCoefficients<T> c = BodyCoefficients(in[0], in[1], d, &rates, smoothing);
+    return std::array<T, 6>{c.cx, c.cy, c.cz, c.cl, c.cm, c.cn};
+  };
+  for (double smoothing : {0.0, 1.0}) {
+    const std::array<J, 6> jet = evaluate(J(), 0, 0, smoothing);
+    const std::array<double, 6> value = evaluate(0.0, 0, 0, smoothing);
+    for (int c = 0; c < 6; ++c) EXPECT_EQ(jet[c].a, value[c]) << c;
+    const double h = 1e-5;
+    for (int k = 0; k < kWidth; ++k) {
+      const std::array<double, 6> up = evaluate(0.0, h, k, smoothing);
+      const std::array<double, 6> down = evaluate(0.0, -h, k, smoothing);
+      for (int c = 0; c < 6; ++c) {
+        const double difference = (up[c] - down[c]) / (2 * h);
+        EXPECT_NEAR(jet[c].v[k], difference, 1e-8 + 1e-6 * std::abs(difference))
+            << "coefficient " << c << ", direction " << k << ", smoothing " << smoothing;
+      }
+    }
+  }
 }
 
 TEST(Tm4302Model, InputsAreClampedToTheTableRange) {
