@@ -85,5 +85,62 @@ TEST(TrajectoryEvaluator, CachedChainRuleIsLocalChainRuleBitForBit) {
   EXPECT_EQ(cache.stats().hits, 200u);
 }
 
+// 21 inputs, the last one ("t") unused: a time-invariant function of the first 20.
+struct IgnoresLastInput {
+  template <typename T>
+  void operator()(const T* x, T* y) const {
+    using std::cos;
+    using std::sin;
+    for (int i = 0; i < 20; ++i)
+      y[i] = sin(x[i]) * x[(i + 1) % 20] + cos(x[(i + 7) % 20]);
+  }
+};
+
+TEST(TrajectoryEvaluator, NarrowLocalJetsWithoutTimeAreTheFullWidthBitForBit) {
+  std::mt19937 rng(13);
+  for (int trial = 0; trial < 50; ++trial) {
+    J in[21];
+    for (J& x : in) x = RandomJet(&rng, trial % 2 ? 0.95 : 0.3);
+    J expected[20], narrow[20];
+    LocalChainRule(IgnoresLastInput{}, in, 21, expected, 20);  // 24-wide, t included
+    LocalDerivativeCache cache(100);
+    CachedLocalChainRule(&cache, 0, IgnoresLastInput{}, in, 21, narrow, 20,
+                         /*n_differentiated=*/20);
+    for (int i = 0; i < 20; ++i)
+      ASSERT_TRUE(SameBits(expected[i], narrow[i])) << trial << " " << i;
+  }
+}
+
+struct UsesTime {
+  template <typename T>
+  void operator()(const T* x, T* y) const {
+    y[0] = x[0] * x[20];
+  }
+};
+
+// Without the trait, time is differentiated: its derivative reaches the outer Jet.
+TEST(TrajectoryEvaluator, TimeIsDifferentiatedUnlessDeclaredInvariant) {
+  J in[21];
+  for (int k = 0; k < 21; ++k) in[k] = J(1.0 + k, k);
+  J out[1];
+  LocalDerivativeCache cache(10);
+  CachedLocalChainRule(&cache, 0, UsesTime{}, in, 21, out, 1);
+  EXPECT_EQ(out[0].v[0], 21.0);
+  EXPECT_EQ(out[0].v[20], 1.0);
+}
+
+struct NoTrait {};
+struct Invariant {
+  static constexpr bool kTimeInvariant = true;
+};
+struct Variant {
+  static constexpr bool kTimeInvariant = false;
+};
+static_assert(!IsTimeInvariant<NoTrait>::value, "absent means time-dependent");
+static_assert(IsTimeInvariant<Invariant>::value, "declared");
+static_assert(!IsTimeInvariant<Variant>::value, "declared false");
+static_assert(IsTimeInvariant<WithSpec<Invariant>>::value, "WithSpec forwards it");
+static_assert(!IsTimeInvariant<WithSpec<NoTrait>>::value, "WithSpec forwards it");
+
 }  // namespace
 }  // namespace ttc

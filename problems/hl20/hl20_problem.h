@@ -93,6 +93,10 @@ class Hl20Problem {
     spec_.objective_bound_scale = s.objective_bound;
   }
 
+  // The equations of motion and path constraints do not depend on time
+  // (IsTimeInvariant): their local Jets are 20 wide, not 24.
+  static constexpr bool kTimeInvariant = true;
+
   const ProblemSpec& spec() const { return spec_; }
   ProblemSpec& mutable_spec() { return spec_; }
   const Vehicle& vehicle() const { return vehicle_; }

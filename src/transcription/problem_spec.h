@@ -9,12 +9,16 @@
 // declares model_validity ranges also provides
 //   template <typename T> void ModelValidityQuantities(const T* x, const T* u, const T&
 //   t, T* v) const;
-// with v in the order of model_validity.
+// with v in the order of model_validity. A problem whose Rates and PathConstraints do not
+// depend on t may say so with
+//   static constexpr bool kTimeInvariant = true;
+// (IsTimeInvariant below): their local derivatives are then taken over (x, u) only.
 #ifndef TTC_SRC_TRANSCRIPTION_PROBLEM_SPEC_H_
 #define TTC_SRC_TRANSCRIPTION_PROBLEM_SPEC_H_
 
 #include <limits>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -95,12 +99,21 @@ struct ProblemSpec {
   }
 };
 
+// Whether Problem declares kTimeInvariant true: its Rates and PathConstraints ignore t.
+// Absent means false (t is differentiated like every other input).
+template <class Problem, class = void>
+struct IsTimeInvariant : std::false_type {};
+template <class Problem>
+struct IsTimeInvariant<Problem, std::void_t<decltype(Problem::kTimeInvariant)>>
+    : std::bool_constant<Problem::kTimeInvariant> {};
+
 // A problem's functions under another spec declaring the same states, controls and
 // constraints in the same order: for variants that change declarations only (states
 // regrouped, boundary conditions freed).
 template <class Problem>
 class WithSpec {
  public:
+  static constexpr bool kTimeInvariant = IsTimeInvariant<Problem>::value;
   WithSpec(const Problem& problem, ProblemSpec spec)
       : problem_(problem), spec_(std::move(spec)) {}
   const ProblemSpec& spec() const { return spec_; }

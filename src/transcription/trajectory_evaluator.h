@@ -20,6 +20,7 @@
 
 #include "src/transcription/cross_grid_map.h"
 #include "src/transcription/local_derivative_cache.h"
+#include "src/transcription/problem_spec.h"
 #include "src/transcription/tape_scalar.h"
 #include "src/transcription/variable_layout.h"
 
@@ -28,6 +29,10 @@ namespace ttc {
 // Derivative width of the local Jets used by LocalChainRule: enough for the full state,
 // the controls and time of every problem here (HL-20: 13 + 7 + 1).
 constexpr int kLocalJetWidth = 24;
+// The narrower local Jets of the cached chain rule when at most this many inputs are
+// differentiated (HL-20 without time: 13 + 7). Each derivative direction of a Jet is
+// computed on its own, so a direction's numbers do not depend on the width.
+constexpr int kNarrowLocalJetWidth = 20;
 
 // y = f(x) for n_in inputs and n_out outputs. With Jets of any width N, f runs once on
 // local Jets of width kLocalJetWidth seeded with the identity, and the chain rule
@@ -62,15 +67,38 @@ void LocalChainRule(const F& f, const ceres::Jet<double, N>* in, int n_in,
 // numbers, so the result is bit-identical to LocalChainRule's.
 namespace internal {
 
-// f's value and local Jacobian at the values of `in` (anything with a `.a`), with
-// kLocalJetWidth-wide Jets: from `cache` when it has them, else computed and stored
-// there (null or disabled cache: computed, not stored).
+// f's value and its n_out x n_in local Jacobian at `point`, on Jets of width W seeded
+// for the first n_differentiated inputs; the other inputs enter as constants and their
+// columns are zero.
+template <int W, class F>
+void LocalJacobian(const F& f, const double* point, int n_in, int n_differentiated,
+                   int n_out, std::vector<double>* value, std::vector<double>* jacobian) {
+  using Local = ceres::Jet<double, W>;
+  Local local_in[kLocalJetWidth];
+  for (int k = 0; k < n_in; ++k)
+    local_in[k] = k < n_differentiated ? Local(point[k], k) : Local(point[k]);
+  std::vector<Local> local_out(n_out);
+  f(local_in, local_out.data());
+  value->resize(n_out);
+  jacobian->assign(n_out * n_in, 0.0);
+  for (int i = 0; i < n_out; ++i) {
+    (*value)[i] = local_out[i].a;
+    for (int k = 0; k < n_differentiated; ++k)
+      (*jacobian)[i * n_in + k] = local_out[i].v[k];
+  }
+}
+
+// f's value and local Jacobian at the values of `in` (anything with a `.a`): from
+// `cache` when it has them, else computed and stored there (null or disabled cache:
+// computed, not stored). Only the first n_differentiated inputs are differentiated (the
+// rest must not change f: a time-invariant problem's t); their Jets are
+// kNarrowLocalJetWidth wide when that is enough, else kLocalJetWidth.
 template <class F, class Scalar>
 std::shared_ptr<const LocalDerivativeCache::Entry> LocalEntry(LocalDerivativeCache* cache,
                                                               int function, const F& f,
                                                               const Scalar* in, int n_in,
-                                                              int n_out) {
-  using Local = ceres::Jet<double, kLocalJetWidth>;
+                                                              int n_out,
+                                                              int n_differentiated) {
   if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
   double point[kLocalJetWidth];
   for (int k = 0; k < n_in; ++k) point[k] = in[k].a;
@@ -80,14 +108,13 @@ std::shared_ptr<const LocalDerivativeCache::Entry> LocalEntry(LocalDerivativeCac
         cache->Find(function, point, n_in);
     if (found != nullptr) return found;
   }
-  Local local_in[kLocalJetWidth];
-  for (int k = 0; k < n_in; ++k) local_in[k] = Local(point[k], k);
-  std::vector<Local> local_out(n_out);
-  f(local_in, local_out.data());
-  std::vector<double> value(n_out), jacobian(n_out * n_in);
-  for (int i = 0; i < n_out; ++i) {
-    value[i] = local_out[i].a;
-    for (int k = 0; k < n_in; ++k) jacobian[i * n_in + k] = local_out[i].v[k];
+  std::vector<double> value, jacobian;
+  if (n_differentiated <= kNarrowLocalJetWidth) {
+    LocalJacobian<kNarrowLocalJetWidth>(f, point, n_in, n_differentiated, n_out, &value,
+                                        &jacobian);
+  } else {
+    LocalJacobian<kLocalJetWidth>(f, point, n_in, n_differentiated, n_out, &value,
+                                  &jacobian);
   }
   if (use_cache)
     return cache->Insert(function, point, n_in, std::move(value), std::move(jacobian));
@@ -99,21 +126,25 @@ std::shared_ptr<const LocalDerivativeCache::Entry> LocalEntry(LocalDerivativeCac
 
 }  // namespace internal
 
+// n_differentiated (default: all n_in) as for internal::LocalEntry.
 template <class F>
 void CachedLocalChainRule(LocalDerivativeCache* /*cache*/, int /*function*/, const F& f,
-                          const double* in, int n_in, double* out, int n_out) {
+                          const double* in, int n_in, double* out, int n_out,
+                          int /*n_differentiated*/ = -1) {
   LocalChainRule(f, in, n_in, out, n_out);
 }
 template <class F, int N>
 void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
                           const ceres::Jet<double, N>* in, int n_in,
-                          ceres::Jet<double, N>* out, int n_out) {
+                          ceres::Jet<double, N>* out, int n_out,
+                          int n_differentiated = -1) {
   if (cache == nullptr || !cache->enabled()) {
     LocalChainRule(f, in, n_in, out, n_out);
     return;
   }
   const std::shared_ptr<const LocalDerivativeCache::Entry> entry =
-      internal::LocalEntry(cache, function, f, in, n_in, n_out);
+      internal::LocalEntry(cache, function, f, in, n_in, n_out,
+                           n_differentiated < 0 ? n_in : n_differentiated);
   // The outer derivatives are sparse (a node's own state is a unit vector): only the
   // span where in[k].v is nonzero can change out[i].v. Outside it each term is d * (+-0),
   // and adding that to a sum that started at +0 changes no bit when d is finite (the sum
@@ -149,9 +180,11 @@ void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
 // Jet version makes every entry NaN).
 template <class F>
 void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
-                          const TapeScalar* in, int n_in, TapeScalar* out, int n_out) {
+                          const TapeScalar* in, int n_in, TapeScalar* out, int n_out,
+                          int n_differentiated = -1) {
   const std::shared_ptr<const LocalDerivativeCache::Entry> entry =
-      internal::LocalEntry(cache, function, f, in, n_in, n_out);
+      internal::LocalEntry(cache, function, f, in, n_in, n_out,
+                           n_differentiated < 0 ? n_in : n_differentiated);
   Tape& tape = Tape::ThisThread();
   const double* dy_dx = entry->jacobian.data();
   for (int i = 0; i < n_out; ++i) {
@@ -348,7 +381,8 @@ class TrajectoryEvaluator {
         [this, ns, nu](const auto* v, auto* out) {
           problem_.Rates(v, v + ns, v[ns + nu], out);
         },
-        in.data(), static_cast<int>(in.size()), f.data(), num_states_);
+        in.data(), static_cast<int>(in.size()), f.data(), num_states_,
+        IsTimeInvariant<Problem>::value ? ns + nu : ns + nu + 1);
     return f;
   }
 
