@@ -11,6 +11,7 @@
 #include <array>
 #include <boost/numeric/odeint.hpp>
 #include <cmath>
+#include <cstring>
 #include <iostream>
 #include <random>
 #include <string>
@@ -672,6 +673,47 @@ TEST(DynamicsTranslationTest, PositiveBankTurnsRight) {
                 1e-9 * std::abs(xdot[kPsi]));
     ASSERT_GT(fc.lift, 0.0);  // alpha = 10 deg, nearly clean: the vehicle lifts
     EXPECT_EQ(xdot[kPsi] > 0, sigma_deg > 0);
+  }
+}
+
+}  // namespace
+}  // namespace ttc::hl20
+
+
+namespace ttc::hl20 {
+namespace {
+// The rates on 20-wide Jets (the time-invariant problem's local Jets) against 24-wide
+// ones: each derivative direction is its own computation, so the same bits, at random
+// points and on the kinks (beta = 0, zero deflections).
+TEST(DynamicsDerivativesTest, StateRatesOnTwentyAndTwentyFourWideJetsAgreeBitForBit) {
+  std::mt19937 rng(202);
+  const Vehicle vehicle;
+  for (int i = 0; i < 200; ++i) {
+    StatePoint p = MakeStatePoint(&rng, Uniform(&rng, 0, 20),
+                                  i % 4 == 0 ? 0.0 : Uniform(&rng, -5, 5),
+                                  Uniform(&rng, -40, 40));
+    if (i % 3 == 0) p.u.fill(0.0);
+    using J20 = ceres::Jet<double, 20>;
+    using J24 = ceres::Jet<double, 24>;
+    J20 x20[kNumStates], u20[kNumControls], f20[kNumStates];
+    J24 x24[kNumStates], u24[kNumControls], f24[kNumStates];
+    for (int k = 0; k < kNumStates; ++k) {
+      x20[k] = J20(p.x[k], k);
+      x24[k] = J24(p.x[k], k);
+    }
+    for (int k = 0; k < kNumControls; ++k) {
+      u20[k] = J20(p.u[k], kNumStates + k);
+      u24[k] = J24(p.u[k], kNumStates + k);
+    }
+    StateRates(vehicle, x20, u20, f20);
+    StateRates(vehicle, x24, u24, f24);
+    for (int r = 0; r < kNumStates; ++r) {
+      ASSERT_EQ(std::memcmp(&f20[r].a, &f24[r].a, sizeof(double)), 0) << i << " " << r;
+      for (int k = 0; k < 20; ++k)
+        ASSERT_EQ(std::memcmp(&f20[r].v[k], &f24[r].v[k], sizeof(double)), 0)
+            << "point " << i << " rate " << r << " direction " << k << ": "
+            << f20[r].v[k] << " vs " << f24[r].v[k];
+    }
   }
 }
 
