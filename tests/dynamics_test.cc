@@ -679,7 +679,6 @@ TEST(DynamicsTranslationTest, PositiveBankTurnsRight) {
 }  // namespace
 }  // namespace ttc::hl20
 
-
 namespace ttc::hl20 {
 namespace {
 // The rates on 20-wide Jets (the time-invariant problem's local Jets) against 24-wide
@@ -689,9 +688,9 @@ TEST(DynamicsDerivativesTest, StateRatesOnTwentyAndTwentyFourWideJetsAgreeBitFor
   std::mt19937 rng(202);
   const Vehicle vehicle;
   for (int i = 0; i < 200; ++i) {
-    StatePoint p = MakeStatePoint(&rng, Uniform(&rng, 0, 20),
-                                  i % 4 == 0 ? 0.0 : Uniform(&rng, -5, 5),
-                                  Uniform(&rng, -40, 40));
+    StatePoint p =
+        MakeStatePoint(&rng, Uniform(&rng, 0, 20),
+                       i % 4 == 0 ? 0.0 : Uniform(&rng, -5, 5), Uniform(&rng, -40, 40));
     if (i % 3 == 0) p.u.fill(0.0);
     using J20 = ceres::Jet<double, 20>;
     using J24 = ceres::Jet<double, 24>;
@@ -711,8 +710,8 @@ TEST(DynamicsDerivativesTest, StateRatesOnTwentyAndTwentyFourWideJetsAgreeBitFor
       ASSERT_EQ(std::memcmp(&f20[r].a, &f24[r].a, sizeof(double)), 0) << i << " " << r;
       for (int k = 0; k < 20; ++k)
         ASSERT_EQ(std::memcmp(&f20[r].v[k], &f24[r].v[k], sizeof(double)), 0)
-            << "point " << i << " rate " << r << " direction " << k << ": "
-            << f20[r].v[k] << " vs " << f24[r].v[k];
+            << "point " << i << " rate " << r << " direction " << k << ": " << f20[r].v[k]
+            << " vs " << f24[r].v[k];
     }
   }
 }
