@@ -116,7 +116,7 @@ void ComputePathViolations(TrajectoryEvaluator<T, Problem>& ev, const Problem& p
         problem.PathConstraints(v, v + ns, v[ns + nu], out);
       },
       in.data(), static_cast<int>(in.size()), g.data(), static_cast<int>(g.size()),
-      IsTimeInvariant<Problem>::value ? ns + nu : ns + nu + 1);
+      DifferentiatedLocalInputs<Problem>(ns, nu));
   for (size_t k = 0; k < g.size(); ++k) {
     residuals[k] = ConstraintResidual(g[k], spec.path_constraints[k], function_itself);
   }

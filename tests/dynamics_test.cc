@@ -676,11 +676,6 @@ TEST(DynamicsTranslationTest, PositiveBankTurnsRight) {
   }
 }
 
-}  // namespace
-}  // namespace ttc::hl20
-
-namespace ttc::hl20 {
-namespace {
 // The rates on 20-wide Jets (the time-invariant problem's local Jets) against 24-wide
 // ones: each derivative direction is its own computation, so the same bits, at random
 // points and on the kinks (beta = 0, zero deflections).

@@ -141,6 +141,8 @@ static_assert(IsTimeInvariant<Invariant>::value, "declared");
 static_assert(!IsTimeInvariant<Variant>::value, "declared false");
 static_assert(IsTimeInvariant<WithSpec<Invariant>>::value, "WithSpec forwards it");
 static_assert(!IsTimeInvariant<WithSpec<NoTrait>>::value, "WithSpec forwards it");
+static_assert(DifferentiatedLocalInputs<Invariant>(13, 7) == 20, "t is left out");
+static_assert(DifferentiatedLocalInputs<NoTrait>(13, 7) == 21, "t is differentiated");
 
 }  // namespace
 }  // namespace ttc

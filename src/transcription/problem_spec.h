@@ -107,6 +107,13 @@ template <class Problem>
 struct IsTimeInvariant<Problem, std::void_t<decltype(Problem::kTimeInvariant)>>
     : std::bool_constant<Problem::kTimeInvariant> {};
 
+// How many of the local functions' inputs (x, u, t) are differentiated: all but t for a
+// time-invariant problem.
+template <class Problem>
+constexpr int DifferentiatedLocalInputs(int num_states, int num_controls) {
+  return num_states + num_controls + (IsTimeInvariant<Problem>::value ? 0 : 1);
+}
+
 // A problem's functions under another spec declaring the same states, controls and
 // constraints in the same order: for variants that change declarations only (states
 // regrouped, boundary conditions freed).

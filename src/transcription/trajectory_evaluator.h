@@ -90,9 +90,9 @@ void LocalJacobian(const F& f, const double* point, int n_in, int n_differentiat
 
 // f's value and local Jacobian at the values of `in` (anything with a `.a`): from
 // `cache` when it has them, else computed and stored there (null or disabled cache:
-// computed, not stored). Only the first n_differentiated inputs are differentiated (the
-// rest must not change f: a time-invariant problem's t); their Jets are
-// kNarrowLocalJetWidth wide when that is enough, else kLocalJetWidth.
+// computed, not stored). Only the first n_differentiated inputs (negative: all) are
+// differentiated (the rest must not change f: a time-invariant problem's t); their Jets
+// are kNarrowLocalJetWidth wide when that is enough, else kLocalJetWidth.
 template <class F, class Scalar>
 std::shared_ptr<const LocalDerivativeCache::Entry> LocalEntry(LocalDerivativeCache* cache,
                                                               int function, const F& f,
@@ -100,6 +100,7 @@ std::shared_ptr<const LocalDerivativeCache::Entry> LocalEntry(LocalDerivativeCac
                                                               int n_out,
                                                               int n_differentiated) {
   if (n_in > kLocalJetWidth) throw std::logic_error("LocalChainRule: too many inputs");
+  if (n_differentiated < 0) n_differentiated = n_in;
   double point[kLocalJetWidth];
   for (int k = 0; k < n_in; ++k) point[k] = in[k].a;
   const bool use_cache = cache != nullptr && cache->enabled();
@@ -143,8 +144,7 @@ void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
     return;
   }
   const std::shared_ptr<const LocalDerivativeCache::Entry> entry =
-      internal::LocalEntry(cache, function, f, in, n_in, n_out,
-                           n_differentiated < 0 ? n_in : n_differentiated);
+      internal::LocalEntry(cache, function, f, in, n_in, n_out, n_differentiated);
   // The outer derivatives are sparse (a node's own state is a unit vector): only the
   // span where in[k].v is nonzero can change out[i].v. Outside it each term is d * (+-0),
   // and adding that to a sum that started at +0 changes no bit when d is finite (the sum
@@ -183,8 +183,7 @@ void CachedLocalChainRule(LocalDerivativeCache* cache, int function, const F& f,
                           const TapeScalar* in, int n_in, TapeScalar* out, int n_out,
                           int n_differentiated = -1) {
   const std::shared_ptr<const LocalDerivativeCache::Entry> entry =
-      internal::LocalEntry(cache, function, f, in, n_in, n_out,
-                           n_differentiated < 0 ? n_in : n_differentiated);
+      internal::LocalEntry(cache, function, f, in, n_in, n_out, n_differentiated);
   Tape& tape = Tape::ThisThread();
   const double* dy_dx = entry->jacobian.data();
   for (int i = 0; i < n_out; ++i) {
@@ -382,7 +381,7 @@ class TrajectoryEvaluator {
           problem_.Rates(v, v + ns, v[ns + nu], out);
         },
         in.data(), static_cast<int>(in.size()), f.data(), num_states_,
-        IsTimeInvariant<Problem>::value ? ns + nu : ns + nu + 1);
+        DifferentiatedLocalInputs<Problem>(ns, nu));
     return f;
   }
 
