@@ -34,12 +34,15 @@ namespace ttc {
 // Derivatives per autodiff pass; a block of N parameters takes ceil(N / kJetStride).
 constexpr int kJetStride = 104;
 
-// Violation of lower <= g <= upper: g - lower below, g - upper above, zero inside.
+// Violation of lower <= g <= upper: g - lower below, g - upper above, zero inside. A g
+// that is not a number is neither inside nor outside: it is returned, so that the
+// residual says so instead of reading as satisfied.
 template <typename T>
 T Hinge(const T& g, const ScalarBounds& b) {
   if (g < T(b.lower)) return g - b.lower;
   if (g > T(b.upper)) return g - b.upper;
-  return T(0.0);
+  if (g <= T(b.upper)) return T(0.0);
+  return g;
 }
 
 // The constraint residual: its violation, or (for sparsity probes) the function itself,

@@ -6,6 +6,9 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "problems/hl20/hl20_guess.h"
 #include "problems/hl20/hl20_problem.h"
 #include "src/transcription/scheme.h"
@@ -212,6 +215,27 @@ TEST(CollocationResiduals, HingeIsZeroInsideAndSignedOutside) {
   EXPECT_EQ(Hinge(-3.0, b), -2.0);
   EXPECT_EQ(Hinge(5.0, b), 3.0);
   EXPECT_EQ(Hinge(5.0, ScalarBounds{}), 0.0);
+  EXPECT_EQ(Hinge(-1.0, b), 0.0);  // on a bound is inside
+  EXPECT_EQ(Hinge(2.0, b), 0.0);
+}
+
+// A value that is not a number is not inside its bounds: the hinge (and so the bound
+// block) passes it on rather than reading it as satisfied.
+TEST(CollocationResiduals, HingeOfNotANumberIsNotANumber) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_TRUE(std::isnan(Hinge(nan, ScalarBounds{-1.0, 2.0})));
+  EXPECT_TRUE(std::isnan(Hinge(nan, ScalarBounds{})));
+  const ceres::Jet<double, 2> jet(nan, 0);
+  EXPECT_TRUE(ceres::isnan(Hinge(jet, ScalarBounds{-1.0, 2.0})));
+
+  BoundViolationCost bound(2, {{0, {-1.0, 2.0}, 0.5}, {1, {0.0, 1.0}, 1.0}});
+  const double x[] = {nan, 0.5};
+  const double* parameters[] = {x};
+  double r[2], jacobian[4];
+  double* jacobians[] = {jacobian};
+  ASSERT_TRUE(bound.Evaluate(parameters, r, jacobians));
+  EXPECT_TRUE(std::isnan(r[0]));
+  EXPECT_EQ(r[1], 0.0);
 }
 
 }  // namespace

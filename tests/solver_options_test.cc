@@ -37,6 +37,40 @@ struct ChainResidual {
   static constexpr int kWidth = 48;
 };
 
+// r = sqrt(x) - 1: not a number at x < 0.
+struct RootResidual {
+  template <typename T>
+  bool operator()(const T* x, T* r) const {
+    r[0] = sqrt(x[0]) - 1.0;
+    return true;
+  }
+};
+
+// A solve that cannot evaluate its start took no iterations (Ceres lists none, not even
+// iteration 0); one that starts well counts its steps, not its start.
+TEST(SolverOptions, CompletedIterationsOfASolveThatFailsAtItsStartIsZero) {
+  for (const double start : {-1.0, 4.0}) {
+    double x = start;
+    ceres::Problem problem;
+    problem.AddResidualBlock(
+        new ceres::AutoDiffCostFunction<RootResidual, 1, 1>(new RootResidual), nullptr,
+        &x);
+    SolverSettings settings;
+    settings.max_iterations = 3;
+    ceres::Solver::Summary summary;
+    ceres::Solve(MakeSolverOptions(settings), &problem, &summary);
+    if (start < 0) {
+      EXPECT_TRUE(summary.iterations.empty());
+      EXPECT_EQ(CompletedIterations(summary), 0);
+    } else {
+      ASSERT_FALSE(summary.iterations.empty());
+      EXPECT_EQ(CompletedIterations(summary),
+                static_cast<int>(summary.iterations.size()) - 1);
+      EXPECT_GT(CompletedIterations(summary), 0);
+    }
+  }
+}
+
 TEST(SolverOptions, OneThreadLeavesNoLinearAlgebraThreadsBehind) {
   using SetOrGet = int (*)();
   const auto get_levels =

@@ -6,6 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
 
 #include "problems/two_rate_oscillator/two_rate_oscillator.h"
 #include "src/transcription/scheme.h"
@@ -271,6 +275,30 @@ TEST(Verify, BlownUpPropagationFailsInsteadOfPassing) {
   o->layout->state(1, 0)[0] = std::numeric_limits<double>::quiet_NaN();
   const PropagationReport p = Propagate(o->problem, *o->map, *o->layout);
   EXPECT_FALSE(p.max_scaled < 1.0);
+}
+
+// A node that is not a number fails the residual checks, named, instead of slipping
+// past their comparisons (NaN > tolerance is false).
+TEST(Verify, NotANumberAtANodeFailsTheResidualsAndIsNamed) {
+  auto o = Make(4, 2);
+  SetExact(o.get());
+  Solve(o.get());
+  {
+    const VerifyReport clean = Verify(o->problem, *o->map, o->layout.get(), {});
+    ASSERT_TRUE(clean.feasibility.feasible(1e-6, 1e-6));
+  }
+  o->layout->state(1, 3)[0] = std::numeric_limits<double>::quiet_NaN();
+  const VerifyReport report = Verify(o->problem, *o->map, o->layout.get(), {});
+  EXPECT_FALSE(report.ok());
+  const std::vector<std::string> failures = report.Failures();
+  EXPECT_NE(std::find(failures.begin(), failures.end(), "defects"), failures.end());
+  EXPECT_TRUE(std::isinf(report.feasibility.defect.value));
+  bool named = false;
+  for (const ResidualWorst& w : report.residuals)
+    if (w.kind == "defect" && std::isinf(w.scaled) &&
+        w.where.find("defect/" + o->problem.spec().groups[1].name + "/") == 0)
+      named = true;
+  EXPECT_TRUE(named);
 }
 
 // Quintics in time with rates that depend on time alone: every group's interpolant is

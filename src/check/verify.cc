@@ -1,7 +1,9 @@
 #include "src/check/verify.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
 
 namespace ttc {
@@ -27,7 +29,12 @@ std::vector<ResidualWorst> WorstResiduals(const Transcription& t) {
   std::vector<std::pair<std::string, std::string>> order;
   for (const ResidualLabel& label : t.residuals) {
     std::vector<double> r(label.rows.size());
-    t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
+    const bool evaluated =
+        t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
+    // Not evaluated or not a number: infinitely violated, as in CheckFeasibility.
+    for (double& value : r)
+      if (!evaluated || !std::isfinite(value))
+        value = std::numeric_limits<double>::infinity();
     for (size_t k = 0; k < r.size(); ++k) {
       const auto key = std::make_pair(label.kind, GroupKey(label, k));
       auto it = worst.find(key);

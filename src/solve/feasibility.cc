@@ -2,13 +2,20 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 namespace ttc {
 FeasibilityReport CheckFeasibility(const Transcription& t) {
   FeasibilityReport report;
   for (const ResidualLabel& label : t.residuals) {
     std::vector<double> r(label.rows.size());
-    t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
+    const bool evaluated =
+        t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
+    // A block that did not evaluate, or a row that is not a number, holds nothing: it
+    // counts as infinitely violated (NaN would slip past every comparison below).
+    for (double& value : r)
+      if (!evaluated || !std::isfinite(value))
+        value = std::numeric_limits<double>::infinity();
     if (label.kind == "smoothing") {
       for (double value : r) report.smoothing_cost += 0.5 * value * value;
       continue;

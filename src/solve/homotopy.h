@@ -280,7 +280,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     if (settings.ceres_reports)
       std::fprintf(stderr, "%s\n", summary.FullReport().c_str());
     if (settings.stop_requested && settings.stop_requested()) result.interrupted = true;
-    return record(t, stage, static_cast<int>(summary.iterations.size()) - 1,
+    return record(t, stage, CompletedIterations(summary),
                   corrected_at + std::chrono::duration<double>(
                                      std::chrono::steady_clock::now() - start)
                                      .count(),

@@ -235,7 +235,7 @@ InfeasibilityDiagnosis DiagnoseInfeasibility(const Problem& problem,
   InfeasibilityDiagnosis d;
   d.ran = true;
   d.price = settings.price;
-  d.iterations = static_cast<int>(summary.iterations.size()) - 1;
+  d.iterations = CompletedIterations(summary);
   const FeasibilityReport report = CheckFeasibility(t);
   d.max_scaled_defect = report.defect.value;
   d.worst_defect = report.defect.where;

@@ -181,7 +181,7 @@ ObjectiveStepOutcome RunObjectiveStep(
     char stage[40];
     std::snprintf(stage, sizeof stage, "al %g", weight);
     const internal::ObjectiveStepRecord now =
-        record(stage, static_cast<int>(summary.iterations.size()) - 1, seconds);
+        record(stage, CompletedIterations(summary), seconds);
     outcome.outer_iterations = outer + 1;
     if (stop_requested && stop_requested()) break;
     if (now.feasible && std::abs(now.objective - previous_objective) <=

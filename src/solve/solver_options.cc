@@ -15,6 +15,10 @@ void LimitLinearAlgebraThreads(int threads) {
   if (set_max_active_levels != nullptr) set_max_active_levels(0);
 }
 
+int CompletedIterations(const ceres::Solver::Summary& summary) {
+  return summary.iterations.empty() ? 0 : static_cast<int>(summary.iterations.size()) - 1;
+}
+
 ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings) {
   LimitLinearAlgebraThreads(settings.threads);
   ceres::Solver::Options o;

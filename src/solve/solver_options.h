@@ -27,6 +27,11 @@ struct SolverSettings {
 // LimitLinearAlgebraThreads).
 ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings);
 
+// The iterations a solve took. Ceres lists iteration 0 (the start) in
+// summary.iterations, so this is its size less one; but a solve whose evaluation fails
+// at the start lists none, and that is 0 iterations, not -1.
+int CompletedIterations(const ceres::Solver::Summary& summary);
+
 // CHOLMOD's supernodal factorization (Debian's SuiteSparse 5, built with OpenMP) opens a
 // team of 4 threads on every factorization whatever OMP_NUM_THREADS says; on this 2-core
 // machine their wake-ups cost 10% of a fixed 12/48 solve idle (docs/sparsity.md). With
