@@ -39,14 +39,14 @@ def start_file(base, delta, directory, name="start"):
     """The problem file with its guess final time moved by delta s; its path."""
     problem = copy.deepcopy(base)
     problem["guess"]["final_time"] = base["guess"]["final_time"] + delta
-    path = os.path.join(directory, f"{name}_{delta:+.0e}.json")
+    path = os.path.join(directory, f"{name}_{delta:+g}.json")
     with open(path, "w") as f:
         json.dump(problem, f, indent=1)
     return path
 
 
 def run_one(args, ttc, label, problem, delta, options):
-    out = os.path.join(args.out, f"{label}_{delta:+.0e}")
+    out = os.path.join(args.out, f"{label}_{delta:+g}")
     os.makedirs(out, exist_ok=True)
     cmd = [ttc, "solve", problem, "--segments", str(args.segments),
            "--ratio", str(args.ratio), "--out", out, "--quiet"]
@@ -97,6 +97,8 @@ def main():
         sys.exit(f"--deltas: not a comma-separated list of numbers: {args.deltas!r}")
     if not deltas or args.jobs < 1 or args.segments < 1 or args.ratio < 1:
         sys.exit("--deltas needs at least one value; --jobs, --segments, --ratio >= 1")
+    if len({f"{d:+g}" for d in deltas}) != len(deltas):
+        sys.exit(f"--deltas: a value repeats (each start needs its own folder): {args.deltas!r}")
     def load(path):
         with open(path) as f:
             problem = json.load(f)

@@ -1,9 +1,7 @@
 #include "src/check/verify.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
-#include <limits>
 #include <map>
 
 namespace ttc {
@@ -28,13 +26,7 @@ std::vector<ResidualWorst> WorstResiduals(const Transcription& t) {
   std::map<std::pair<std::string, std::string>, ResidualWorst> worst;
   std::vector<std::pair<std::string, std::string>> order;
   for (const ResidualLabel& label : t.residuals) {
-    std::vector<double> r(label.rows.size());
-    const bool evaluated =
-        t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
-    // Not evaluated or not a number: infinitely violated, as in CheckFeasibility.
-    for (double& value : r)
-      if (!evaluated || !std::isfinite(value))
-        value = std::numeric_limits<double>::infinity();
+    const std::vector<double> r = EvaluateRows(t, label);
     for (size_t k = 0; k < r.size(); ++k) {
       const auto key = std::make_pair(label.kind, GroupKey(label, k));
       auto it = worst.find(key);

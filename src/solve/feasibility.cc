@@ -5,17 +5,20 @@
 #include <limits>
 
 namespace ttc {
+std::vector<double> EvaluateRows(const Transcription& t, const ResidualLabel& label) {
+  std::vector<double> r(label.rows.size());
+  const bool evaluated =
+      t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
+  for (double& value : r)
+    if (!evaluated || !std::isfinite(value))
+      value = std::numeric_limits<double>::infinity();
+  return r;
+}
+
 FeasibilityReport CheckFeasibility(const Transcription& t) {
   FeasibilityReport report;
   for (const ResidualLabel& label : t.residuals) {
-    std::vector<double> r(label.rows.size());
-    const bool evaluated =
-        t.problem->EvaluateResidualBlock(label.id, false, nullptr, r.data(), nullptr);
-    // A block that did not evaluate, or a row that is not a number, holds nothing: it
-    // counts as infinitely violated (NaN would slip past every comparison below).
-    for (double& value : r)
-      if (!evaluated || !std::isfinite(value))
-        value = std::numeric_limits<double>::infinity();
+    const std::vector<double> r = EvaluateRows(t, label);
     if (label.kind == "smoothing") {
       for (double value : r) report.smoothing_cost += 0.5 * value * value;
       continue;

@@ -6,6 +6,7 @@
 #include <ceres/ceres.h>
 
 #include <string>
+#include <vector>
 
 #include "src/transcription/transcription.h"
 
@@ -39,6 +40,12 @@ struct FeasibilityReport {
   // row keeps a point infeasible, where the cost alone cannot.
   std::string WorstViolation(double defect_tolerance, double violation_tolerance) const;
 };
+
+// The residuals of one labelled block at the transcription's current point. A block
+// that does not evaluate, or a row that is not a number, holds nothing: its rows are
+// +inf, so that every check counts them infinitely violated (a NaN would compare false
+// with every tolerance and slip past).
+std::vector<double> EvaluateRows(const Transcription& t, const ResidualLabel& label);
 
 // Constraint violations are reported in their own units (scaled residual x row scale).
 FeasibilityReport CheckFeasibility(const Transcription& t);
