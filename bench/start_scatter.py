@@ -9,12 +9,15 @@ start, alternated, and the medians are compared.
   bench/start_scatter.py --ttc build/ttc [--base-ttc OTHER [--base-problem FILE]
                          [--base-options "..."]] [--segments 12 --ratio 4]
                          [--deltas 0,1e-6,-1e-6,...] [--jobs J] [--out DIR]
-                         [--ttc-options "..."]
+                         [--ttc-options "..."] [--refined]
 
 --ttc solves with --fixed-mesh; the base build gets --base-options instead (default
 "--fixed-mesh"; give "" for a build from before the flag, such as issue 16's 5768cf2, whose
 solve was the fixed mesh) and its own problem file if --base-problem says so (5768cf2's
 file: `git show 5768cf2:problems/hl20/hl20.json`), with the same moves of its guess.
+
+--refined drops --fixed-mesh from --ttc's solves (and from the base's default options):
+the problem file's mesh section then refines from that mesh, as the main command does.
 
 With --jobs 2 two solves run at a time (each is one thread): the V(tf) and iteration
 columns are exact (a one-thread solve is deterministic), the wall times are then shared.
@@ -79,8 +82,9 @@ def main():
     parser.add_argument("--base-ttc", help="a second build, run from the same starts")
     parser.add_argument("--base-problem", help="the base build's problem file "
                         "(default: --problem)")
-    parser.add_argument("--base-options", default="--fixed-mesh",
-                        help="the base build's solve options (default --fixed-mesh)")
+    parser.add_argument("--base-options", default=None,
+                        help="the base build's solve options (default --fixed-mesh, "
+                        "or none with --refined)")
     parser.add_argument("--problem", default="problems/hl20/hl20.json")
     parser.add_argument("--segments", type=int, default=12)
     parser.add_argument("--ratio", type=int, default=4)
@@ -90,7 +94,13 @@ def main():
     parser.add_argument("--out", default="start_scatter_work")
     parser.add_argument("--ttc-options", default="",
                         help="more options for --ttc's solves, e.g. \"--max-steps 5\"")
+    parser.add_argument("--refined", action="store_true",
+                        help="refine as the problem file's mesh section says (no "
+                        "--fixed-mesh): the main command from each start")
     args = parser.parse_args()
+    fixed = "" if args.refined else "--fixed-mesh"
+    if args.base_options is None:
+        args.base_options = fixed
     try:
         deltas = [float(d) for d in args.deltas.split(",") if d.strip()]
     except ValueError:
@@ -113,10 +123,11 @@ def main():
     for delta in deltas:
         ours = start_file(problem_file, delta, args.out)
         theirs = start_file(base_file, delta, args.out, "base") if args.base_problem else ours
-        tasks.append(("ttc", args.ttc, ours, delta, "--fixed-mesh " + args.ttc_options))
+        tasks.append(("ttc", args.ttc, ours, delta, fixed + " " + args.ttc_options))
         if args.base_ttc:  # alternated: each start runs both builds in turn
             tasks.append(("base", args.base_ttc, theirs, delta, args.base_options))
-    print(f"{args.problem} on fixed {args.segments}/{args.segments * args.ratio}, "
+    print(f"{args.problem} {'refined from' if args.refined else 'on fixed'} "
+          f"{args.segments}/{args.segments * args.ratio}, "
           f"{len(deltas)} starts, builds: " + ", ".join(f"{l} = {t}" for l, t in builds))
     print("| build | guess final time - file's (s) | exit | V(tf) m/s | iterations | "
           "feasible | wall s | CPU s |")
