@@ -82,6 +82,7 @@ add_library(ttc_core STATIC
   src/transcription/variable_layout.cc
   src/transcription/cross_grid_map.cc
   src/transcription/transcription.cc
+  src/transcription/block_prefetch.cc
   src/transcription/local_derivative_cache.cc
   src/transcription/scheme.cc
   src/transcription/mesh_bisection.cc

@@ -148,7 +148,11 @@ def main():
     if args.base_ttc:
         def median_cpu(label):
             return statistics.median(r["cpu"] for r in rows if r["label"] == label)
+        def median_wall(label):
+            return statistics.median(r["wall"] for r in rows if r["label"] == label)
         print(f"median CPU ratio ttc / base: {median_cpu('ttc') / median_cpu('base'):.3f}")
+        print(f"median wall ratio ttc / base: {median_wall('ttc') / median_wall('base'):.3f}"
+              + (" (two solves at a time: wall times shared)" if args.jobs > 1 else ""))
     failed = [r for r in rows if r["exit"] not in (0, 3)]
     return 1 if failed else 0
 

@@ -38,6 +38,7 @@ struct SolveOptions {
   bool quiet = false;
   bool ceres_reports = false;
   int max_steps = 0;             // 0: the homotopy's own limit
+  int threads = 1;               // evaluation threads (byte-identical results)
   std::string solver = "ceres";  // ceres (the homotopy) or ipopt
   std::string warm_start;        // a solution file to start from, "" for the guess
   int ipopt_print_level = 0;
@@ -237,6 +238,7 @@ int Run(const SolveOptions& o) {
 
   HomotopySettings settings;
   settings.ceres_reports = o.ceres_reports;
+  settings.evaluation_threads = o.threads;
   if (o.max_steps > 0) settings.max_steps = o.max_steps;
   if (o.objective_step == "al")
     settings.objective_step = ObjectiveStepKind::kAugmentedLagrangian;
@@ -495,6 +497,10 @@ void RegisterSolveCommand(CLI::App& app) {
   cmd->add_flag("--quiet", options->quiet, "no progress lines on stderr");
   cmd->add_flag("--ceres-reports", options->ceres_reports,
                 "print Ceres' full report of every homotopy step on stderr");
+  cmd->add_option("--threads", options->threads,
+                  "threads that evaluate the residual blocks ahead of the solver's own "
+                  "loop (default 1); the output is the same byte for byte")
+      ->check(CLI::Range(1, 64));
   cmd->add_option("--max-steps", options->max_steps,
                   "stop the homotopy after this many solver stages, feasibility "
                   "included (default 40); not converged unless the optimum was "

@@ -64,6 +64,9 @@ struct HomotopySettings {
   ObjectiveStepSettings augmented_lagrangian;  // for kAugmentedLagrangian
   TangentStepSettings tangent;                 // for kTangentPredictor and kSqp
   bool ceres_reports = false;  // print Ceres' FullReport of every step to stderr
+  // Threads evaluating the homotopy's residual blocks (TranscriptionOptions::
+  // evaluation_threads): byte-identical results, less wall time.
+  int evaluation_threads = 1;
   // When the first stage does not reach feasibility from the guess: tries another start,
   // says what it was and whether it refilled the layout; if so, the first stage runs
   // once more from there. The messages name it either way.
@@ -219,6 +222,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   double target = std::numeric_limits<double>::infinity();
   TranscriptionOptions options;
   options.objective_upper_bound = &target;
+  options.evaluation_threads = settings.evaluation_threads;
   Transcription t = BuildTranscription(problem, map, layout, options);
 
   // Not a structured binding: C++17 lambdas cannot capture those.

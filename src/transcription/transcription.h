@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "residuals/collocation_residuals.h"
+#include "src/transcription/block_prefetch.h"
 #include "src/transcription/cross_grid_map.h"
 #include "src/transcription/local_derivative_cache.h"
 #include "src/transcription/problem_spec.h"
@@ -41,6 +42,10 @@ struct TranscriptionOptions {
   // How the defect, path and terminal blocks compute their Jacobians: kTape (the
   // default, fast) or kAutoDiff (104-wide Jets, the reference the tests compare with).
   CollocationJacobian jacobian = CollocationJacobian::kTape;
+  // Threads that evaluate the defect, path and terminal blocks ahead of Ceres' own
+  // one-thread loop (src/transcription/block_prefetch.h): the same results bit for bit
+  // as 1, in less wall time. 1: no prefetch.
+  int evaluation_threads = 1;
 };
 
 // What one residual block is, for reports and Jacobian row labels.
@@ -58,6 +63,9 @@ struct Transcription {
   // The cost functions' shared local derivatives, also the problem's evaluation
   // callback; declared first so that it outlives the problem.
   std::unique_ptr<LocalDerivativeCache> local_derivatives;
+  // With evaluation_threads > 1: the problem's evaluation callback (it tells the cache
+  // first); declared before the problem, whose wrapped blocks point to it.
+  std::unique_ptr<BlockPrefetcher> prefetcher;
   std::unique_ptr<ceres::Problem> problem;
   std::vector<ResidualLabel> residuals;
   std::vector<double*> parameter_blocks;  // layout order

@@ -44,6 +44,10 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
   LocalDerivativeCache* cache = t.local_derivatives.get();
   ceres::Problem::Options problem_options;
   problem_options.evaluation_callback = cache;
+  if (options.evaluation_threads > 1) {
+    t.prefetcher = std::make_unique<BlockPrefetcher>(cache, options.evaluation_threads);
+    problem_options.evaluation_callback = t.prefetcher.get();
+  }
   t.problem = std::make_unique<ceres::Problem>(problem_options);
   ceres::Problem& p = *t.problem;
 
@@ -100,6 +104,11 @@ Transcription BuildTranscription(const Problem& problem, const CrossGridMap& map
                  ResidualLabel label) {
     std::vector<double*> pointers;
     for (const BlockRef& b : blocks) pointers.push_back(BlockValues(layout, b));
+    if (t.prefetcher != nullptr) {
+      std::vector<bool> constant;
+      for (double* values : pointers) constant.push_back(p.IsParameterBlockConstant(values));
+      cost = t.prefetcher->Wrap(cost, pointers, constant);
+    }
     label.id = p.AddResidualBlock(cost, nullptr, pointers);
     t.residuals.push_back(std::move(label));
   };
