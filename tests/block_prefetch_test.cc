@@ -5,46 +5,21 @@
 
 #include <gtest/gtest.h>
 
-#include <cstring>
 #include <memory>
 #include <vector>
 
-#include "problems/hl20/hl20_guess.h"
-#include "problems/hl20/hl20_problem.h"
 #include "src/solve/solver_options.h"
-#include "src/transcription/scheme.h"
-#include "src/transcription/transcription.h"
-#include "tests/perturb.h"
+#include "tests/hl20_transcription.h"
 
 namespace ttc {
 namespace {
 
-struct Setup {
-  hl20::Hl20Problem problem;
-  std::unique_ptr<VariableLayout> layout;
-  std::unique_ptr<CrossGridMap> map;
-  Transcription transcription;
-};
+using Setup = Hl20Transcription;
 
 std::unique_ptr<Setup> MakeSetup(int threads, unsigned seed) {
-  auto s = std::make_unique<Setup>();
-  s->layout = MakeLayout(s->problem.spec(), TwoTimescaleScheme(2, 3, 4));
-  s->map = MakeCrossGridMap(*s->layout);
-  hl20::FillGuess(hl20::Hl20Guess{}, s->layout.get());
-  ApplyBoundaryConditions(s->problem.spec(), s->layout.get());
-  PerturbByScales(s->problem.spec(), seed, s->layout.get());
   TranscriptionOptions options;
   options.evaluation_threads = threads;
-  s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), options);
-  return s;
-}
-
-// Entries whose bit patterns differ.
-int BitDifferences(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size()) return -1;
-  int n = 0;
-  for (size_t k = 0; k < a.size(); ++k) n += std::memcmp(&a[k], &b[k], sizeof a[k]) != 0;
-  return n;
+  return MakeHl20Transcription(TwoTimescaleScheme(2, 3, 4), seed, options);
 }
 
 TEST(BlockPrefetch, TwoThreadsEvaluateBitForBitAsOne) {

@@ -9,40 +9,24 @@
 #include <cmath>
 #include <limits>
 
-#include "problems/hl20/hl20_guess.h"
-#include "problems/hl20/hl20_problem.h"
-#include "src/transcription/scheme.h"
-#include "src/transcription/transcription.h"
-#include "tests/perturb.h"
+#include "tests/hl20_transcription.h"
 
 namespace ttc {
 namespace {
 
-struct Setup {
-  hl20::Hl20Problem problem;
-  std::unique_ptr<VariableLayout> layout;
-  std::unique_ptr<CrossGridMap> map;
-  Transcription transcription;
-};
+using Setup = Hl20Transcription;
 
 // The guess, perturbed so that no point sits on a symmetry (beta = 0, zero deflection
 // combinations) where the smoothed |x| kinks would defeat central differences.
 std::unique_ptr<Setup> MakeSetup(const Scheme& scheme, unsigned seed,
                                  CollocationJacobian jacobian) {
-  auto s = std::make_unique<Setup>();
-  s->layout = MakeLayout(s->problem.spec(), scheme);
-  s->map = MakeCrossGridMap(*s->layout);
-  hl20::FillGuess(hl20::Hl20Guess{}, s->layout.get());
-  ApplyBoundaryConditions(s->problem.spec(), s->layout.get());
-  PerturbByScales(s->problem.spec(), seed, s->layout.get());
   // The smoothing blocks too, at a weight of order one so that their entries are not
   // lost against the others'.
   static const double kSmoothingWeight = 0.7;
   TranscriptionOptions options;
   options.smoothing_weight = &kSmoothingWeight;
   options.jacobian = jacobian;
-  s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), options);
-  return s;
+  return MakeHl20Transcription(scheme, seed, options);
 }
 
 void CheckAllKinds(const Scheme& scheme,

@@ -5,14 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cstdio>
-#include <cstring>
 #include <thread>
 
-#include "problems/hl20/hl20_guess.h"
-#include "problems/hl20/hl20_problem.h"
-#include "src/transcription/scheme.h"
-#include "src/transcription/transcription.h"
-#include "tests/perturb.h"
+#include "tests/hl20_transcription.h"
 
 namespace ttc {
 namespace {
@@ -77,21 +72,10 @@ TEST(LocalDerivativeCache, ConcurrentReadersAndWritersAgree) {
 
 // --- The HL-20 transcription with the cache on and off ----------------------------
 
-struct Setup {
-  hl20::Hl20Problem problem;
-  std::unique_ptr<VariableLayout> layout;
-  std::unique_ptr<CrossGridMap> map;
-  Transcription transcription;
-};
+using Setup = Hl20Transcription;
 
 std::unique_ptr<Setup> MakeSetup(const Scheme& scheme) {
-  auto s = std::make_unique<Setup>();
-  s->layout = MakeLayout(s->problem.spec(), scheme);
-  s->map = MakeCrossGridMap(*s->layout);
-  hl20::FillGuess(hl20::Hl20Guess{}, s->layout.get());
-  ApplyBoundaryConditions(s->problem.spec(), s->layout.get());
-  s->transcription = BuildTranscription(s->problem, *s->map, s->layout.get(), {});
-  return s;
+  return MakeHl20Transcription(scheme);
 }
 
 void Perturb(Setup* s, unsigned seed) {
@@ -112,14 +96,6 @@ Evaluation Evaluate(Setup* s, bool cached, int threads) {
                                      &e.jacobian);
   s->transcription.local_derivatives->set_enabled(true);
   return e;
-}
-
-// Entries whose bit patterns differ (stricter than ==: a -0.0 for a 0.0 counts).
-int BitDifferences(const std::vector<double>& a, const std::vector<double>& b) {
-  if (a.size() != b.size()) return -1;
-  int n = 0;
-  for (size_t k = 0; k < a.size(); ++k) n += std::memcmp(&a[k], &b[k], sizeof a[k]) != 0;
-  return n;
 }
 
 void ExpectIdentical(const Evaluation& expected, const Evaluation& actual,

@@ -37,7 +37,8 @@ namespace ttc {
 class BlockPrefetcher : public ceres::EvaluationCallback {
  public:
   // `chained` (may be null) is told of every evaluation first (the local-derivative
-  // cache clears itself at a new point). threads >= 1: with 1 nothing is prefetched.
+  // cache clears itself at a new point). threads > 1 workers; with 1 there are none and
+  // a prefetch runs on the calling thread (BuildTranscription then wraps nothing).
   BlockPrefetcher(ceres::EvaluationCallback* chained, int threads);
   ~BlockPrefetcher() override;
   BlockPrefetcher(const BlockPrefetcher&) = delete;
