@@ -8,7 +8,9 @@
 
 #include <cmath>
 #include <limits>
+#include <memory>
 
+#include "src/solve/feasibility.h"
 #include "src/transcription/scheme.h"
 
 namespace ttc {
@@ -176,6 +178,58 @@ TEST(MeshRefinement, SmoothsTheFirstTheLastOrEveryMesh) {
   ASSERT_EQ(first.history.size(), plain.history.size());
   for (size_t k = 0; k < first.history.size(); ++k)
     EXPECT_EQ(first.history[k].smoothed, k == 0) << k;
+}
+
+// MeshRefinementSettings::first_mesh_on_easier_model: the first mesh is solved and
+// smoothed on the easier model only (a slower chirp), every later pass on the problem's
+// own, and the answer is feasible for the problem. A first mesh already within the
+// tolerance is solved again on the problem's model, on the same mesh.
+TEST(MeshRefinement, FirstMeshOnTheEasierModelThenTheProblemsOwn) {
+  const Chirp chirp;
+  Chirp slower;
+  slower.omega1 = 30.0;
+  StagedProblem<Chirp> staged = Staged(chirp, TwoTimescaleScheme(2, 2, 4));
+  staged.easier_models = {{"omega1=30", std::make_shared<Chirp>(slower)}};
+  HomotopySettings settings = FeasibilityOnly();
+  settings.null_space_smoothing.max_steps = 2;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-4;
+  mesh.max_passes = 12;
+  mesh.first_mesh_on_easier_model = true;
+  const RefinedSolution r = SolveRefined(staged, nullptr, settings, nullptr, mesh);
+  ASSERT_TRUE(r.mesh_converged) << r.message;
+  ASSERT_GE(r.history.size(), 2u);
+  EXPECT_EQ(r.history[0].easier_model, "omega1=30");
+  EXPECT_TRUE(r.history[0].smoothed);
+  for (size_t k = 1; k < r.history.size(); ++k) {
+    EXPECT_EQ(r.history[k].easier_model, "") << k;
+    EXPECT_FALSE(r.history[k].smoothed) << k;
+  }
+  EXPECT_EQ(r.solution.result.easier_model, "");
+  VariableLayout l = *r.solution.layout;
+  const std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(l);
+  const Transcription t = BuildTranscription(chirp, *map, &l, TranscriptionOptions{});
+  EXPECT_TRUE(CheckFeasibility(t).feasible(1e-6, 1e-6));
+  EXPECT_LE(r.local_error.max_scaled, mesh.tolerance);
+
+  // A tolerance the first mesh meets: the same mesh again, on the problem's model.
+  mesh.tolerance = 10;
+  const RefinedSolution loose = SolveRefined(staged, nullptr, settings, nullptr, mesh);
+  ASSERT_TRUE(loose.mesh_converged) << loose.message;
+  ASSERT_EQ(loose.history.size(), 2u) << loose.message;
+  EXPECT_EQ(loose.history[0].easier_model, "omega1=30");
+  EXPECT_EQ(loose.history[1].easier_model, "");
+  EXPECT_EQ(loose.history[1].scheme.segments, loose.history[0].scheme.segments);
+  VariableLayout m = *loose.solution.layout;
+  const std::unique_ptr<CrossGridMap> mmap = MakeCrossGridMap(m);
+  const Transcription u = BuildTranscription(chirp, *mmap, &m, TranscriptionOptions{});
+  EXPECT_TRUE(CheckFeasibility(u).feasible(1e-6, 1e-6));
+
+  // Off: the first pass is the problem's own (through the easier model).
+  mesh.first_mesh_on_easier_model = false;
+  const RefinedSolution off = SolveRefined(staged, nullptr, settings, nullptr, mesh);
+  ASSERT_FALSE(off.history.empty());
+  EXPECT_EQ(off.history[0].easier_model, "");
 }
 
 // A first mesh started from an alternative guess (the first stage from the guess cannot

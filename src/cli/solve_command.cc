@@ -51,6 +51,7 @@ struct SolveOptions {
   double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
   std::string mesh_smoothing;      // "", or last / first / every (MeshSmoothing)
   bool fixed_mesh = false;         // solve exactly the mesh given
+  bool first_mesh_on_easier_model = false;  // MeshRefinementSettings' flag
   std::string abs_continuation;    // "", "none" or "8,4,2,1": overrides the file's list
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
   int quasi_newton_memory = 0;               // TangentStepSettings::quasi_newton_memory
@@ -186,6 +187,15 @@ int Run(const SolveOptions& o) {
         setup.abs_continuation_deg.push_back(e);
       }
     }
+  }
+  if (o.first_mesh_on_easier_model) {
+    if (!setup.refine_mesh)
+      throw std::invalid_argument("--first-mesh-on-easier-model needs mesh refinement");
+    if (setup.abs_continuation_deg.empty())
+      throw std::invalid_argument(
+          "--first-mesh-on-easier-model needs model continuation (--abs-continuation "
+          "or homotopy.abs_smoothing_continuation_deg)");
+    setup.mesh.first_mesh_on_easier_model = true;
   }
   if (o.mesh_max_lambda_h > 0) {
     if (!setup.refine_mesh)
@@ -328,9 +338,10 @@ int Run(const SolveOptions& o) {
       std::fprintf(
           stderr,
           "mesh pass: segments %s, largest local error %.3g (per group %s), "
-          "V(tf) %.4f, %s, %d iterations, %.1f s%s%s\n",
+          "V(tf) %.4f%s, %s, %d iterations, %.1f s%s%s\n",
           internal::SegmentsText(p.scheme).c_str(), p.max_error, groups.c_str(),
           p.objective,
+          p.easier_model.empty() ? "" : (" on the easier model " + p.easier_model).c_str(),
           p.feasible ? "feasible" : ("NOT feasible (" + p.worst_violation + ")").c_str(),
           p.iterations, p.seconds, SmoothingText(p).c_str(),
           p.split_fraction < 1
@@ -623,6 +634,10 @@ void RegisterSolveCommand(CLI::App& app) {
                   "the last's point, then the exact model from there (docs/kinks.md); "
                   "none: off (overrides the problem file's "
                   "homotopy.abs_smoothing_continuation_deg)");
+  cmd->add_flag("--first-mesh-on-easier-model", options->first_mesh_on_easier_model,
+                "with refinement and --abs-continuation: solve and smooth the first mesh on "
+                "the last smoothed model only; the later passes solve the exact model "
+                "(docs/kinks.md)");
   cmd->add_flag("--fixed-mesh", options->fixed_mesh,
                 "solve exactly the mesh given (the scheme's, or the warm start's), "
                 "without refinement");

@@ -67,6 +67,12 @@ struct HomotopySettings {
   // Threads evaluating the homotopy's residual blocks (TranscriptionOptions::
   // evaluation_threads): byte-identical results, less wall time.
   int evaluation_threads = 1;
+  // With model continuation (StagedProblem::easier_models): the last easier model's
+  // homotopy, with these settings' smoothing stages, is the answer, and the problem's own
+  // is not run (unless that model finds no feasible point: then the problem's runs, as
+  // without this). The mesh refinement's first pass only
+  // (MeshRefinementSettings::first_mesh_on_easier_model).
+  bool finish_on_easier_model = false;
   // When the first stage does not reach feasibility from the guess: tries another start,
   // says what it was and whether it refilled the layout; if so, the first stage runs
   // once more from there. The messages name it either way.
@@ -147,6 +153,9 @@ struct HomotopyResult {
   int corrections = 0;  // HomotopyStep::corrections, summed
   // The fallback start the first stage was restarted from (Start::from), "" if none.
   std::string started_from;
+  // The easier model whose point this is (HomotopySettings::finish_on_easier_model),
+  // "" when it is the problem's own.
+  std::string easier_model;
   // The smoothing stage ran, and its polished point was feasible and is the result.
   bool smoothed = false;
   // The null-space smoothing stage's steps (empty when off); accepted > 0: its last

@@ -72,6 +72,13 @@ struct MeshRefinementSettings {
   // third pass stalled just short of feasibility: docs/approach-family.md. 0: stop at
   // the first such pass, with its point.
   int halvings_after_failed_pass = 2;
+  // With model continuation (StagedProblem::easier_models): the first mesh is solved,
+  // and smoothed, on the last easier model only, and the refinement's later passes solve
+  // the problem's own model from its point (HomotopySettings::finish_on_easier_model). A
+  // first mesh within the tolerance is solved again on the problem's model, so the
+  // answer is always the problem's. Measured on the HL-20 main command with
+  // --abs-continuation 1 (docs/kinks.md): 0.79x the CPU over four starts.
+  bool first_mesh_on_easier_model = false;
 };
 
 // One solve of the refinement and what its estimate said.
@@ -87,6 +94,7 @@ struct MeshPass {
   // The fraction of the flagged segments of the previous pass bisected to make this
   // mesh: 1, or less on a try after a pass that found no feasible point.
   double split_fraction = 1;
+  std::string easier_model;  // the model this pass solved when not the problem's
   bool smoothed = false;  // null-space smoothing ran in this pass's solve...
   NullSpaceSmoothingOutcome smoothing;  // ... and what it did (empty steps if not)
 };
@@ -300,6 +308,8 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     // last feasible pass's point: a diagnosis of its resampled start (400 iterations)
     // would say nothing about the problem.
     if (pass > 0) pass_settings.diagnose_infeasibility = false;
+    pass_settings.finish_on_easier_model =
+        pass == 0 && mesh.first_mesh_on_easier_model && !current.easier_models.empty();
     out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
     current.easier_models.clear();  // model continuation starts the first mesh only
     iterations += out.solution.result.solver_iterations;
@@ -312,6 +322,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
                                out.local_error, out.solution.result, pass_settings,
                                seconds));
     out.history.back().split_fraction = fraction;
+    out.history.back().easier_model = out.solution.result.easier_model;
     out.history.back().smoothed = pass_settings.null_space_smoothing.max_steps > 0;
     out.history.back().smoothing = out.solution.result.null_space_smoothing;
     if (pass_done) pass_done(out.history.back());
@@ -394,6 +405,21 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
         out.message += dense_text;
       }
     }
+    const bool easier = !out.solution.result.easier_model.empty();
+    if (within && dense_splits.empty() && easier && pass + 1 < mesh.max_passes) {
+      // The answer must be the problem's: the same mesh again on its own model.
+      start = MakeLayout(p.problem.spec(), current.scheme);
+      const double* from = out.solution.layout->state(0, 0);
+      std::copy(from, from + out.solution.layout->num_parameters(), start->state(0, 0));
+      parent.reset();
+      continue;
+    }
+    if (within && dense_splits.empty() && easier) {
+      out.message += ", NOT within the tolerance on the problem's own model: budget of " +
+                     std::to_string(mesh.max_passes) + " passes spent on " +
+                     out.solution.result.easier_model;
+      break;
+    }
     if (within && dense_splits.empty()) {
       out.mesh_converged = true;
       out.message += ", within the tolerance";
@@ -402,6 +428,9 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     if (pass + 1 >= mesh.max_passes) {
       out.message += ", NOT within the tolerance: budget of " +
                      std::to_string(mesh.max_passes) + " passes spent";
+      if (easier)
+        out.message += "; the point is the easier model " +
+                       out.solution.result.easier_model + "'s";
       break;
     }
     // Bisect every segment above the tolerance, each group on its own.

@@ -299,8 +299,14 @@ StagedSolution SolveThroughEasierModels(
   // optimum as the model changes); HomotopySettings::first_stage_bound. The first
   // model's, at the caller's (a carried start's: problems/hl20/hl20_solve.cc).
   double tracked = settings.first_stage_bound;
-  for (const EasierModel<Problem>& model : p.easier_models) {
+  for (size_t k = 0; k < p.easier_models.size(); ++k) {
+    const EasierModel<Problem>& model = p.easier_models[k];
+    const bool last = k + 1 == p.easier_models.size();
     easier_settings.first_stage_bound = tracked;
+    if (last && settings.finish_on_easier_model) {
+      easier_settings.smoothing_weight = settings.smoothing_weight;
+      easier_settings.null_space_smoothing = settings.null_space_smoothing;
+    }
     const StagedProblem<Problem> easier{*model.problem, p.guess, p.scheme, p.alternatives,
                                         p.neighbour};
     const std::string& name = model.name;
@@ -326,12 +332,21 @@ StagedSolution SolveThroughEasierModels(
       return s;  // with its own point, which the next model would have started from
     }
     if (!s.result.feasible) break;
+    if (last && settings.finish_on_easier_model) {
+      s.result.easier_model = name;
+      s.result.solver_iterations = iterations;
+      s.result.message = "solved on the easier model " + name + " only (model continuation: " +
+                         path + ", " + std::to_string(iterations) + " iterations); " +
+                         s.result.message;
+      return s;
+    }
     point = std::move(s.layout);
   }
   StagedProblem<Problem> plain = p;
   plain.easier_models.clear();
   HomotopySettings tracking = settings;
   tracking.first_stage_bound = tracked;
+  tracking.finish_on_easier_model = false;
   StagedSolution out = SolveStaged(plain, std::move(point), tracking, progress, options);
   out.result.solver_iterations += iterations;
   out.result.message = "model continuation (" + path + ", " + std::to_string(iterations) +
