@@ -77,7 +77,8 @@ struct MeshRefinementSettings {
   // the problem's own model from its point (HomotopySettings::finish_on_easier_model). A
   // first mesh within the tolerance is solved again on the problem's model, so the
   // answer is always the problem's. Measured on the HL-20 main command with
-  // --abs-continuation 1 (docs/kinks.md): 0.79x the CPU over four starts.
+  // --abs-continuation 1 (docs/kinks.md): median 0.88x the CPU over ten starts
+  // (0.60-1.46x), fewer iterations, larger final meshes.
   bool first_mesh_on_easier_model = false;
 };
 
