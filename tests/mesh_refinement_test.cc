@@ -84,6 +84,14 @@ HomotopySettings FeasibilityOnly() {
   return s;
 }
 
+// Feasible for `chirp`, checked on a transcription built afresh at the layout's point.
+bool FeasibleFor(const Chirp& chirp, const VariableLayout& layout) {
+  VariableLayout l = layout;
+  const std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(l);
+  const Transcription t = BuildTranscription(chirp, *map, &l, TranscriptionOptions{});
+  return CheckFeasibility(t).feasible(1e-6, 1e-6);
+}
+
 // Largest |y - closed form| over the fast group's nodes.
 double ExactFastError(const Chirp& chirp, const VariableLayout& layout) {
   double worst = 0;
@@ -206,10 +214,7 @@ TEST(MeshRefinement, FirstMeshOnTheEasierModelThenTheProblemsOwn) {
     EXPECT_FALSE(r.history[k].smoothed) << k;
   }
   EXPECT_EQ(r.solution.result.easier_model, "");
-  VariableLayout l = *r.solution.layout;
-  const std::unique_ptr<CrossGridMap> map = MakeCrossGridMap(l);
-  const Transcription t = BuildTranscription(chirp, *map, &l, TranscriptionOptions{});
-  EXPECT_TRUE(CheckFeasibility(t).feasible(1e-6, 1e-6));
+  EXPECT_TRUE(FeasibleFor(chirp, *r.solution.layout));
   EXPECT_LE(r.local_error.max_scaled, mesh.tolerance);
 
   // A tolerance the first mesh meets: the same mesh again, on the problem's model.
@@ -220,10 +225,7 @@ TEST(MeshRefinement, FirstMeshOnTheEasierModelThenTheProblemsOwn) {
   EXPECT_EQ(loose.history[0].easier_model, "omega1=30");
   EXPECT_EQ(loose.history[1].easier_model, "");
   EXPECT_EQ(loose.history[1].scheme.segments, loose.history[0].scheme.segments);
-  VariableLayout m = *loose.solution.layout;
-  const std::unique_ptr<CrossGridMap> mmap = MakeCrossGridMap(m);
-  const Transcription u = BuildTranscription(chirp, *mmap, &m, TranscriptionOptions{});
-  EXPECT_TRUE(CheckFeasibility(u).feasible(1e-6, 1e-6));
+  EXPECT_TRUE(FeasibleFor(chirp, *loose.solution.layout));
 
   // Off: the first pass is the problem's own (through the easier model).
   mesh.first_mesh_on_easier_model = false;

@@ -341,7 +341,8 @@ int Run(const SolveOptions& o) {
           "V(tf) %.4f%s, %s, %d iterations, %.1f s%s%s\n",
           internal::SegmentsText(p.scheme).c_str(), p.max_error, groups.c_str(),
           p.objective,
-          p.easier_model.empty() ? "" : (" on the easier model " + p.easier_model).c_str(),
+          p.easier_model.empty() ? ""
+                                 : (" on the easier model " + p.easier_model).c_str(),
           p.feasible ? "feasible" : ("NOT feasible (" + p.worst_violation + ")").c_str(),
           p.iterations, p.seconds, SmoothingText(p).c_str(),
           p.split_fraction < 1
@@ -634,10 +635,11 @@ void RegisterSolveCommand(CLI::App& app) {
                   "the last's point, then the exact model from there (docs/kinks.md); "
                   "none: off (overrides the problem file's "
                   "homotopy.abs_smoothing_continuation_deg)");
-  cmd->add_flag("--first-mesh-on-easier-model", options->first_mesh_on_easier_model,
-                "with refinement and --abs-continuation: solve and smooth the first mesh on "
-                "the last smoothed model only; the later passes solve the exact model "
-                "(docs/kinks.md)");
+  cmd->add_flag(
+      "--first-mesh-on-easier-model", options->first_mesh_on_easier_model,
+      "with refinement and --abs-continuation: solve and smooth the first mesh on "
+      "the last smoothed model only; the later passes solve the exact model "
+      "(docs/kinks.md)");
   cmd->add_flag("--fixed-mesh", options->fixed_mesh,
                 "solve exactly the mesh given (the scheme's, or the warm start's), "
                 "without refinement");

@@ -293,6 +293,12 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     ApplyBoundaryConditions(p.problem.spec(), start.get());
     return true;
   };
+  // The next pass's start on this pass's mesh: its solution, as it is.
+  auto same_mesh_start = [&] {
+    start = MakeLayout(p.problem.spec(), current.scheme);
+    const double* from = out.solution.layout->state(0, 0);
+    std::copy(from, from + out.solution.layout->num_parameters(), start->state(0, 0));
+  };
   auto head = [&](int passes, double largest) {
     char text[160];
     std::snprintf(text, sizeof text,
@@ -381,9 +387,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       // Smooth this mesh's solution: the same mesh again from it, its bracket kept.
       pass_settings.null_space_smoothing = settings.null_space_smoothing;
       pass_settings.known_unreached_bound = out.solution.result.lower_bracket;
-      start = MakeLayout(p.problem.spec(), current.scheme);
-      const double* from = out.solution.layout->state(0, 0);
-      std::copy(from, from + out.solution.layout->num_parameters(), start->state(0, 0));
+      same_mesh_start();
       parent.reset();  // a failed smoothing pass has no smaller bisection to try
       continue;
     }
@@ -409,9 +413,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     const bool easier = !out.solution.result.easier_model.empty();
     if (within && dense_splits.empty() && easier && pass + 1 < mesh.max_passes) {
       // The answer must be the problem's: the same mesh again on its own model.
-      start = MakeLayout(p.problem.spec(), current.scheme);
-      const double* from = out.solution.layout->state(0, 0);
-      std::copy(from, from + out.solution.layout->num_parameters(), start->state(0, 0));
+      same_mesh_start();
       parent.reset();
       continue;
     }
@@ -430,8 +432,8 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       out.message += ", NOT within the tolerance: budget of " +
                      std::to_string(mesh.max_passes) + " passes spent";
       if (easier)
-        out.message += "; the point is the easier model " +
-                       out.solution.result.easier_model + "'s";
+        out.message +=
+            "; the point is the easier model " + out.solution.result.easier_model + "'s";
       break;
     }
     // Bisect every segment above the tolerance, each group on its own.

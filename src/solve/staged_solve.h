@@ -335,9 +335,9 @@ StagedSolution SolveThroughEasierModels(
     if (last && settings.finish_on_easier_model) {
       s.result.easier_model = name;
       s.result.solver_iterations = iterations;
-      s.result.message = "solved on the easier model " + name + " only (model continuation: " +
-                         path + ", " + std::to_string(iterations) + " iterations); " +
-                         s.result.message;
+      s.result.message = "solved on the easier model " + name +
+                         " only (model continuation: " + path + ", " +
+                         std::to_string(iterations) + " iterations); " + s.result.message;
       return s;
     }
     point = std::move(s.layout);
