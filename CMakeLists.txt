@@ -101,6 +101,7 @@ add_library(ttc_core STATIC
   src/batch/batch_index.cc
   src/solve/interrupt.cc
   src/solve/solver_options.cc
+  src/solve/suitesparse_memory.cc
   src/solve/feasibility.cc
   src/solve/smoothing_step.cc
   src/solve/sqp_step.cc

@@ -2,6 +2,8 @@
 
 #include <dlfcn.h>
 
+#include "src/solve/suitesparse_memory.h"
+
 namespace ttc {
 
 void LimitLinearAlgebraThreads(int threads) {
@@ -21,6 +23,10 @@ int CompletedIterations(const ceres::Solver::Summary& summary) {
 
 ceres::Solver::Options MakeSolverOptions(const SolverSettings& settings) {
   LimitLinearAlgebraThreads(settings.threads);
+  // The reference links src/solve/suitesparse_memory.cc into every program that solves,
+  // and with it the aligned SuiteSparse memory it installs before main.
+  static const bool suitesparse_aligned = SuiteSparseMemoryIsAligned();
+  (void)suitesparse_aligned;
   ceres::Solver::Options o;
   o.minimizer_type = ceres::TRUST_REGION;
   o.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
