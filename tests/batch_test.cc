@@ -178,6 +178,10 @@ TEST(BatchRun, BrokenScenarioIsAnErrorRowAndTheOthersSolve) {
     EXPECT_GT(row["iterations"].get<int>(), 0);
     const std::string folder = out + "/" + id;
     EXPECT_TRUE(Exists(folder + "/problem.json") && Exists(folder + "/log.txt"));
+    // --jobs counts solves: each runs one thread (ttc solve alone defaults to two).
+    EXPECT_NE(ReadAll(folder + "/log.txt").find("evaluation threads 1\n"),
+              std::string::npos)
+        << ReadAll(folder + "/log.txt");
     ExpectFeasibleTranscription(folder);
     EXPECT_NEAR(json::parse(ReadAll(folder + "/solution.json"))["objective"]["value"]
                     .get<double>(),

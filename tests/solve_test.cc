@@ -178,26 +178,39 @@ TEST(Solve, SigtermDuringTheHomotopySavesTheLastFeasiblePointAndExits143) {
 
 // With one thread (src/solve/solver_options.cc) a solve is a pure function of its input:
 // two runs write the same bytes, apart from the wall time.
-TEST(Solve, TwoRunsWriteIdenticalFilesApartFromTheWallTime) {
+// The same bytes at one thread twice (the second to a longer output path: the heap's
+// layout moves with it), and at the default two threads; with null-space smoothing
+// steps, whose sparse QR ran on ATLAS's alignment-dependent kernels
+// (src/solve/suitesparse_memory.h).
+TEST(Solve, RunsAtOneAndTwoThreadsAndOtherPathsWriteIdenticalFilesApartFromTheWallTime) {
   const std::string dir = FreshDir("determinism");
+  const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
+      {"a", {"--threads", "1"}},
+      {"b_at_an_output_path_of_another_length_than_a", {"--threads", "1"}},
+      {"c", {}}};
   std::vector<std::string> texts;
-  for (const char* run : {"a", "b"}) {
+  for (const auto& [run, threads] : runs) {
     const std::string out = dir + "/" + run;
-    // 3/6 converges in 6 steps (feasible, infeasible and bisection steps), ~5 s.
-    const pid_t pid = SpawnTtc({"solve", DefaultProblem(), "--segments", "3", "--ratio",
-                                "2", "--fixed-mesh", "--quiet", "--out", out});
+    // 3/6 converges in 6 steps (feasible, infeasible and bisection steps), ~2 s.
+    std::vector<std::string> args = {
+        "solve",        DefaultProblem(), "--segments", "3",       "--ratio", "2",
+        "--fixed-mesh", "--smooth-steps", "4",          "--quiet", "--out",   out};
+    args.insert(args.end(), threads.begin(), threads.end());
+    const pid_t pid = SpawnTtc(args);
     ASSERT_GT(pid, 0);
     ASSERT_EQ(WaitForExit(pid), 0);
     std::string json = ReadText(out + "/solution.json");
-    const std::regex wall_time("\"wall_time_s\": [^,\n]+");
-    ASSERT_TRUE(std::regex_search(json, wall_time));
-    texts.push_back(std::regex_replace(json, wall_time, "\"wall_time_s\": (masked)"));
+    const std::regex seconds("\"(wall_time_s|step_seconds|seconds)\": [^,\n]+");
+    ASSERT_TRUE(std::regex_search(json, seconds));
+    texts.push_back(std::regex_replace(json, seconds, "\"$1\": (masked)"));
     for (const char* csv : {"translational", "rotational", "controls"})
       texts.back() += ReadText(out + "/solution_" + std::string(csv) + ".csv");
   }
   EXPECT_GT(texts[0].size(), 1000u);
-  EXPECT_TRUE(texts[0] == texts[1]) << "the two runs differ";
-  EXPECT_GE(ReadJson(dir + "/a/solution.json")["status"]["homotopy_steps"].get<int>(), 3);
+  EXPECT_TRUE(texts[0] == texts[1]) << "two runs at one thread differ";
+  EXPECT_TRUE(texts[0] == texts[2]) << "one and two threads differ";
+  const nlohmann::json a = ReadJson(dir + "/a/solution.json");
+  EXPECT_GE(a["status"]["homotopy_steps"].get<int>(), 3);
 }
 
 TEST(Solve, ReducedMeshConvergesAndIsFeasibleFromTheFile) {

@@ -15,6 +15,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <csignal>
@@ -118,6 +119,15 @@ Launch StartScenario(const BatchOptions& o, const ScenarioSet& set, size_t scena
   std::vector<std::string> args = {"ttc", "solve", folder + "/problem.json", "--out",
                                    folder};
   args.insert(args.end(), set.solve_options.begin(), set.solve_options.end());
+  // One evaluation thread a solve unless the scenario file says otherwise: --jobs (and
+  // a Slurm task's one CPU) count solves, not threads. The output is the same either way.
+  const bool threads_given =
+      std::any_of(set.solve_options.begin(), set.solve_options.end(),
+                  [](const std::string& a) { return a.rfind("--threads", 0) == 0; });
+  if (!threads_given) {
+    args.push_back("--threads");
+    args.push_back("1");
+  }
   if (!warm_from.empty()) {
     args.push_back("--warm-start");
     args.push_back(ScenarioFolder(o.out, warm_from) + "/solution.json");

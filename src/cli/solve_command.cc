@@ -37,8 +37,11 @@ struct SolveOptions {
   std::string out_dir = "out";
   bool quiet = false;
   bool ceres_reports = false;
-  int max_steps = 0;             // 0: the homotopy's own limit
-  int threads = 1;               // evaluation threads (byte-identical results)
+  int max_steps = 0;  // 0: the homotopy's own limit
+  // Evaluation threads: the output is the same byte for byte at any count (the blocks
+  // are evaluated ahead of Ceres' one-thread loop, and SuiteSparse's memory is aligned:
+  // docs/determinism.md); 2 is this 2-core project machine's fastest.
+  int threads = 2;
   std::string solver = "ceres";  // ceres (the homotopy) or ipopt
   std::string warm_start;        // a solution file to start from, "" for the guess
   int ipopt_print_level = 0;
@@ -52,7 +55,7 @@ struct SolveOptions {
   std::string mesh_smoothing;      // "", or last / first / every (MeshSmoothing)
   bool fixed_mesh = false;         // solve exactly the mesh given
   bool first_mesh_on_easier_model = false;  // MeshRefinementSettings' flag
-  std::string abs_continuation;    // "", "none" or "8,4,2,1": overrides the file's list
+  std::string abs_continuation;  // "", "none" or "8,4,2,1": overrides the file's list
   std::string objective_step = "bisection";  // or "al", "tangent" (HomotopySettings)
   int quasi_newton_memory = 0;               // TangentStepSettings::quasi_newton_memory
   int newton_cg = 0;                         // TangentStepSettings::newton_cg_iterations
@@ -292,10 +295,10 @@ int Run(const SolveOptions& o) {
     return timed_out;
   };
   if (!o.quiet) {
-    std::fprintf(stderr, "ttc solve %s, scheme %s, solver %s, start %s\n",
-                 o.problem_file.c_str(), setup.scheme.Describe().c_str(),
-                 o.solver.c_str(),
-                 o.warm_start.empty() ? "the guess" : o.warm_start.c_str());
+    std::fprintf(
+        stderr, "ttc solve %s, scheme %s, solver %s, start %s, evaluation threads %d\n",
+        o.problem_file.c_str(), setup.scheme.Describe().c_str(), o.solver.c_str(),
+        o.warm_start.empty() ? "the guess" : o.warm_start.c_str(), o.threads);
     std::fprintf(stderr, "%4s %-11s %10s %10s %11s %11s %6s %8s %s\n", "step", "stage",
                  "target", "cost", "max_defect", "max_path", "iters", "seconds", "V(tf)");
   }
@@ -511,7 +514,7 @@ void RegisterSolveCommand(CLI::App& app) {
                 "print Ceres' full report of every homotopy step on stderr");
   cmd->add_option("--threads", options->threads,
                   "threads that evaluate the residual blocks ahead of the solver's own "
-                  "loop (default 1); the output is the same byte for byte")
+                  "loop (default 2); the output is the same byte for byte at any count")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--max-steps", options->max_steps,
                   "stop the homotopy after this many solver stages, feasibility "
