@@ -9,7 +9,7 @@ V(tf), solver iterations, wall time (of the solve, as `ttc solve` reports it).
   bench/family_bench.py --ttc build/ttc --segments 6 --ratio 4 [--mesh-tolerance TOL]
                         [--only N,M] [--out DIR] [--jobs J]
 
-With --jobs 2 two variants run at a time (each `ttc solve` is one thread); rows are still
+With --jobs 2 two variants run at a time (each `ttc solve` at --threads 1); rows are still
 printed in the variants' order. CPU s is the solve's own user + system time, which a
 loaded machine changes far less than the wall time.
 """
@@ -22,7 +22,7 @@ import subprocess
 import sys
 import time
 
-from ttc_run import run_logged
+from ttc_run import one_thread_when_shared, run_logged
 
 # (name, initial psi deg, final psi deg, final phi offset deg, final lambda offset deg)
 VARIANTS = [
@@ -109,9 +109,10 @@ def run_variant(args, base, mesh, v):
     problem = variant_file(base, v, args.out)
     out = os.path.join(args.out, v[0])
     os.makedirs(out, exist_ok=True)
-    returncode, cpu = run_logged([args.ttc, "solve", problem, "--segments",
-                                  str(args.segments), "--ratio", str(args.ratio), *mesh,
-                                  "--out", out], os.path.join(out, "solve.log"))
+    cmd = [args.ttc, "solve", problem, "--segments", str(args.segments), "--ratio",
+           str(args.ratio), *mesh, "--out", out]
+    cmd += one_thread_when_shared(args.ttc, args.jobs, cmd)
+    returncode, cpu = run_logged(cmd, os.path.join(out, "solve.log"))
     try:
         with open(os.path.join(out, "solution.json")) as f:
             solution_json = json.load(f)

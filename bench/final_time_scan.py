@@ -31,13 +31,14 @@ import json
 import os
 import sys
 
-from ttc_run import run_logged, solution_summary
+from ttc_run import one_thread_when_shared, run_logged, solution_summary
 
 
-def run(cmd, out):
-    """cmd (its --out is `out`) with its log in out; the exit, CPU s and the file's
-    figures."""
+def run(cmd, out, jobs):
+    """cmd (its --out is `out`) with its log in out, `jobs` solves at a time; the exit,
+    CPU s and the file's figures."""
     os.makedirs(out, exist_ok=True)
+    cmd = cmd + one_thread_when_shared(cmd[0], jobs, cmd)
     code, cpu = run_logged(cmd, os.path.join(out, "solve.log"))
     r = {"exit": code, "cpu": cpu, "file": os.path.join(out, "solution.json")}
     r.update(solution_summary(r["file"]) or {"feasible": False})
@@ -51,7 +52,7 @@ def solve(args, problem, out, extra, segments=None):
     segments = segments or args.segments
     return run([args.ttc, "solve", problem, "--segments", str(segments), "--ratio",
                 str(args.ratio), "--fixed-mesh", *step, *args.extra.split(), "--out",
-                out, *extra], out)
+                out, *extra], out, args.jobs)
 
 
 def cell(r):
@@ -183,7 +184,7 @@ def follow_stages(args, base, released_path, starts):
         out = os.path.join(args.out, folder)
         if folder.endswith("ipopt"):  # IPOPT solves the start's mesh; no homotopy options
             r = run([args.ttc, "solve", problem, "--fixed-mesh", *extra, "--out", out],
-                    out)
+                    out, args.jobs)
         else:
             r = solve(args, problem, out, extra, segments=segments)
         return name, r

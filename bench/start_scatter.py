@@ -19,7 +19,7 @@ file: `git show 5768cf2:problems/hl20/hl20.json`), with the same moves of its gu
 --refined drops --fixed-mesh from --ttc's solves (and from the base's default options):
 the problem file's mesh section then refines from that mesh, as the main command does.
 
-With --jobs 2 two solves run at a time (each is one thread): the V(tf) and iteration
+With --jobs 2 two solves run at a time (each at --threads 1 unless the options say): the V(tf) and iteration
 columns are exact (a one-thread solve is deterministic), the wall times are then shared.
 CPU s is the solve's user + system time.
 """
@@ -33,7 +33,7 @@ import statistics
 import sys
 import time
 
-from ttc_run import run_logged, solution_summary
+from ttc_run import one_thread_when_shared, run_logged, solution_summary
 
 DEFAULT_DELTAS = [0.0, 1e-6, -1e-6, 1e-5, -1e-5, 1e-4, -1e-4]
 
@@ -54,6 +54,7 @@ def run_one(args, ttc, label, problem, delta, options):
     cmd = [ttc, "solve", problem, "--segments", str(args.segments),
            "--ratio", str(args.ratio), "--out", out, "--quiet"]
     cmd += shlex.split(options)
+    cmd += one_thread_when_shared(ttc, args.jobs, cmd)
     began = time.monotonic()
     code, cpu = run_logged(cmd, os.path.join(out, "log.txt"))
     wall = time.monotonic() - began

@@ -1,5 +1,6 @@
 """Shared by the bench scripts: one `ttc` command run with its log and its CPU time, and
 the figures of the solution file it wrote."""
+import functools
 import json
 import math
 import os
@@ -34,3 +35,25 @@ def solution_summary(path):
             "active_tolerance": optimality.get("active_tolerance", math.nan)}
     except (OSError, KeyError, TypeError, ValueError):
         return None
+
+
+@functools.lru_cache(maxsize=None)
+def knows_threads(ttc):
+    """Whether this ttc binary's `solve` has --threads (issue 16's baseline 5768cf2 has
+    not)."""
+    try:
+        out = subprocess.run([ttc, "solve", "--help"], capture_output=True, text=True,
+                             timeout=60)
+    except (OSError, subprocess.TimeoutExpired):
+        return False
+    return "--threads" in out.stdout + out.stderr
+
+
+def one_thread_when_shared(ttc, jobs, options):
+    """["--threads", "1"] when `jobs` solves share the machine and the options do not
+    name --threads: `ttc solve` defaults to two evaluation threads (the output is the
+    same at any count), and two of those at a time on two cores would time each other."""
+    if jobs > 1 and not any(o.startswith("--threads") for o in options) \
+            and knows_threads(ttc):
+        return ["--threads", "1"]
+    return []
