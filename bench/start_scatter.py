@@ -19,8 +19,9 @@ file: `git show 5768cf2:problems/hl20/hl20.json`), with the same moves of its gu
 --refined drops --fixed-mesh from --ttc's solves (and from the base's default options):
 the problem file's mesh section then refines from that mesh, as the main command does.
 
-With --jobs 2 two solves run at a time (each at --threads 1 unless the options say): the V(tf) and iteration
-columns are exact (a one-thread solve is deterministic), the wall times are then shared.
+With --jobs 2 two solves run at a time, each at --threads 1 unless the options say: the
+V(tf) and iteration columns are exact (a solve is deterministic at any thread count),
+the wall times are then shared.
 CPU s is the solve's user + system time.
 """
 import argparse

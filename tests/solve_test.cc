@@ -176,12 +176,10 @@ TEST(Solve, SigtermDuringTheHomotopySavesTheLastFeasiblePointAndExits143) {
   EXPECT_LE(s["status"]["max_scaled_defect"].get<double>(), 1e-6);
 }
 
-// With one thread (src/solve/solver_options.cc) a solve is a pure function of its input:
-// two runs write the same bytes, apart from the wall time.
-// The same bytes at one thread twice (the second to a longer output path: the heap's
-// layout moves with it), and at the default two threads; with null-space smoothing
-// steps, whose sparse QR ran on ATLAS's alignment-dependent kernels
-// (src/solve/suitesparse_memory.h).
+// A solve is a pure function of its input: the same bytes, apart from the timings, at one
+// thread twice (the second to a longer output path: the heap's layout moves with it) and
+// at the default two threads; with null-space smoothing steps, whose sparse QR ran on
+// ATLAS's alignment-dependent kernels (src/solve/suitesparse_memory.h).
 TEST(Solve, RunsAtOneAndTwoThreadsAndOtherPathsWriteIdenticalFilesApartFromTheWallTime) {
   const std::string dir = FreshDir("determinism");
   const std::vector<std::pair<std::string, std::vector<std::string>>> runs = {
