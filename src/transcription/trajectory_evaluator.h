@@ -14,7 +14,8 @@
 #include <cmath>
 #include <cstdint>
 #include <functional>
-#include <map>
+#include <algorithm>
+#include <memory>
 #include <stdexcept>
 #include <vector>
 
@@ -245,6 +246,56 @@ inline const double* LayoutBlock(const VariableLayout& layout, const BlockRef& b
   }
 }
 
+namespace internal {
+
+// Storage for the values an evaluator memoizes in one evaluation: pointers stay valid
+// for the arena's life, and a chunk holds many values (an evaluation takes one or two
+// allocations, not one per interpolated point: malloc and free were ~7% of a solve).
+template <typename T>
+class ValueArena {
+ public:
+  // n values, each T(0.0).
+  T* Allocate(int n) {
+    if (chunks_.empty() || used_ + n > capacity_) {
+      capacity_ = std::max(n, kChunkElements);
+      chunks_.emplace_back(new T[capacity_]);
+      used_ = 0;
+    }
+    T* p = chunks_.back().get() + used_;
+    used_ += n;
+    std::fill(p, p + n, T(0.0));
+    return p;
+  }
+
+ private:
+  // ~16 KB of the 16-byte taped scalars; at least 16 values of wide Jets.
+  static constexpr int kChunkElements =
+      std::max<int>(16, static_cast<int>(16384 / sizeof(T)));
+  std::vector<std::unique_ptr<T[]>> chunks_;
+  int used_ = 0, capacity_ = 0;
+};
+
+// Memoized values by key. An evaluation looks up a few dozen at most, so a linear
+// search over a flat list beats a tree (and allocates only as the list grows).
+template <typename T>
+class ValueMemo {
+ public:
+  const T* Find(int64_t key) const {
+    for (const auto& e : entries_)
+      if (e.first == key) return e.second;
+    return nullptr;
+  }
+  const T* Add(int64_t key, const T* value) {
+    entries_.emplace_back(key, value);
+    return value;
+  }
+
+ private:
+  std::vector<std::pair<int64_t, const T*>> entries_;
+};
+
+}  // namespace internal
+
 template <typename T, class Problem>
 class TrajectoryEvaluator {
  public:
@@ -272,11 +323,8 @@ class TrajectoryEvaluator {
   // Group k's states at lattice point m.
   const T* GroupStateAtLattice(int k, int m) {
     if (map_.IsNodeOf(k, m)) return fetch_({BlockRef::kState, k, map_.NodeOf(k, m)});
-    const int64_t key = int64_t(k) * 1000003 + m;
-    auto it = group_state_lattice_.find(key);
-    if (it != group_state_lattice_.end()) return it->second.data();
-    std::vector<T> x = Interpolate(k, map_.StateAtLattice(k, m));
-    return group_state_lattice_.emplace(key, std::move(x)).first->second.data();
+    return Memo(&group_state_lattice_, Key(k, m),
+                [&] { return Interpolate(k, map_.StateAtLattice(k, m)); });
   }
 
   // Full state, controls and rates at lattice point m.
@@ -299,9 +347,9 @@ class TrajectoryEvaluator {
   // Full state, controls and rates at collocation point p of group g.
   const T* StateAtCollocation(int g, int p) {
     return Memo(&state_collocation_, Key(g, p), [&] {
-      std::vector<T> x(num_states_);
+      T* x = arena_.Allocate(num_states_);
       for (int k = 0; k < map_.num_groups(); ++k) {
-        const std::vector<T> xk = Interpolate(k, map_.StateAtCollocation(k, g, p));
+        const T* xk = Interpolate(k, map_.StateAtCollocation(k, g, p));
         for (int j = 0; j < group_size_[k]; ++j) x[first_state_[k] + j] = xk[j];
       }
       return x;
@@ -324,15 +372,13 @@ class TrajectoryEvaluator {
   static int64_t Key(int g, int p) { return int64_t(g) * 1000003 + p; }
 
   template <typename Make>
-  const T* Memo(std::map<int64_t, std::vector<T>>* memo, int64_t key, Make make) {
-    auto it = memo->find(key);
-    if (it != memo->end()) return it->second.data();
-    std::vector<T> value = make();
-    return memo->emplace(key, std::move(value)).first->second.data();
+  const T* Memo(internal::ValueMemo<T>* memo, int64_t key, Make make) {
+    if (const T* found = memo->Find(key)) return found;
+    return memo->Add(key, make());
   }
 
-  std::vector<T> GatherLattice(int m) {
-    std::vector<T> x(num_states_);
+  const T* GatherLattice(int m) {
+    T* x = arena_.Allocate(num_states_);
     for (int k = 0; k < map_.num_groups(); ++k) {
       const T* xk = GroupStateAtLattice(k, m);
       for (int j = 0; j < group_size_[k]; ++j) x[first_state_[k] + j] = xk[j];
@@ -343,9 +389,9 @@ class TrajectoryEvaluator {
   // Group k's quintic on segment loc.segment:
   //   x(s) = sum_j V_j(s) x_j + h sum_j S_j(s) f_j,  h = the segment's length
   //   (T / n_k on equal segments).
-  std::vector<T> Interpolate(int k, const GridLocation& loc) {
+  const T* Interpolate(int k, const GridLocation& loc) {
     const T h = FinalTime() / map_.grid(k).WidthInverse(loc.segment);
-    std::vector<T> x(group_size_[k], T(0.0));
+    T* x = arena_.Allocate(group_size_[k]);
     for (int j = 0; j < 3; ++j) {
       const int node = 2 * loc.segment + j;
       const T* xj = fetch_({BlockRef::kState, k, node});
@@ -359,8 +405,8 @@ class TrajectoryEvaluator {
   }
 
   // Quartic through the five control points of coarsest segment loc.segment.
-  std::vector<T> InterpolateControl(const GridLocation& loc) {
-    std::vector<T> u(num_controls_, T(0.0));
+  const T* InterpolateControl(const GridLocation& loc) {
+    T* u = arena_.Allocate(num_controls_);
     for (int j = 0; j < 5; ++j) {
       const T* uj = fetch_({BlockRef::kControl, 0, 4 * loc.segment + j});
       for (int i = 0; i < num_controls_; ++i) AddScaled(loc.quartic[j], uj[i], &u[i]);
@@ -368,19 +414,21 @@ class TrajectoryEvaluator {
     return u;
   }
 
-  std::vector<T> Rates(const T* x, const T* u, double tau) {
+  const T* Rates(const T* x, const T* u, double tau) {
     // Inputs packed as (x, u, t) for the local chain rule.
-    std::vector<T> in(x, x + num_states_);
-    in.insert(in.end(), u, u + num_controls_);
-    in.push_back(tau * FinalTime());
-    std::vector<T> f(num_states_);
     const int ns = num_states_, nu = num_controls_;
+    const int n_in = ns + nu + 1;
+    T* in = arena_.Allocate(n_in);
+    std::copy(x, x + ns, in);
+    std::copy(u, u + nu, in + ns);
+    in[ns + nu] = tau * FinalTime();
+    T* f = arena_.Allocate(ns);
     CachedLocalChainRule(
         cache_, LocalDerivativeCache::kRates,
         [this, ns, nu](const auto* v, auto* out) {
           problem_.Rates(v, v + ns, v[ns + nu], out);
         },
-        in.data(), static_cast<int>(in.size()), f.data(), num_states_,
+        in, n_in, f, num_states_,
         DifferentiatedLocalInputs<Problem>(ns, nu));
     return f;
   }
@@ -391,9 +439,9 @@ class TrajectoryEvaluator {
   LocalDerivativeCache* cache_;
   int num_states_ = 0, num_controls_ = 0;
   std::vector<int> first_state_, group_size_;
-  std::map<int64_t, std::vector<T>> group_state_lattice_, state_lattice_,
-      control_lattice_, rates_lattice_, state_collocation_, control_collocation_,
-      rates_collocation_;
+  internal::ValueArena<T> arena_;
+  internal::ValueMemo<T> group_state_lattice_, state_lattice_, control_lattice_,
+      rates_lattice_, state_collocation_, control_collocation_, rates_collocation_;
 };
 
 }  // namespace ttc
