@@ -153,4 +153,24 @@ TEST(Cli, IpoptWarmMuNeedsAnIpoptWarmStart) {
   }
 }
 
+// Refinement options on a fixed mesh: a usage error naming the option, before any
+// solve.
+TEST(Cli, MeshOptionsNeedRefinement) {
+  const std::string out_dir = testing::TempDir() + "cli_mesh_options";
+  for (const char* option : {"--mesh-carried-bracket 10", "--mesh-smoothing last"}) {
+    const ProcessResult r =
+        RunTtc(std::string("solve ") + TTC_SOURCE_DIR +
+                   "/problems/hl20/hl20.json --fixed-mesh --segments 2 "
+                   "--ratio 2 --out " +
+                   out_dir + " " + option,
+               true);
+    EXPECT_EQ(r.exit_code, 2) << option << ": " << r.out;
+    const std::string name = std::string(option).substr(0, std::string(option).find(' '));
+    EXPECT_NE(r.out.find(name + " needs mesh refinement"), std::string::npos) << r.out;
+    FILE* written = std::fopen((out_dir + "/solution.json").c_str(), "r");
+    EXPECT_EQ(written, nullptr) << option;
+    if (written) std::fclose(written);
+  }
+}
+
 }  // namespace

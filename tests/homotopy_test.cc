@@ -396,6 +396,43 @@ TEST(Homotopy, KnownUnreachedBoundClosesTheBracketWithoutBoundSteps) {
   EXPECT_GT(bound_steps, 0);
 }
 
+// A bound carried from another mesh (known_unreached_on) closes the bracket only when
+// the first stage ends within a tenth of the bracket above the objective that mesh
+// reached; the message names that mesh. Above it, the bisection brackets on its own.
+TEST(Homotopy, CarriedBoundOfAnotherMeshNeedsTheFirstStageNearItsObjective) {
+  ChatteringStart start;
+  const DoubleIntegrator& problem = start.problem;
+  VariableLayout* const layout = start.layout.get();
+  const CrossGridMap* const map = start.map.get();
+  HomotopySettings settings;
+  const std::vector<double> from(layout->state(0, 0),
+                                 layout->state(0, 0) + layout->num_parameters());
+  const HomotopyResult first = RunHomotopy(problem, *map, layout, settings, nullptr);
+  ASSERT_TRUE(first.converged) << first.message;
+  ASSERT_TRUE(std::isfinite(first.lower_bracket));
+
+  settings.known_unreached_bound = first.lower_bracket;
+  settings.known_unreached_on = "1/8";
+  settings.known_reached_objective = first.objective;
+  const HomotopyResult near = RunHomotopy(problem, *map, layout, settings, nullptr);
+  EXPECT_TRUE(near.converged) << near.message;
+  EXPECT_EQ(near.lower_bracket, first.lower_bracket);
+  for (const HomotopyStep& s : near.steps) EXPECT_NE(s.stage, "bound");
+  EXPECT_NE(near.message.find("not reached on 1/8"), std::string::npos) << near.message;
+
+  // The other mesh reached lower than this first stage ends: the bound is not used.
+  std::copy(from.begin(), from.end(), layout->state(0, 0));
+  settings.known_reached_objective = first.objective - settings.bracket;
+  const HomotopyResult far = RunHomotopy(problem, *map, layout, settings, nullptr);
+  ASSERT_FALSE(far.steps.empty());
+  ASSERT_GT(far.steps[0].objective,
+            settings.known_reached_objective + 0.1 * settings.bracket);  // the case
+  int bound_steps = 0;
+  for (const HomotopyStep& s : far.steps) bound_steps += s.stage == "bound";
+  EXPECT_GT(bound_steps, 0);
+  EXPECT_EQ(far.message.find("not reached on"), std::string::npos) << far.message;
+}
+
 TEST(Homotopy, AugmentedLagrangianReachesTheOptimumTheBisectionStopsShortOf) {
   const EnergyRun& reference = ReferenceRun();
   const EnergyRun& bisection = DefaultBisectionRun();

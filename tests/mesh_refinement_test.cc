@@ -26,11 +26,13 @@ class Chirp {
   // with a node there finds no feasible point.
   double nan_at = -1;
 
-  Chirp() {
+  // The control's lower bound: 1 fixes u (and so the objective) by the dynamics; below
+  // it the homotopy bisects on x(T).
+  explicit Chirp(double u_min = 1.0) {
     spec_.name = "chirp";
     spec_.groups = {{"slow", {{"x", {-10, 10}, 1.0}}},
                     {"fast", {{"y1", {-2, 2}, 1.0}, {"y2", {-2, 2}, 1.0}}}};
-    spec_.controls = {{"u", {1.0, 1.0}, 1.0}};
+    spec_.controls = {{"u", {u_min, 1.0}, 1.0}};
     spec_.initial_conditions = {{0, 0.0}, {1, 1.0}, {2, 0.0}};
     spec_.final_time = {"T", {final_time, final_time}, 1.0};
     spec_.objective_state = 0;
@@ -403,6 +405,54 @@ TEST(MeshRefinement, AprioriMeshSizeStillReachesTheTolerance) {
     const double h = fast.Width(i) * chirp.final_time;
     EXPECT_LE((chirp.omega0 + chirp.omega1 * t1) * h, 2 * mesh.max_lambda_h) << i;
   }
+}
+
+// The carried bracket (MeshRefinementSettings::carried_bracket_within): with the chirp's
+// control free in [0, 1], minimizing x(T) is a bisection on every pass. Carried, a
+// pass after the first starts its bisection at the bound an earlier mesh did not reach,
+// so it spends fewer iterations, ends within the bracket of the uncarried answer, and
+// its message names the mesh whose bound it is.
+TEST(MeshRefinement, CarriedBracketSavesTheLaterPassesBoundSteps) {
+  Chirp chirp(0.0);
+  chirp.omega1 = 10.0;
+  HomotopySettings settings;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-4;
+  mesh.max_passes = 12;
+  mesh.carried_bracket_within = 0;  // every pass brackets on its own
+  const RefinedSolution own = RefineChirp(chirp, settings, mesh);
+  ASSERT_TRUE(own.mesh_converged) << own.message;
+  ASSERT_TRUE(own.solution.result.converged) << own.solution.result.message;
+  ASSERT_GE(own.history.size(), 2u);
+  mesh.carried_bracket_within = 1e12;  // every pass may hand its bracket on
+  const RefinedSolution carried = RefineChirp(chirp, settings, mesh);
+  ASSERT_TRUE(carried.mesh_converged) << carried.message;
+  ASSERT_TRUE(carried.solution.result.converged) << carried.solution.result.message;
+  std::cout << "own: " << own.solution.result.message << "\ncarried: "
+            << carried.solution.result.message << "\n";
+  EXPECT_EQ(carried.history.size(), own.history.size());
+  // The first pass is the same solve; the later ones start bracketed.
+  EXPECT_EQ(carried.history[0].iterations, own.history[0].iterations);
+  int own_later = 0, carried_later = 0;
+  for (size_t k = 1; k < own.history.size(); ++k) own_later += own.history[k].iterations;
+  for (size_t k = 1; k < carried.history.size(); ++k)
+    carried_later += carried.history[k].iterations;
+  EXPECT_LT(carried_later, own_later);
+  EXPECT_NEAR(carried.solution.result.objective, own.solution.result.objective,
+              settings.bracket);
+  // The last pass's lower end is an earlier mesh's bound, and the message says whose.
+  const std::string& message = carried.solution.result.message;
+  const std::string on = "not reached on ";
+  const size_t at = message.find(on);
+  ASSERT_NE(at, std::string::npos) << message;
+  const size_t from = at + on.size();
+  const std::string whose = message.substr(from, message.find_first_of("; ", from) - from);
+  bool earlier = false;
+  for (size_t k = 0; k + 1 < carried.history.size(); ++k)
+    earlier = earlier || whose == internal::SegmentsText(carried.history[k].scheme);
+  EXPECT_TRUE(earlier) << whose << " in " << message;
+  EXPECT_EQ(own.solution.result.message.find("not reached on "), std::string::npos)
+      << own.solution.result.message;
 }
 
 TEST(MeshRefinement, StopsAtItsBudgetAndSaysSo) {

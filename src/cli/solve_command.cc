@@ -53,6 +53,7 @@ struct SolveOptions {
   double mesh_tolerance = 0;       // > 0: refine to it (overrides the file)
   double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
   std::string mesh_smoothing;      // "", or last / first / every (MeshSmoothing)
+  double mesh_carried_bracket = -1;  // < 0: the library's carried_bracket_within
   bool fixed_mesh = false;         // solve exactly the mesh given
   bool first_mesh_on_easier_model = false;  // MeshRefinementSettings' flag
   std::string abs_continuation;  // "", "none" or "8,4,2,1": overrides the file's list
@@ -170,6 +171,11 @@ int Run(const SolveOptions& o) {
     setup.mesh.smoothing = o.mesh_smoothing == "last"    ? MeshSmoothing::kLastMesh
                            : o.mesh_smoothing == "every" ? MeshSmoothing::kEveryPass
                                                          : MeshSmoothing::kFirstMesh;
+  }
+  if (o.mesh_carried_bracket >= 0) {
+    if (!setup.refine_mesh)
+      throw std::invalid_argument("--mesh-carried-bracket needs mesh refinement");
+    setup.mesh.carried_bracket_within = o.mesh_carried_bracket;
   }
   if (!o.abs_continuation.empty()) {
     setup.abs_continuation_deg.clear();
@@ -566,6 +572,12 @@ void RegisterSolveCommand(CLI::App& app) {
          "start mesh), last (the mesh that meets the tolerance, solved once more) "
          "or every (overrides the problem file's mesh.smoothing, default first)")
       ->check(CLI::IsMember({"first", "last", "every"}));
+  cmd->add_option("--mesh-carried-bracket", options->mesh_carried_bracket,
+                  "with refinement: a pass whose largest local error was at most this "
+                  "many times the tolerance gives the next pass the bound it did not "
+                  "reach as its bisection's lower end (0: every pass brackets on its "
+                  "own)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--mesh-max-lambda-h", options->mesh_max_lambda_h,
                   "with refinement: also split every segment until its group's largest "
                   "Jacobian eigenvalue modulus times its length is at most this "

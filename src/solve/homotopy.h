@@ -54,6 +54,16 @@ struct HomotopySettings {
   // the start being that homotopy's point: the bisection starts with it as its lower
   // end (-inf: none). The mesh refinement's smoothing pass re-solves a mesh this way.
   double known_unreached_bound = -std::numeric_limits<double>::infinity();
+  // Where that bound was not reached, when on another mesh (e.g. "40/163": the mesh
+  // refinement's carried bracket, MeshRefinementSettings::carried_bracket_within); the
+  // bracket's message then says so. "": this mesh.
+  std::string known_unreached_on;
+  // With known_unreached_on: the objective that mesh reached. The carried bound is used
+  // only if the first stage ends no higher than this plus a tenth of the bracket: a
+  // first stage that rose further is a point the carried bracket says nothing about,
+  // and the bisection brackets on its own (measured on HL-20: a first stage 0.025 m/s
+  // above the last mesh's V(T), held by the carried bound, ended 0.09 m/s higher).
+  double known_reached_objective = std::numeric_limits<double>::infinity();
   // The first stage is solved under this upper bound on the objective (inf: none), for
   // a start that was feasible near it on another model; if that stage is not feasible
   // it is solved again from the start without the bound. Model continuation sets it to
@@ -149,6 +159,8 @@ struct HomotopyResult {
   bool interrupted = false;
   double objective = 0;
   double lower_bracket = -std::numeric_limits<double>::infinity();
+  // lower_bracket is HomotopySettings::known_unreached_bound, not a step's failure here.
+  bool lower_bracket_carried = false;
   int solver_iterations = 0;
   int corrections = 0;  // HomotopyStep::corrections, summed
   // The fallback start the first stage was restarted from (Start::from), "" if none.
@@ -414,7 +426,13 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   }
   best.assign(values, values + n);
   double hi = first.objective, lo = -std::numeric_limits<double>::infinity();
-  if (settings.known_unreached_bound < hi) lo = settings.known_unreached_bound;
+  bool lo_carried = false;  // lo is known_unreached_bound (no step has failed here)
+  if (settings.known_unreached_bound < hi &&
+      (settings.known_unreached_on.empty() ||
+       hi <= settings.known_reached_objective + 0.1 * settings.bracket)) {
+    lo = settings.known_unreached_bound;
+    lo_carried = true;
+  }
   double step = settings.first_step;
   const bool augmented_lagrangian =
       settings.objective_step == ObjectiveStepKind::kAugmentedLagrangian;
@@ -470,6 +488,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       if (!std::isfinite(lo)) step *= settings.step_growth;
     } else {
       lo = target;
+      lo_carried = false;
     }
   }
   // The tangent predictor: the bound step of the bisection, each from the last feasible
@@ -886,6 +905,7 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
       result.report.feasible(settings.defect_tolerance, settings.violation_tolerance);
   result.objective = objective();
   result.lower_bracket = lo;
+  result.lower_bracket_carried = lo_carried;
   const bool bracketed = std::isfinite(lo) && hi - lo <= settings.bracket;
   result.converged = result.feasible && !result.interrupted &&
                      (augmented_lagrangian ? al.converged && al_polished
@@ -976,9 +996,11 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
     // "not reached": a step that did not converge within its iterations counts as
     // infeasible, so this brackets what the homotopy reached, not a certified optimum.
     std::snprintf(buffer, sizeof buffer,
-                  "%s(T) bracketed to %.3g: feasible at %.4f, bound %.4f not reached",
+                  "%s(T) bracketed to %.3g: feasible at %.4f, bound %.4f not reached%s%s",
                   spec.state(spec.objective_state).name.c_str(), hi - lo,
-                  result.objective, lo);
+                  result.objective, lo,
+                  lo_carried && !settings.known_unreached_on.empty() ? " on " : "",
+                  lo_carried ? settings.known_unreached_on.c_str() : "");
   } else {
     std::snprintf(buffer, sizeof buffer,
                   "homotopy stopped after %d steps without bracketing %s to %.3g",

@@ -80,6 +80,17 @@ struct MeshRefinementSettings {
   // --abs-continuation 1 (docs/kinks.md): median 0.88x the CPU over ten starts
   // (0.60-1.46x), fewer iterations, larger final meshes.
   bool first_mesh_on_easier_model = false;
+  // A pass whose largest error was at most this many times the tolerance hands the
+  // bound its bisection did not reach to the next pass, whose bisection takes it as its
+  // lower end (HomotopySettings::known_unreached_bound): a mesh that close to the
+  // tolerance moves V(T) by far less than the bracket (HL-20's last passes: 0.002 m/s),
+  // and the next pass would otherwise spend a failing bound step (~100 iterations on
+  // its largest mesh) to find the same bracket again. Not when the next pass's first
+  // stage ends above that pass's V(T) by over a tenth of the bracket
+  // (HomotopySettings::known_reached_objective). The bracket's message names the mesh
+  // whose bound it is. 0: every pass brackets on its own. Measured on the HL-20 main
+  // command from four starts: docs/mesh-refinement.md.
+  double carried_bracket_within = 10;
 };
 
 // One solve of the refinement and what its estimate said.
@@ -318,6 +329,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     pass_settings.finish_on_easier_model =
         pass == 0 && mesh.first_mesh_on_easier_model && !current.easier_models.empty();
     out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
+    const std::string carried_on = pass_settings.known_unreached_on;
     current.easier_models.clear();  // model continuation starts the first mesh only
     iterations += out.solution.result.solver_iterations;
     if (pass == 0) first_start = out.solution.result.started_from;
@@ -387,11 +399,14 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       // Smooth this mesh's solution: the same mesh again from it, its bracket kept.
       pass_settings.null_space_smoothing = settings.null_space_smoothing;
       pass_settings.known_unreached_bound = out.solution.result.lower_bracket;
+      pass_settings.known_unreached_on.clear();
       same_mesh_start();
       parent.reset();  // a failed smoothing pass has no smaller bisection to try
       continue;
     }
     pass_settings.known_unreached_bound = -std::numeric_limits<double>::infinity();
+    pass_settings.known_unreached_on.clear();
+    pass_settings.known_reached_objective = std::numeric_limits<double>::infinity();
     // The finest segments where a path constraint is worst between the points, when it
     // is above the dense-path tolerance (checked on a mesh within the local error).
     std::vector<int> dense_splits;
@@ -447,6 +462,16 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     if (!next_mesh(out.solution, out.local_error, flagged, dense_splits, 1)) {
       out.message += ", NOT within the tolerance: " + over_budget;
       break;
+    }
+    if (out.local_error.max_scaled <= mesh.carried_bracket_within * mesh.tolerance &&
+        std::isfinite(out.solution.result.lower_bracket)) {
+      // A bracket this pass took from an earlier mesh keeps that mesh's name.
+      const bool carried_again =
+          out.solution.result.lower_bracket_carried && !carried_on.empty();
+      pass_settings.known_unreached_on =
+          carried_again ? carried_on : internal::SegmentsText(out.history.back().scheme);
+      pass_settings.known_unreached_bound = out.solution.result.lower_bracket;
+      pass_settings.known_reached_objective = out.solution.result.objective;
     }
     if (mesh.halvings_after_failed_pass > 0) {
       parent = std::make_unique<Parent>();
