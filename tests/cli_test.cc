@@ -108,68 +108,54 @@ TEST(Cli, BadInputExitsWithTwo) {
   }
 }
 
+// `ttc solve` of a tiny fixed HL-20 mesh with `options`: a usage error (exit 2) that
+// says `expected`, before any solve (no solution file written).
+void ExpectUsageErrorBeforeAnySolve(const std::string& options,
+                                    const std::string& expected,
+                                    const std::string& out_dir) {
+  const ProcessResult r = RunTtc(std::string("solve ") + TTC_SOURCE_DIR +
+                                     "/problems/hl20/hl20.json --fixed-mesh --segments 2 "
+                                     "--ratio 2 --out " +
+                                     out_dir + " " + options,
+                                 true);
+  EXPECT_EQ(r.exit_code, 2) << options << ": " << r.out;
+  EXPECT_NE(r.out.find(expected), std::string::npos) << r.out;
+  FILE* written = std::fopen((out_dir + "/solution.json").c_str(), "r");
+  EXPECT_EQ(written, nullptr) << options;
+  if (written) std::fclose(written);
+}
+
+// The option's name: its first word.
+std::string OptionName(const std::string& option) {
+  return option.substr(0, option.find(' '));
+}
+
 // The tangent predictor's options without the tangent predictor (--finish-steps: nor
-// sqp): a usage error naming the option, before any solve.
+// sqp).
 TEST(Cli, TangentOptionsNeedTheTangentPredictor) {
-  const std::string out_dir = testing::TempDir() + "cli_tangent_options";
   for (const char* option : {"--newton-cg 20", "--quasi-newton 5",
                              "--corrector-iterations 50", "--finish-steps 5"}) {
-    const ProcessResult r =
-        RunTtc(std::string("solve ") + TTC_SOURCE_DIR +
-                   "/problems/hl20/hl20.json --fixed-mesh --segments 2 "
-                   "--ratio 2 --out " +
-                   out_dir + " " + option,
-               true);
-    const std::string& out = r.out;
-    EXPECT_EQ(r.exit_code, 2) << option << ": " << out;
-    const std::string name = std::string(option).substr(0, std::string(option).find(' '));
-    EXPECT_NE(out.find(name + " needs --objective-step tangent"), std::string::npos)
-        << out;
-    FILE* written = std::fopen((out_dir + "/solution.json").c_str(), "r");
-    EXPECT_EQ(written, nullptr) << option;
-    if (written) std::fclose(written);
+    ExpectUsageErrorBeforeAnySolve(option,
+                                   OptionName(option) + " needs --objective-step tangent",
+                                   testing::TempDir() + "cli_tangent_options");
   }
 }
 
-// IPOPT's warm-start barrier without an IPOPT warm start: a usage error naming the
-// option, before any solve.
+// IPOPT's warm-start barrier without an IPOPT warm start.
 TEST(Cli, IpoptWarmMuNeedsAnIpoptWarmStart) {
-  const std::string out_dir = testing::TempDir() + "cli_ipopt_warm_mu";
   for (const char* options :
        {"--ipopt-warm-mu 1e-7", "--solver ipopt --ipopt-warm-mu 1e-7"}) {
-    const ProcessResult r =
-        RunTtc(std::string("solve ") + TTC_SOURCE_DIR +
-                   "/problems/hl20/hl20.json --fixed-mesh --segments 2 "
-                   "--ratio 2 --out " +
-                   out_dir + " " + options,
-               true);
-    EXPECT_EQ(r.exit_code, 2) << options << ": " << r.out;
-    EXPECT_NE(r.out.find("--ipopt-warm-mu needs --solver ipopt and --warm-start"),
-              std::string::npos)
-        << r.out;
-    FILE* written = std::fopen((out_dir + "/solution.json").c_str(), "r");
-    EXPECT_EQ(written, nullptr) << options;
-    if (written) std::fclose(written);
+    ExpectUsageErrorBeforeAnySolve(options,
+                                   "--ipopt-warm-mu needs --solver ipopt and --warm-start",
+                                   testing::TempDir() + "cli_ipopt_warm_mu");
   }
 }
 
-// Refinement options on a fixed mesh: a usage error naming the option, before any
-// solve.
+// Refinement options on a fixed mesh.
 TEST(Cli, MeshOptionsNeedRefinement) {
-  const std::string out_dir = testing::TempDir() + "cli_mesh_options";
   for (const char* option : {"--mesh-carried-bracket 10", "--mesh-smoothing last"}) {
-    const ProcessResult r =
-        RunTtc(std::string("solve ") + TTC_SOURCE_DIR +
-                   "/problems/hl20/hl20.json --fixed-mesh --segments 2 "
-                   "--ratio 2 --out " +
-                   out_dir + " " + option,
-               true);
-    EXPECT_EQ(r.exit_code, 2) << option << ": " << r.out;
-    const std::string name = std::string(option).substr(0, std::string(option).find(' '));
-    EXPECT_NE(r.out.find(name + " needs mesh refinement"), std::string::npos) << r.out;
-    FILE* written = std::fopen((out_dir + "/solution.json").c_str(), "r");
-    EXPECT_EQ(written, nullptr) << option;
-    if (written) std::fclose(written);
+    ExpectUsageErrorBeforeAnySolve(option, OptionName(option) + " needs mesh refinement",
+                                   testing::TempDir() + "cli_mesh_options");
   }
 }
 

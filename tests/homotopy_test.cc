@@ -401,20 +401,21 @@ TEST(Homotopy, KnownUnreachedBoundClosesTheBracketWithoutBoundSteps) {
 // reached; the message names that mesh. Above it, the bisection brackets on its own.
 TEST(Homotopy, CarriedBoundOfAnotherMeshNeedsTheFirstStageNearItsObjective) {
   ChatteringStart start;
-  const DoubleIntegrator& problem = start.problem;
   VariableLayout* const layout = start.layout.get();
-  const CrossGridMap* const map = start.map.get();
-  HomotopySettings settings;
   const std::vector<double> from(layout->state(0, 0),
                                  layout->state(0, 0) + layout->num_parameters());
-  const HomotopyResult first = RunHomotopy(problem, *map, layout, settings, nullptr);
+  auto run = [&](const HomotopySettings& s) {
+    return RunHomotopy(start.problem, *start.map, layout, s, nullptr);
+  };
+  HomotopySettings settings;
+  const HomotopyResult first = run(settings);
   ASSERT_TRUE(first.converged) << first.message;
   ASSERT_TRUE(std::isfinite(first.lower_bracket));
 
   settings.known_unreached_bound = first.lower_bracket;
   settings.known_unreached_on = "1/8";
   settings.known_reached_objective = first.objective;
-  const HomotopyResult near = RunHomotopy(problem, *map, layout, settings, nullptr);
+  const HomotopyResult near = run(settings);
   EXPECT_TRUE(near.converged) << near.message;
   EXPECT_EQ(near.lower_bracket, first.lower_bracket);
   for (const HomotopyStep& s : near.steps) EXPECT_NE(s.stage, "bound");
@@ -423,7 +424,7 @@ TEST(Homotopy, CarriedBoundOfAnotherMeshNeedsTheFirstStageNearItsObjective) {
   // The other mesh reached lower than this first stage ends: the bound is not used.
   std::copy(from.begin(), from.end(), layout->state(0, 0));
   settings.known_reached_objective = first.objective - settings.bracket;
-  const HomotopyResult far = RunHomotopy(problem, *map, layout, settings, nullptr);
+  const HomotopyResult far = run(settings);
   ASSERT_FALSE(far.steps.empty());
   ASSERT_GT(far.steps[0].objective,
             settings.known_reached_objective + 0.1 * settings.bracket);  // the case
