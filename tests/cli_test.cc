@@ -145,9 +145,9 @@ TEST(Cli, TangentOptionsNeedTheTangentPredictor) {
 TEST(Cli, IpoptWarmMuNeedsAnIpoptWarmStart) {
   for (const char* options :
        {"--ipopt-warm-mu 1e-7", "--solver ipopt --ipopt-warm-mu 1e-7"}) {
-    ExpectUsageErrorBeforeAnySolve(options,
-                                   "--ipopt-warm-mu needs --solver ipopt and --warm-start",
-                                   testing::TempDir() + "cli_ipopt_warm_mu");
+    ExpectUsageErrorBeforeAnySolve(
+        options, "--ipopt-warm-mu needs --solver ipopt and --warm-start",
+        testing::TempDir() + "cli_ipopt_warm_mu");
   }
 }
 

@@ -428,8 +428,8 @@ TEST(MeshRefinement, CarriedBracketSavesTheLaterPassesBoundSteps) {
   const RefinedSolution carried = RefineChirp(chirp, settings, mesh);
   ASSERT_TRUE(carried.mesh_converged) << carried.message;
   ASSERT_TRUE(carried.solution.result.converged) << carried.solution.result.message;
-  std::cout << "own: " << own.solution.result.message << "\ncarried: "
-            << carried.solution.result.message << "\n";
+  std::cout << "own: " << own.solution.result.message
+            << "\ncarried: " << carried.solution.result.message << "\n";
   EXPECT_EQ(carried.history.size(), own.history.size());
   // The first pass is the same solve; the later ones start bracketed.
   EXPECT_EQ(carried.history[0].iterations, own.history[0].iterations);
@@ -446,7 +446,8 @@ TEST(MeshRefinement, CarriedBracketSavesTheLaterPassesBoundSteps) {
   const size_t at = message.find(on);
   ASSERT_NE(at, std::string::npos) << message;
   const size_t from = at + on.size();
-  const std::string whose = message.substr(from, message.find_first_of("; ", from) - from);
+  const std::string whose =
+      message.substr(from, message.find_first_of("; ", from) - from);
   bool earlier = false;
   for (size_t k = 0; k + 1 < carried.history.size(); ++k)
     earlier = earlier || whose == internal::SegmentsText(carried.history[k].scheme);

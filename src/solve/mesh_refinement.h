@@ -83,7 +83,7 @@ struct MeshRefinementSettings {
   // A pass whose largest error was at most this many times the tolerance hands the
   // bound its bisection did not reach to the next pass, whose bisection takes it as its
   // lower end (HomotopySettings::known_unreached_bound): a mesh that close to the
-  // tolerance moves V(T) by far less than the bracket (HL-20's last passes: 0.002 m/s),
+  // tolerance moves V(T) by far less than the bracket (HL-20: 0.0001-0.018 m/s),
   // and the next pass would otherwise spend a failing bound step (~100 iterations on
   // its largest mesh) to find the same bracket again. Not when the next pass's first
   // stage ends above that pass's V(T) by over a tenth of the bracket

@@ -11,10 +11,10 @@
 
 #include <ceres/jet.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <functional>
-#include <algorithm>
 #include <memory>
 #include <stdexcept>
 #include <vector>
@@ -428,8 +428,7 @@ class TrajectoryEvaluator {
         [this, ns, nu](const auto* v, auto* out) {
           problem_.Rates(v, v + ns, v[ns + nu], out);
         },
-        in, n_in, f, num_states_,
-        DifferentiatedLocalInputs<Problem>(ns, nu));
+        in, n_in, f, num_states_, DifferentiatedLocalInputs<Problem>(ns, nu));
     return f;
   }
 
