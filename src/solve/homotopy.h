@@ -995,12 +995,13 @@ HomotopyResult RunHomotopy(const Problem& problem, const CrossGridMap& map,
   } else if (result.converged) {
     // "not reached": a step that did not converge within its iterations counts as
     // infeasible, so this brackets what the homotopy reached, not a certified optimum.
+    const std::string on = lo_carried && !settings.known_unreached_on.empty()
+                               ? " on " + settings.known_unreached_on
+                               : "";
     std::snprintf(buffer, sizeof buffer,
-                  "%s(T) bracketed to %.3g: feasible at %.4f, bound %.4f not reached%s%s",
+                  "%s(T) bracketed to %.3g: feasible at %.4f, bound %.4f not reached%s",
                   spec.state(spec.objective_state).name.c_str(), hi - lo,
-                  result.objective, lo,
-                  lo_carried && !settings.known_unreached_on.empty() ? " on " : "",
-                  lo_carried ? settings.known_unreached_on.c_str() : "");
+                  result.objective, lo, on.c_str());
   } else {
     std::snprintf(buffer, sizeof buffer,
                   "homotopy stopped after %d steps without bracketing %s to %.3g",
