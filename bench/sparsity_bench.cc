@@ -16,6 +16,8 @@
 
 #include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <memory>
@@ -381,6 +383,144 @@ void BM_CeresLinearSolver(benchmark::State& state) {
   state.counters["lm_iterations"] = solves;
 }
 
+// A residual of the given block sizes, r = A x + b + 0.1 sin(A x) with fixed random A
+// and b: Ceres' linear solver sees the same block structure as the transcription's, and
+// the solve takes its iterations (it is not linear).
+class SyntheticBlockCost : public ceres::CostFunction {
+ public:
+  SyntheticBlockCost(int rows, const std::vector<int>& sizes, unsigned seed) {
+    set_num_residuals(rows);
+    for (int n : sizes) mutable_parameter_block_sizes()->push_back(n);
+    int columns = 0;
+    for (int n : sizes) columns += n;
+    a_.resize(static_cast<size_t>(rows) * columns);
+    b_.resize(rows);
+    for (double& v : a_) v = Uniform(&seed);
+    for (double& v : b_) v = Uniform(&seed);
+    columns_ = columns;
+  }
+  bool Evaluate(double const* const* x, double* residuals,
+                double** jacobians) const override {
+    const std::vector<int>& sizes = parameter_block_sizes();
+    const int rows = num_residuals();
+    std::vector<double> ax(rows, 0.0);
+    for (int r = 0, offset = 0; r < rows; ++r, offset = 0)
+      for (size_t k = 0; k < sizes.size(); offset += sizes[k], ++k)
+        for (int i = 0; i < sizes[k]; ++i)
+          ax[r] += a_[r * columns_ + offset + i] * x[k][i];
+    for (int r = 0; r < rows; ++r) residuals[r] = ax[r] + b_[r] + 0.1 * std::sin(ax[r]);
+    if (jacobians == nullptr) return true;
+    for (size_t k = 0, offset = 0; k < sizes.size(); offset += sizes[k], ++k) {
+      if (jacobians[k] == nullptr) continue;
+      for (int r = 0; r < rows; ++r)
+        for (int i = 0; i < sizes[k]; ++i)
+          jacobians[k][r * sizes[k] + i] =
+              (1 + 0.1 * std::cos(ax[r])) * a_[r * columns_ + offset + i];
+    }
+    return true;
+  }
+
+ private:
+  static double Uniform(unsigned* seed) {
+    *seed = *seed * 1664525u + 1013904223u;
+    return (*seed >> 8) / double(1u << 24) - 0.5;
+  }
+  std::vector<double> a_, b_;
+  int columns_ = 0;
+};
+
+// How the path-constraint blocks are grouped into Ceres residual blocks.
+enum PathBlocks { kPathPerPoint = 0, kPathPerFineSegment = 1, kPathPerCoarseSegment = 2 };
+
+// Ceres' linear solver (J^T J + D, its factorization and solves) per LM step on a
+// synthetic problem with the transcription's residual and parameter blocks, the path
+// blocks as they are (one per point) or merged, each merged block holding the rows of its
+// points and the union of their parameter blocks: what merging them would save in
+// J^T J (docs/sparsity.md). The same parameter blocks and constant components.
+void BM_PathBlockGrouping(benchmark::State& state) {
+  Setup& s = SetupOf(state);
+  const auto grouping = static_cast<PathBlocks>(state.range(2));
+  const ceres::Problem& source = *s.transcription.problem;
+  std::map<const double*, std::vector<double>> copies;
+  ceres::Problem::Options problem_options;
+  ceres::Problem synthetic(problem_options);
+  for (size_t b = 0; b < s.transcription.parameter_blocks.size(); ++b) {
+    const double* block = s.transcription.parameter_blocks[b];
+    const int size = source.ParameterBlockSize(block);
+    std::vector<double>& copy = copies[block];
+    copy.assign(block, block + size);
+    synthetic.AddParameterBlock(copy.data(), size);
+    const std::vector<int>& constant = s.transcription.constant_components[b];
+    if (static_cast<int>(constant.size()) == size) {
+      synthetic.SetParameterBlockConstant(copy.data());
+    } else if (!constant.empty()) {
+      synthetic.SetManifold(copy.data(), new ceres::SubsetManifold(size, constant));
+    }
+  }
+  const int fine_segments = static_cast<int>(state.range(0) * state.range(1));
+  const int points_per_group = grouping == kPathPerFineSegment ? 4
+                               : grouping == kPathPerCoarseSegment
+                                   ? 4 * static_cast<int>(state.range(1))
+                                   : 1;
+  const int groups = grouping == kPathPerPoint ? 0 : 4 * fine_segments / points_per_group;
+  std::vector<int> group_rows(groups, 0);
+  std::vector<std::vector<double*>> group_blocks(groups);
+  unsigned seed = 12345;
+  int residual_blocks = 0;
+  int64_t pairs = 0;
+  auto add = [&](int rows, const std::vector<double*>& blocks) {
+    std::vector<double*> mine;
+    std::vector<int> sizes;
+    for (double* b : blocks) {
+      mine.push_back(copies[b].data());
+      sizes.push_back(source.ParameterBlockSize(b));
+    }
+    synthetic.AddResidualBlock(new SyntheticBlockCost(rows, sizes, seed++), nullptr, mine);
+    ++residual_blocks;
+    pairs += static_cast<int64_t>(blocks.size()) * (blocks.size() + 1) / 2;
+  };
+  for (const ttc::ResidualLabel& label : s.transcription.residuals) {
+    std::vector<double*> blocks;
+    source.GetParameterBlocksForResidualBlock(label.id, &blocks);
+    const int rows = source.GetCostFunctionForResidualBlock(label.id)->num_residuals();
+    if (label.kind != "path" || grouping == kPathPerPoint) {
+      add(rows, blocks);
+      continue;
+    }
+    const int g = std::min(label.index / points_per_group, groups - 1);
+    group_rows[g] += rows;
+    for (double* b : blocks)
+      if (std::find(group_blocks[g].begin(), group_blocks[g].end(), b) ==
+          group_blocks[g].end())
+        group_blocks[g].push_back(b);
+  }
+  for (int g = 0; g < groups; ++g) add(group_rows[g], group_blocks[g]);
+
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  options.num_threads = 1;
+  options.max_num_iterations = 20;
+  options.function_tolerance = options.gradient_tolerance = options.parameter_tolerance =
+      0;
+  options.logging_type = ceres::SILENT;
+  std::map<const double*, std::vector<double>> start = copies;
+  int solves = 0;
+  for (auto _ : state) {
+    ceres::Solver::Summary summary;
+    ceres::Solve(options, &synthetic, &summary);
+    for (auto& [block, copy] : copies) copy = start[block];
+    solves = summary.num_successful_steps + summary.num_unsuccessful_steps;
+    if (solves == 0) {
+      state.SkipWithError(summary.message.c_str());
+      break;
+    }
+    state.SetIterationTime(summary.linear_solver_time_in_seconds / solves);
+  }
+  state.counters["residual_blocks"] = residual_blocks;
+  state.counters["block_pairs"] = static_cast<double>(pairs);
+  state.counters["lm_iterations"] = solves;
+}
+
 // (segments of the translational grid, ratio): the paper's 12/48 and its standard 48;
 // ratios 1, 2, 4, 8 at 48 rotational segments; the ladder 24/96 .. 96/384 with standard
 // 96/192/384 beside it.
@@ -413,6 +553,16 @@ void MeshesByLibrary(benchmark::internal::Benchmark* b) {
   b->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
 }
 
+void MeshesByPathGrouping(benchmark::internal::Benchmark* b) {
+  b->ArgNames({"slow", "ratio", "path_blocks"});
+  for (auto [slow, ratio] : kMeshes) {
+    if (ratio < 2) continue;  // two-timescale meshes
+    for (int g : {kPathPerPoint, kPathPerFineSegment, kPathPerCoarseSegment})
+      b->Args({slow, ratio, g});
+  }
+  b->UseManualTime()->Iterations(1)->Unit(benchmark::kMillisecond);
+}
+
 }  // namespace
 
 BENCHMARK(BM_Residuals)->Apply(Meshes);
@@ -427,5 +577,6 @@ BENCHMARK(BM_FactorEigen)->Apply(MeshesByPattern);
 BENCHMARK(BM_AnalyzeCXSparse)->Apply(MeshesByPattern);
 BENCHMARK(BM_FactorCXSparse)->Apply(MeshesByPattern);
 BENCHMARK(BM_CeresLinearSolver)->Apply(MeshesByLibrary);
+BENCHMARK(BM_PathBlockGrouping)->Apply(MeshesByPathGrouping);
 
 BENCHMARK_MAIN();
