@@ -390,42 +390,44 @@ class SyntheticBlockCost : public ceres::CostFunction {
  public:
   SyntheticBlockCost(int rows, const std::vector<int>& sizes, unsigned seed) {
     set_num_residuals(rows);
-    for (int n : sizes) mutable_parameter_block_sizes()->push_back(n);
-    int columns = 0;
-    for (int n : sizes) columns += n;
-    a_.resize(static_cast<size_t>(rows) * columns);
+    for (int n : sizes) {
+      mutable_parameter_block_sizes()->push_back(n);
+      offsets_.push_back(columns_);  // block k's first column in a row of A
+      columns_ += n;
+    }
+    a_.resize(static_cast<size_t>(rows) * columns_);
     b_.resize(rows);
     for (double& v : a_) v = Uniform(&seed);
     for (double& v : b_) v = Uniform(&seed);
-    columns_ = columns;
   }
   bool Evaluate(double const* const* x, double* residuals,
                 double** jacobians) const override {
     const std::vector<int>& sizes = parameter_block_sizes();
     const int rows = num_residuals();
     std::vector<double> ax(rows, 0.0);
-    for (int r = 0, offset = 0; r < rows; ++r, offset = 0)
-      for (size_t k = 0; k < sizes.size(); offset += sizes[k], ++k)
-        for (int i = 0; i < sizes[k]; ++i)
-          ax[r] += a_[r * columns_ + offset + i] * x[k][i];
+    for (int r = 0; r < rows; ++r)
+      for (size_t k = 0; k < sizes.size(); ++k)
+        for (int i = 0; i < sizes[k]; ++i) ax[r] += A(r, k, i) * x[k][i];
     for (int r = 0; r < rows; ++r) residuals[r] = ax[r] + b_[r] + 0.1 * std::sin(ax[r]);
     if (jacobians == nullptr) return true;
-    for (size_t k = 0, offset = 0; k < sizes.size(); offset += sizes[k], ++k) {
-      if (jacobians[k] == nullptr) continue;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+      if (jacobians[k] == nullptr) continue;  // a constant block
       for (int r = 0; r < rows; ++r)
         for (int i = 0; i < sizes[k]; ++i)
-          jacobians[k][r * sizes[k] + i] =
-              (1 + 0.1 * std::cos(ax[r])) * a_[r * columns_ + offset + i];
+          jacobians[k][r * sizes[k] + i] = (1 + 0.1 * std::cos(ax[r])) * A(r, k, i);
     }
     return true;
   }
 
  private:
+  // The entry of A in row r, column i of parameter block k.
+  double A(int r, size_t k, int i) const { return a_[r * columns_ + offsets_[k] + i]; }
   static double Uniform(unsigned* seed) {
     *seed = *seed * 1664525u + 1013904223u;
     return (*seed >> 8) / double(1u << 24) - 0.5;
   }
   std::vector<double> a_, b_;
+  std::vector<int> offsets_;
   int columns_ = 0;
 };
 
@@ -475,7 +477,8 @@ void BM_PathBlockGrouping(benchmark::State& state) {
       mine.push_back(copies[b].data());
       sizes.push_back(source.ParameterBlockSize(b));
     }
-    synthetic.AddResidualBlock(new SyntheticBlockCost(rows, sizes, seed++), nullptr, mine);
+    synthetic.AddResidualBlock(new SyntheticBlockCost(rows, sizes, seed++), nullptr,
+                               mine);
     ++residual_blocks;
     pairs += static_cast<int64_t>(blocks.size()) * (blocks.size() + 1) / 2;
   };
