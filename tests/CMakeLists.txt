@@ -72,6 +72,7 @@ ttc_add_test(solve_test SLOW
              PROPERTIES FIXTURES_SETUP hl20_solution_6_24)
 ttc_binary_test_definitions(solve_test)
 ttc_add_test(solution_reader_test)
+ttc_add_test(solution_file_test)
 ttc_add_test(ipopt_solver_test)
 ttc_add_test(multipliers_test)
 ttc_add_test(mesh_resample_test)

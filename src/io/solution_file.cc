@@ -47,15 +47,19 @@ nlohmann::json MeshSectionJson(const MeshOutcome& mesh) {
                    {"total_variation_after", after},
                    {"stopped_by", p.smoothing.stopped_by}};
     }
-    passes.push_back({{"segments", p.scheme.segments},
-                      {"max_local_error", p.max_error},
-                      {"group_max_local_error", p.group_max_error},
-                      {"objective", p.objective},
-                      {"feasible", p.feasible},
-                      {"split_fraction", p.split_fraction},
-                      {"solver_iterations", p.iterations},
-                      {"null_space_smoothing", smoothing},
-                      {"wall_time_s", p.seconds}});
+    nlohmann::json pass = {{"segments", p.scheme.segments},
+                           {"max_local_error", p.max_error},
+                           {"group_max_local_error", p.group_max_error},
+                           {"objective", p.objective},
+                           {"feasible", p.feasible},
+                           {"split_fraction", p.split_fraction},
+                           {"solver_iterations", p.iterations},
+                           {"null_space_smoothing", smoothing},
+                           {"wall_time_s", p.seconds}};
+    // Only a pass that did not solve the problem's own model says which one it solved:
+    // its objective and feasibility are that model's (--first-mesh-on-easier-model).
+    if (!p.easier_model.empty()) pass["easier_model"] = p.easier_model;
+    passes.push_back(pass);
   }
   return {{"tolerance", mesh.tolerance},
           {"max_local_error", mesh.local_error.max_scaled},
