@@ -10,6 +10,7 @@ start, alternated, and the medians are compared.
                          [--base-options "..."]] [--segments 12 --ratio 4]
                          [--deltas 0,1e-6,-1e-6,...] [--jobs J] [--out DIR]
                          [--ttc-options "..."] [--refined]
+                         [--env NAME=VALUE ...] [--base-env NAME=VALUE ...]
 
 --ttc solves with --fixed-mesh; the base build gets --base-options instead (default
 "--fixed-mesh"; give "" for a build from before the flag, such as issue 16's 5768cf2, whose
@@ -18,6 +19,16 @@ file: `git show 5768cf2:problems/hl20/hl20.json`), with the same moves of its gu
 
 --refined drops --fixed-mesh from --ttc's solves (and from the base's default options):
 the problem file's mesh section then refines from that mesh, as the main command does.
+
+--env and --base-env add environment variables to one side's solves only (each may
+repeat), so that a build's experiment hook (an environment variable it reads) is
+compared with the same binary without it, alternated from every start under the same
+load: `--ttc T --base-ttc T --env TTC_SOME_HOOK=1`.
+
+Which starts: a default chosen by comparing on some starts was selected on that draw,
+and a variant compared on the same starts starts behind it (docs/mesh-refinement.md,
+"The same variants from four other starts"). Compare on starts that did not choose the
+default.
 
 With --jobs 2 two solves run at a time, each at --threads 1 unless the options say: the
 V(tf) and iteration columns are exact (a solve is deterministic at any thread count),
@@ -49,7 +60,7 @@ def start_file(base, delta, directory, name="start"):
     return path
 
 
-def run_one(args, ttc, label, problem, delta, options):
+def run_one(args, ttc, label, problem, delta, options, env):
     out = os.path.join(args.out, f"{label}_{delta:+g}")
     os.makedirs(out, exist_ok=True)
     cmd = [ttc, "solve", problem, "--segments", str(args.segments),
@@ -57,7 +68,7 @@ def run_one(args, ttc, label, problem, delta, options):
     cmd += shlex.split(options)
     cmd += one_thread_when_shared(ttc, args.jobs, cmd)
     began = time.monotonic()
-    code, cpu = run_logged(cmd, os.path.join(out, "log.txt"))
+    code, cpu = run_logged(cmd, os.path.join(out, "log.txt"), env)
     wall = time.monotonic() - began
     summary = solution_summary(os.path.join(out, "solution.json"))
     return {"label": label, "delta": delta, "exit": code, "cpu": cpu, "wall": wall,
@@ -99,7 +110,21 @@ def main():
     parser.add_argument("--refined", action="store_true",
                         help="refine as the problem file's mesh section says (no "
                         "--fixed-mesh): the main command from each start")
+    parser.add_argument("--env", action="append", default=[], metavar="NAME=VALUE",
+                        help="an environment variable for --ttc's solves only (repeat)")
+    parser.add_argument("--base-env", action="append", default=[], metavar="NAME=VALUE",
+                        help="an environment variable for the base's solves only")
     args = parser.parse_args()
+    def environment(pairs, flag):
+        env = {}
+        for pair in pairs:
+            name, sep, value = pair.partition("=")
+            if not sep or not name:
+                sys.exit(f"{flag}: not NAME=VALUE: {pair!r}")
+            env[name] = value
+        return env
+    ttc_env = environment(args.env, "--env")
+    base_env = environment(args.base_env, "--base-env")
     fixed = "" if args.refined else "--fixed-mesh"
     if args.base_options is None:
         args.base_options = fixed
@@ -125,18 +150,20 @@ def main():
     for delta in deltas:
         ours = start_file(problem_file, delta, args.out)
         theirs = start_file(base_file, delta, args.out, "base") if args.base_problem else ours
-        tasks.append(("ttc", args.ttc, ours, delta, fixed + " " + args.ttc_options))
+        tasks.append(("ttc", args.ttc, ours, delta, fixed + " " + args.ttc_options, ttc_env))
         if args.base_ttc:  # alternated: each start runs both builds in turn
-            tasks.append(("base", args.base_ttc, theirs, delta, args.base_options))
+            tasks.append(("base", args.base_ttc, theirs, delta, args.base_options, base_env))
     print(f"{args.problem} {'refined from' if args.refined else 'on fixed'} "
           f"{args.segments}/{args.segments * args.ratio}, "
-          f"{len(deltas)} starts, builds: " + ", ".join(f"{l} = {t}" for l, t in builds))
+          f"{len(deltas)} starts, builds: " + ", ".join(f"{l} = {t}" for l, t in builds)
+          + "".join(f"; {l} with {' '.join(f'{k}={v}' for k, v in e.items())}"
+                    for l, e in (("ttc", ttc_env), ("base", base_env)) if e))
     print("| build | guess final time - file's (s) | exit | V(tf) m/s | iterations | "
           "feasible | wall s | CPU s |")
     print("| --- | ---: | ---: | ---: | ---: | --- | ---: | ---: |")
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        futures = [pool.submit(run_one, args, ttc, label, problem, delta, options)
-                   for label, ttc, problem, delta, options in tasks]
+        futures = [pool.submit(run_one, args, ttc, label, problem, delta, options, env)
+                   for label, ttc, problem, delta, options, env in tasks]
         rows = [f.result() for f in futures]
     for r in rows:
         s = r["summary"]

@@ -7,12 +7,14 @@ import os
 import subprocess
 
 
-def run_logged(cmd, log_path):
-    """Runs cmd with stdout and stderr to log_path; returns (exit code, CPU s), the CPU
-    its process used (user + system), which a loaded machine changes far less than the
-    wall time."""
+def run_logged(cmd, log_path, env=None):
+    """Runs cmd with stdout and stderr to log_path, in this process's environment plus
+    `env` (a dict, if given); returns (exit code, CPU s), the CPU its process used (user
+    + system), which a loaded machine changes far less than the wall time."""
+    environment = dict(os.environ, **env) if env else None
     with open(log_path, "w") as log_file:
-        proc = subprocess.Popen(cmd, stdout=log_file, stderr=subprocess.STDOUT)
+        proc = subprocess.Popen(cmd, stdout=log_file, stderr=subprocess.STDOUT,
+                                env=environment)
         _, wait_status, usage = os.wait4(proc.pid, 0)
     return os.waitstatus_to_exitcode(wait_status), usage.ru_utime + usage.ru_stime
 
