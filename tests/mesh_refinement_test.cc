@@ -9,6 +9,7 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#include <vector>
 
 #include "src/solve/feasibility.h"
 #include "src/transcription/scheme.h"
@@ -454,6 +455,50 @@ TEST(MeshRefinement, CarriedBracketSavesTheLaterPassesBoundSteps) {
   EXPECT_TRUE(earlier) << whose << " in " << message;
   EXPECT_EQ(own.solution.result.message.find("not reached on "), std::string::npos)
       << own.solution.result.message;
+}
+
+TEST(MeshRefinement, MeshFirstSolvesEarlyPassesToFeasibilityThenBisectsEveryPass) {
+  Chirp chirp(0.0);
+  chirp.omega1 = 10.0;  // the control is free, so every pass can bisect
+  HomotopySettings settings;
+  MeshRefinementSettings mesh;
+  mesh.tolerance = 1e-4;
+  mesh.max_passes = 12;
+  const RefinedSolution every = RefineChirp(chirp, settings, mesh);
+  ASSERT_TRUE(every.mesh_converged) << every.message;
+  ASSERT_TRUE(every.solution.result.converged) << every.solution.result.message;
+
+  mesh.bisect_within = 10;
+  std::vector<int> stages(1, 0);  // homotopy stages of each pass
+  const RefinedSolution first = SolveRefined(
+      Staged(chirp, TwoTimescaleScheme(2, 2, 4)), nullptr, settings,
+      [&](const HomotopyStep&) { ++stages.back(); }, mesh,
+      [&](const MeshPass&) { stages.push_back(0); });
+  stages.pop_back();
+  ASSERT_TRUE(first.mesh_converged) << first.message;
+  ASSERT_TRUE(first.solution.result.converged) << first.solution.result.message;
+  ASSERT_EQ(stages.size(), first.history.size());
+  std::cout << "every pass: " << every.solution.result.message
+            << "\nmesh first: " << first.solution.result.message << "\n";
+  // Single stages until a pass within 10x of the tolerance, then bisections to the end.
+  bool reached = false;
+  int single = 0, bisected = 0;
+  for (size_t k = 0; k < first.history.size(); ++k) {
+    if (reached) {
+      EXPECT_GT(stages[k], 1) << "pass " << k + 1;
+      ++bisected;
+    } else {
+      EXPECT_EQ(stages[k], 1) << "pass " << k + 1;
+      ++single;
+    }
+    reached =
+        reached || first.history[k].max_error <= mesh.bisect_within * mesh.tolerance;
+  }
+  EXPECT_GE(single, 2);  // the test would not see the rule otherwise
+  EXPECT_GE(bisected, 1);
+  // The answer is bracketed on its own last mesh, as every pass's is.
+  EXPECT_NEAR(first.solution.result.objective, every.solution.result.objective,
+              settings.bracket);
 }
 
 TEST(MeshRefinement, StopsAtItsBudgetAndSaysSo) {

@@ -54,6 +54,7 @@ struct SolveOptions {
   double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
   std::string mesh_smoothing;      // "", or last / first / every (MeshSmoothing)
   double mesh_carried_bracket = -1;  // < 0: the library's carried_bracket_within
+  double mesh_bisect_within = 0;     // MeshRefinementSettings::bisect_within
   bool fixed_mesh = false;         // solve exactly the mesh given
   bool first_mesh_on_easier_model = false;  // MeshRefinementSettings' flag
   std::string abs_continuation;  // "", "none" or "8,4,2,1": overrides the file's list
@@ -176,6 +177,11 @@ int Run(const SolveOptions& o) {
     if (!setup.refine_mesh)
       throw std::invalid_argument("--mesh-carried-bracket needs mesh refinement");
     setup.mesh.carried_bracket_within = o.mesh_carried_bracket;
+  }
+  if (o.mesh_bisect_within > 0) {
+    if (!setup.refine_mesh)
+      throw std::invalid_argument("--mesh-bisect-within needs mesh refinement");
+    setup.mesh.bisect_within = o.mesh_bisect_within;
   }
   if (!o.abs_continuation.empty()) {
     setup.abs_continuation_deg.clear();
@@ -572,6 +578,12 @@ void RegisterSolveCommand(CLI::App& app) {
          "start mesh), last (the mesh that meets the tolerance, solved once more) "
          "or every (overrides the problem file's mesh.smoothing, default first)")
       ->check(CLI::IsMember({"first", "last", "every"}));
+  cmd->add_option("--mesh-bisect-within", options->mesh_bisect_within,
+                  "with refinement: solve the passes to their first feasible point only "
+                  "until a pass's largest local error is at most this many times the "
+                  "tolerance, then bisect on every pass (0, the default: every pass "
+                  "bisects)")
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--mesh-carried-bracket", options->mesh_carried_bracket,
                   "with refinement: a pass whose largest local error was at most this "
                   "many times the tolerance gives the next pass the bound it did not "

@@ -91,6 +91,14 @@ struct MeshRefinementSettings {
   // whose bound it is. 0: every pass brackets on its own. Measured on the HL-20 main
   // command from four starts: docs/mesh-refinement.md.
   double carried_bracket_within = 10;
+  // Mesh first, then the objective: until a pass's largest error is at most this many
+  // times the tolerance, the passes are solved to their first feasible point only (no
+  // bound steps; the first mesh is smoothed at that point), and from the next pass on
+  // every pass bisects. A mesh within the tolerance that was not bisected is solved once
+  // more from its own point with the bisection. 0: every pass bisects. Measured on the
+  // HL-20 main command with 10, from nine starts (docs/mesh-refinement.md, "Mesh first"):
+  // median CPU 0.72x, median V(T) the same; from the problem file's own start 1.02x.
+  double bisect_within = 0;
 };
 
 // One solve of the refinement and what its estimate said.
@@ -318,6 +326,7 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     return std::string(text);
   };
 
+  bool bisecting = false;  // MeshRefinementSettings::bisect_within reached
   for (int pass = 0;; ++pass) {
     const auto began = Clock::now();
     if (mesh.smoothing == MeshSmoothing::kFirstMesh && pass > 0)
@@ -328,6 +337,9 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     if (pass > 0) pass_settings.diagnose_infeasibility = false;
     pass_settings.finish_on_easier_model =
         pass == 0 && mesh.first_mesh_on_easier_model && !current.easier_models.empty();
+    pass_settings.max_steps = settings.max_steps;
+    const bool unbisected = mesh.bisect_within > 0 && !bisecting;
+    if (unbisected) pass_settings.max_steps = 1;  // the first stage only
     out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
     const std::string carried_on = pass_settings.known_unreached_on;
     current.easier_models.clear();  // model continuation starts the first mesh only
@@ -425,6 +437,15 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
         out.message += dense_text;
       }
     }
+    if (within && dense_splits.empty() && unbisected && pass + 1 < mesh.max_passes) {
+      // Within the tolerance before any bisection: the same mesh again, bisected.
+      bisecting = true;
+      same_mesh_start();
+      parent.reset();
+      continue;
+    }
+    if (out.local_error.max_scaled <= mesh.bisect_within * mesh.tolerance)
+      bisecting = true;
     const bool easier = !out.solution.result.easier_model.empty();
     if (within && dense_splits.empty() && easier && pass + 1 < mesh.max_passes) {
       // The answer must be the problem's: the same mesh again on its own model.
