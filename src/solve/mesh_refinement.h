@@ -97,7 +97,7 @@ struct MeshRefinementSettings {
   // every pass bisects. A mesh within the tolerance that was not bisected is solved once
   // more from its own point with the bisection. 0: every pass bisects. Measured on the
   // HL-20 main command with 10, from nine starts (docs/mesh-refinement.md, "Mesh first"):
-  // median CPU 0.72x, median V(T) the same; from the problem file's own start 1.02x.
+  // median CPU 0.72x, median V(T) the same; from the problem file's own start 1.01x.
   double bisect_within = 0;
 };
 
