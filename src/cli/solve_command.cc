@@ -166,21 +166,23 @@ int Run(const SolveOptions& o) {
     setup.refine_mesh = true;
     setup.mesh.tolerance = o.mesh_tolerance;
   }
-  if (!o.mesh_smoothing.empty()) {
+  // A refinement option on a fixed mesh is a usage error that names it.
+  auto needs_refinement = [&setup](const std::string& option) {
     if (!setup.refine_mesh)
-      throw std::invalid_argument("--mesh-smoothing needs mesh refinement");
+      throw std::invalid_argument(option + " needs mesh refinement");
+  };
+  if (!o.mesh_smoothing.empty()) {
+    needs_refinement("--mesh-smoothing");
     setup.mesh.smoothing = o.mesh_smoothing == "last"    ? MeshSmoothing::kLastMesh
                            : o.mesh_smoothing == "every" ? MeshSmoothing::kEveryPass
                                                          : MeshSmoothing::kFirstMesh;
   }
   if (o.mesh_carried_bracket >= 0) {
-    if (!setup.refine_mesh)
-      throw std::invalid_argument("--mesh-carried-bracket needs mesh refinement");
+    needs_refinement("--mesh-carried-bracket");
     setup.mesh.carried_bracket_within = o.mesh_carried_bracket;
   }
   if (o.mesh_bisect_within > 0) {
-    if (!setup.refine_mesh)
-      throw std::invalid_argument("--mesh-bisect-within needs mesh refinement");
+    needs_refinement("--mesh-bisect-within");
     setup.mesh.bisect_within = o.mesh_bisect_within;
   }
   if (!o.abs_continuation.empty()) {
@@ -204,8 +206,7 @@ int Run(const SolveOptions& o) {
     }
   }
   if (o.first_mesh_on_easier_model) {
-    if (!setup.refine_mesh)
-      throw std::invalid_argument("--first-mesh-on-easier-model needs mesh refinement");
+    needs_refinement("--first-mesh-on-easier-model");
     if (setup.abs_continuation_deg.empty())
       throw std::invalid_argument(
           "--first-mesh-on-easier-model needs model continuation (--abs-continuation "
@@ -213,8 +214,7 @@ int Run(const SolveOptions& o) {
     setup.mesh.first_mesh_on_easier_model = true;
   }
   if (o.mesh_max_lambda_h > 0) {
-    if (!setup.refine_mesh)
-      throw std::invalid_argument("--mesh-max-lambda-h needs mesh refinement");
+    needs_refinement("--mesh-max-lambda-h");
     setup.mesh.max_lambda_h = o.mesh_max_lambda_h;
   }
   const int smooth_steps = o.smooth_steps >= 0
