@@ -337,9 +337,8 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     if (pass > 0) pass_settings.diagnose_infeasibility = false;
     pass_settings.finish_on_easier_model =
         pass == 0 && mesh.first_mesh_on_easier_model && !current.easier_models.empty();
-    pass_settings.max_steps = settings.max_steps;
     const bool unbisected = mesh.bisect_within > 0 && !bisecting;
-    if (unbisected) pass_settings.max_steps = 1;  // the first stage only
+    pass_settings.max_steps = unbisected ? 1 : settings.max_steps;  // 1: the first stage
     out.solution = SolveStaged(current, std::move(start), pass_settings, progress);
     const std::string carried_on = pass_settings.known_unreached_on;
     current.easier_models.clear();  // model continuation starts the first mesh only
@@ -406,6 +405,9 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
     fraction = 1;
     halvings = 0;
     const bool within = out.local_error.max_scaled <= mesh.tolerance;
+    // From the next pass on, every pass bisects (a smoothing pass of this mesh too).
+    if (out.local_error.max_scaled <= mesh.bisect_within * mesh.tolerance)
+      bisecting = true;
     if (within && smooth_last && pass_settings.null_space_smoothing.max_steps == 0 &&
         pass + 1 < mesh.max_passes) {
       // Smooth this mesh's solution: the same mesh again from it, its bracket kept.
@@ -444,8 +446,6 @@ RefinedSolution SolveRefined(const StagedProblem<Problem>& p,
       parent.reset();
       continue;
     }
-    if (out.local_error.max_scaled <= mesh.bisect_within * mesh.tolerance)
-      bisecting = true;
     const bool easier = !out.solution.result.easier_model.empty();
     if (within && dense_splits.empty() && easier && pass + 1 < mesh.max_passes) {
       // The answer must be the problem's: the same mesh again on its own model.
