@@ -154,7 +154,7 @@ TEST(Cli, IpoptWarmMuNeedsAnIpoptWarmStart) {
 // Refinement options on a fixed mesh.
 TEST(Cli, MeshOptionsNeedRefinement) {
   for (const char* option : {"--mesh-carried-bracket 10", "--mesh-smoothing last",
-                             "--mesh-bisect-within 10"}) {
+                             "--mesh-bisect-within 10", "--mesh-bisect-within 0"}) {
     ExpectUsageErrorBeforeAnySolve(option, OptionName(option) + " needs mesh refinement",
                                    testing::TempDir() + "cli_mesh_options");
   }

@@ -204,6 +204,20 @@ std::vector<BadFile> BadFiles() {
                       {"smoothing", "middle"}};
        }),
        "mesh.smoothing", "must be \"first\", \"last\", \"every\""},
+      {"mesh bisect_within negative", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 1e-4},
+                      {"max_passes", 4},
+                      {"max_segments", 500},
+                      {"bisect_within", -1.0}};
+       }),
+       "mesh.bisect_within", "must be zero or positive"},
+      {"mesh bisect_within as a string", Mutated([](json& j) {
+         j["mesh"] = {{"tolerance", 1e-4},
+                      {"max_passes", 4},
+                      {"max_segments", 500},
+                      {"bisect_within", "100"}};
+       }),
+       "mesh.bisect_within", "must be a number"},
       {"mesh tolerance as a string", Mutated([](json& j) {
          j["mesh"] = {{"tolerance", "1e-4"}, {"max_passes", 4}, {"max_segments", 500}};
        }),
@@ -318,6 +332,8 @@ TEST(Hl20ProblemFile, TheRealFileReadsBackItsValues) {
   // ... after smoothing the start mesh by 24 null-space steps.
   EXPECT_EQ(s.mesh_smooth_steps, 24);
   EXPECT_EQ(s.mesh.smoothing, MeshSmoothing::kFirstMesh);
+  // Mesh first: the passes before one within 100x the tolerance stop at feasibility.
+  EXPECT_DOUBLE_EQ(s.mesh.bisect_within, 100);
   // The paper's size table counts its own three path constraints, not beta's.
   EXPECT_EQ(spec.path_constraints.size(), 4u);
   EXPECT_EQ(spec.paper_path_constraints, 3);

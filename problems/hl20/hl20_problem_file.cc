@@ -381,6 +381,11 @@ Hl20Setup ParseHl20Problem(const std::string& text) {
     setup.mesh.max_segments = m.Integer("max_segments", 1, kMaxSegments);
     if (m.Has("smooth_steps"))
       setup.mesh_smooth_steps = m.Integer("smooth_steps", 0, 1000);
+    if (m.Has("bisect_within")) {
+      setup.mesh.bisect_within = m.Number("bisect_within");
+      if (setup.mesh.bisect_within < 0)
+        throw ProblemFileError(m.Path("bisect_within"), "must be zero or positive");
+    }
     if (m.Has("smoothing")) {
       const std::string when = m.Choice("smoothing", {"first", "last", "every"});
       setup.mesh.smoothing = when == "last"    ? MeshSmoothing::kLastMesh

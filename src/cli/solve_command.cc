@@ -54,7 +54,7 @@ struct SolveOptions {
   double mesh_max_lambda_h = 0;    // > 0: a-priori mesh size (docs/stiffness.md)
   std::string mesh_smoothing;      // "", or last / first / every (MeshSmoothing)
   double mesh_carried_bracket = -1;  // < 0: the library's carried_bracket_within
-  double mesh_bisect_within = 0;     // MeshRefinementSettings::bisect_within
+  double mesh_bisect_within = -1;    // < 0: the problem file's mesh.bisect_within
   bool fixed_mesh = false;         // solve exactly the mesh given
   bool first_mesh_on_easier_model = false;  // MeshRefinementSettings' flag
   std::string abs_continuation;  // "", "none" or "8,4,2,1": overrides the file's list
@@ -181,7 +181,7 @@ int Run(const SolveOptions& o) {
     needs_refinement("--mesh-carried-bracket");
     setup.mesh.carried_bracket_within = o.mesh_carried_bracket;
   }
-  if (o.mesh_bisect_within > 0) {
+  if (o.mesh_bisect_within >= 0) {
     needs_refinement("--mesh-bisect-within");
     setup.mesh.bisect_within = o.mesh_bisect_within;
   }
@@ -581,8 +581,8 @@ void RegisterSolveCommand(CLI::App& app) {
   cmd->add_option("--mesh-bisect-within", options->mesh_bisect_within,
                   "with refinement: solve the passes to their first feasible point only "
                   "until a pass's largest local error is at most this many times the "
-                  "tolerance, then bisect on every pass (0, the default: every pass "
-                  "bisects)")
+                  "tolerance, then bisect on every pass (0: every pass bisects; "
+                  "overrides the problem file's mesh.bisect_within, default 0)")
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--mesh-carried-bracket", options->mesh_carried_bracket,
                   "with refinement: a pass whose largest local error was at most this "

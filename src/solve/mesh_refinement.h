@@ -96,8 +96,8 @@ struct MeshRefinementSettings {
   // bound steps; the first mesh is smoothed at that point), and from the next pass on
   // every pass bisects. A mesh within the tolerance that was not bisected is solved once
   // more from its own point with the bisection. 0: every pass bisects. Measured on the
-  // HL-20 main command with 10, from nine starts (docs/mesh-refinement.md, "Mesh first"):
-  // median CPU 0.72x, median V(T) the same; from the problem file's own start 1.01x.
+  // HL-20 main command (docs/mesh-refinement.md, "Mesh first"): with 100, from 13 starts,
+  // median CPU 0.6x and median V(T) 0.014 m/s lower; the HL-20 problem file sets 100.
   double bisect_within = 0;
 };
 
