@@ -59,6 +59,13 @@ std::function<std::string(json)> Spliced(std::function<void(json&)> mutate,
 std::function<std::string(json)> Text(std::string text) {
   return [text](json) { return text; };
 }
+// A valid mesh section (refinement) with one more field.
+std::function<std::string(json)> MeshWith(std::string key, json value) {
+  return Mutated([key, value](json& j) {
+    j["mesh"] = {{"tolerance", 1e-4}, {"max_passes", 4}, {"max_segments", 500}};
+    j["mesh"][key] = value;
+  });
+}
 
 std::string Repeated(const std::string& s, int times) {
   std::string out;
@@ -105,9 +112,8 @@ std::vector<BadFile> BadFiles() {
        }),
        "homotopy.abs_smoothing_continuation_deg[1]",
        "must be below the one before (decreasing)"},
-      {"model continuation e a string", Mutated([](json& j) {
-         j["homotopy"]["abs_smoothing_continuation_deg"] = {"1"};
-       }),
+      {"model continuation e a string",
+       Mutated([](json& j) { j["homotopy"]["abs_smoothing_continuation_deg"] = {"1"}; }),
        "homotopy.abs_smoothing_continuation_deg[0]", "must be a number (deg)"},
       {"array for an object", Mutated([](json& j) {
          j["state_bounds"]["h"] = {0.0, 10000.0};
@@ -176,47 +182,16 @@ std::vector<BadFile> BadFiles() {
          j["mesh"] = {{"tolerance", 1e-4}, {"max_passes", 4}, {"max_segments", 40}};
        }),
        "mesh.max_segments", "below the scheme's own 48"},
-      {"mesh unknown key", Mutated([](json& j) {
-         j["mesh"] = {{"tolerance", 1e-4},
-                      {"max_passes", 4},
-                      {"max_segments", 500},
-                      {"merge", true}};
-       }),
-       "mesh.merge", "unknown key"},
-      {"mesh smoothing steps negative", Mutated([](json& j) {
-         j["mesh"] = {{"tolerance", 1e-4},
-                      {"max_passes", 4},
-                      {"max_segments", 500},
-                      {"smooth_steps", -1}};
-       }),
-       "mesh.smooth_steps", "must be from 0 to 1000"},
-      {"mesh smoothing steps not a count", Mutated([](json& j) {
-         j["mesh"] = {{"tolerance", 1e-4},
-                      {"max_passes", 4},
-                      {"max_segments", 500},
-                      {"smooth_steps", 2.5}};
-       }),
+      {"mesh unknown key", MeshWith("merge", true), "mesh.merge", "unknown key"},
+      {"mesh smoothing steps negative", MeshWith("smooth_steps", -1), "mesh.smooth_steps",
+       "must be from 0 to 1000"},
+      {"mesh smoothing steps not a count", MeshWith("smooth_steps", 2.5),
        "mesh.smooth_steps", "must be an integer"},
-      {"mesh smoothing pass unknown", Mutated([](json& j) {
-         j["mesh"] = {{"tolerance", 1e-4},
-                      {"max_passes", 4},
-                      {"max_segments", 500},
-                      {"smoothing", "middle"}};
-       }),
-       "mesh.smoothing", "must be \"first\", \"last\", \"every\""},
-      {"mesh bisect_within negative", Mutated([](json& j) {
-         j["mesh"] = {{"tolerance", 1e-4},
-                      {"max_passes", 4},
-                      {"max_segments", 500},
-                      {"bisect_within", -1.0}};
-       }),
+      {"mesh smoothing pass unknown", MeshWith("smoothing", "middle"), "mesh.smoothing",
+       "must be \"first\", \"last\", \"every\""},
+      {"mesh bisect_within negative", MeshWith("bisect_within", -1.0),
        "mesh.bisect_within", "must be zero or positive"},
-      {"mesh bisect_within as a string", Mutated([](json& j) {
-         j["mesh"] = {{"tolerance", 1e-4},
-                      {"max_passes", 4},
-                      {"max_segments", 500},
-                      {"bisect_within", "100"}};
-       }),
+      {"mesh bisect_within as a string", MeshWith("bisect_within", "100"),
        "mesh.bisect_within", "must be a number"},
       {"mesh tolerance as a string", Mutated([](json& j) {
          j["mesh"] = {{"tolerance", "1e-4"}, {"max_passes", 4}, {"max_segments", 500}};
