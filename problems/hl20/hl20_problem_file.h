@@ -35,9 +35,9 @@ struct Hl20Setup {
   // The file's `mesh` section: refine until the local error is within its tolerance.
   // Absent: the scheme's mesh is solved as it is.
   bool refine_mesh = false;
+  // Also `mesh.bisect_within` (optional, default 0: every pass bisects): mesh first, then
+  // the objective (MeshRefinementSettings::bisect_within).
   MeshRefinementSettings mesh;
-  // `mesh.bisect_within` (optional, default 0: every pass bisects): mesh first, then the
-  // objective (MeshRefinementSettings::bisect_within).
   // `mesh.smooth_steps` (optional, default 0): null-space smoothing steps, on the passes
   // `mesh.smoothing` names (optional: "first" (default), "last" or "every";
   // MeshRefinementSettings::smoothing).

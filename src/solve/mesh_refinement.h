@@ -97,7 +97,7 @@ struct MeshRefinementSettings {
   // every pass bisects. A mesh within the tolerance that was not bisected is solved once
   // more from its own point with the bisection. 0: every pass bisects. Measured on the
   // HL-20 main command (docs/mesh-refinement.md, "Mesh first"): with 100, from 13 starts,
-  // median CPU 0.6x and median V(T) 0.014 m/s lower; the HL-20 problem file sets 100.
+  // median CPU 0.64x and median V(T) 0.014 m/s lower; the HL-20 problem file sets 100.
   double bisect_within = 0;
 };
 
